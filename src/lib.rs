@@ -10,6 +10,10 @@
 //! * [`controller`]: the shift controller (plain Rust) and its FMU binding.
 //! * [`solver`]: integrators used inside fmi2DoStep.
 
+// `dct_fmu::` paths in code shared between the unit tests and tests/ (tests/common/standard.rs).
+#[cfg(test)]
+extern crate self as dct_fmu;
+
 pub mod checks;
 pub mod controller;
 pub mod fmi2;

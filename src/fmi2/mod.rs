@@ -12,6 +12,7 @@ pub mod ffi;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod recorder;
 pub mod state;
 pub mod uri;
 

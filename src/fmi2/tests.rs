@@ -1,64 +1,23 @@
 //! Tests of the generic layer, driven through the exported C functions with a logger that
 //! records every message.
 //!
-//! The recording logger is a non-variadic `extern "C"` function with one extra string
-//! parameter, stored as the variadic `fmi2CallbackLogger` (defining C-variadic functions is not
-//! stable Rust). On x86-64 (System V and Windows) and on AArch64 outside Apple, a variadic call
-//! passes its first variadic pointer argument exactly like a sixth fixed pointer argument, so
-//! the recorder reads the FMU's one "%s" argument correctly; it only reads it when the format
-//! is "%s", and records the format so that the tests can assert it always is.
+//! The recording logger is `super::recorder` (the arch restriction is its).
 #![cfg(any(target_arch = "x86_64", all(target_arch = "aarch64", not(target_vendor = "apple"))))]
 
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
-use std::sync::Mutex;
 
 use super::exports::*;
 use super::ffi::fmi2Status::*;
 use super::ffi::*;
 use super::instance::{Function, Phase};
+use super::recorder::{Record, Recorder};
 use super::state;
 use super::test_model::{MiniModel, TestModel, MINI_GUID};
 use crate::generated::powertrain::{vr, GUID};
 use crate::registry::{entry, ModelEntry};
 
 static TEST_MODELS: &[ModelEntry] = &[entry::<TestModel>(), entry::<MiniModel>()];
-
-#[derive(Debug, Clone)]
-struct Record {
-    instance: String,
-    status: fmi2Status,
-    category: String,
-    format: String,
-    message: String,
-}
-
-#[derive(Default)]
-struct Recorder {
-    records: Mutex<Vec<Record>>,
-}
-
-unsafe extern "C" fn record_logger(
-    env: *mut c_void,
-    instance: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    format: fmi2String,
-    argument: *const c_char,
-) {
-    let text = |p: *const c_char| if p.is_null() { "<NULL>".to_owned() } else { unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned() };
-    let recorder = unsafe { &*(env as *const Recorder) };
-    let format = text(format);
-    let message = if format == "%s" { text(argument) } else { format!("<unexpected format {format:?}>") };
-    recorder.records.lock().unwrap().push(Record { instance: text(instance), status, category: text(category), format, message });
-}
-
-fn recording_logger() -> fmi2CallbackLogger {
-    type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
-    type Variadic = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    // SAFETY: see the module documentation (same calling convention for this call shape).
-    Some(unsafe { std::mem::transmute::<Fixed, Variadic>(record_logger as Fixed) })
-}
 
 /// Instantiate from the test registry; returns the component (maybe NULL) and the recorder.
 fn instantiate(
@@ -70,13 +29,7 @@ fn instantiate(
     logging_on: bool,
 ) -> (fmi2Component, Box<Recorder>) {
     let recorder = Box::<Recorder>::default();
-    let callbacks = fmi2CallbackFunctions {
-        logger: recording_logger(),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: &*recorder as *const Recorder as *mut c_void,
-    };
+    let callbacks = recorder.callbacks();
     let name = name.map(|n| CString::new(n).unwrap());
     let guid = guid.map(|g| CString::new(g).unwrap());
     let uri = uri.map(|u| CString::new(u).unwrap());
@@ -237,84 +190,9 @@ impl Fmu {
 
 // ---- call sequence -----------------------------------------------------------------------
 
-const ALL_FUNCTIONS: [Function; 34] = {
-    use Function::*;
-    [
-        GetTypesPlatform,
-        GetVersion,
-        SetDebugLogging,
-        Instantiate,
-        FreeInstance,
-        SetupExperiment,
-        EnterInitializationMode,
-        ExitInitializationMode,
-        Terminate,
-        Reset,
-        GetReal,
-        GetInteger,
-        GetBoolean,
-        GetString,
-        SetReal,
-        SetInteger,
-        SetBoolean,
-        SetString,
-        GetFMUstate,
-        SetFMUstate,
-        FreeFMUstate,
-        SerializedFMUstateSize,
-        SerializeFMUstate,
-        DeSerializeFMUstate,
-        GetDirectionalDerivative,
-        SetRealInputDerivatives,
-        GetRealOutputDerivatives,
-        DoStep,
-        CancelStep,
-        GetStatus,
-        GetRealStatus,
-        GetIntegerStatus,
-        GetBooleanStatus,
-        GetStringStatus,
-    ]
-};
-
-/// FMI 2.0 §4.2.4, the co-simulation calling-sequence table, transcribed independently of
-/// `Function::allowed`: for each function, the states in which it may be called.
-fn standard_table(name: &str) -> &'static [&'static str] {
-    const FREE: &[&str] = &["instantiated", "initializationMode", "stepComplete", "stepFailed", "stepCanceled", "terminated", "error"];
-    const GET: &[&str] = &["initializationMode", "stepComplete", "stepFailed", "stepCanceled", "terminated", "error"];
-    const SET: &[&str] = &["instantiated", "initializationMode", "stepComplete"];
-    const STATUS: &[&str] = &["stepComplete", "stepInProgress", "stepFailed", "terminated"];
-    match name {
-        "fmi2GetTypesPlatform" | "fmi2GetVersion" => &[
-            "instantiated",
-            "initializationMode",
-            "stepComplete",
-            "stepInProgress",
-            "stepFailed",
-            "stepCanceled",
-            "terminated",
-            "error",
-            "fatal",
-        ],
-        "fmi2SetDebugLogging" => {
-            &["instantiated", "initializationMode", "stepComplete", "stepInProgress", "stepFailed", "stepCanceled", "terminated", "error"]
-        }
-        "fmi2Instantiate" => &[],
-        "fmi2FreeInstance" | "fmi2Reset" => FREE,
-        "fmi2SetupExperiment" | "fmi2EnterInitializationMode" => &["instantiated"],
-        "fmi2ExitInitializationMode" => &["initializationMode"],
-        "fmi2Terminate" => &["stepComplete", "stepFailed"],
-        "fmi2GetReal" | "fmi2GetInteger" | "fmi2GetBoolean" | "fmi2GetString" | "fmi2GetDirectionalDerivative" => GET,
-        "fmi2SetReal" | "fmi2SetInteger" | "fmi2SetBoolean" | "fmi2SetString" | "fmi2SetRealInputDerivatives" => SET,
-        "fmi2GetFMUstate" | "fmi2SetFMUstate" | "fmi2FreeFMUstate" | "fmi2SerializedFMUstateSize" | "fmi2SerializeFMUstate"
-        | "fmi2DeSerializeFMUstate" => FREE,
-        "fmi2GetRealOutputDerivatives" => &["stepComplete", "stepFailed", "stepCanceled", "terminated", "error"],
-        "fmi2DoStep" => &["stepComplete"],
-        "fmi2CancelStep" => &["stepInProgress"],
-        "fmi2GetStatus" | "fmi2GetRealStatus" | "fmi2GetIntegerStatus" | "fmi2GetBooleanStatus" | "fmi2GetStringStatus" => STATUS,
-        other => panic!("{other} is not in the table"),
-    }
-}
+#[path = "../../tests/common/standard.rs"]
+mod standard;
+use standard::{call_legally, standard_table, ALL_FUNCTIONS};
 
 #[test]
 fn masks_equal_the_standard_table_in_every_state() {
@@ -354,90 +232,6 @@ fn in_phase(phase: Phase) -> Fmu {
     f
 }
 
-/// Call `f` with legal arguments; the status it must return when the state allows it.
-fn call_legally(f: Function, fmu: &Fmu, donor_state: fmi2FMUstate, donor_bytes: &[u8]) -> (fmi2Status, fmi2Status) {
-    use Function::*;
-    let c = fmu.c;
-    let none: *const u32 = null();
-    unsafe {
-        match f {
-            SetDebugLogging => (fmi2SetDebugLogging(c, fmi2False, 0, null()), fmi2OK),
-            SetupExperiment => (fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK),
-            EnterInitializationMode => (fmi2EnterInitializationMode(c), fmi2OK),
-            ExitInitializationMode => (fmi2ExitInitializationMode(c), fmi2OK),
-            Terminate => (fmi2Terminate(c), fmi2OK),
-            Reset => (fmi2Reset(c), fmi2OK),
-            GetReal => (fmi2GetReal(c, none, 0, null_mut()), fmi2OK),
-            GetInteger => (fmi2GetInteger(c, none, 0, null_mut()), fmi2OK),
-            GetBoolean => (fmi2GetBoolean(c, none, 0, null_mut()), fmi2OK),
-            GetString => (fmi2GetString(c, none, 0, null_mut()), fmi2OK),
-            SetReal => (fmi2SetReal(c, none, 0, null()), fmi2OK),
-            SetInteger => (fmi2SetInteger(c, none, 0, null()), fmi2OK),
-            SetBoolean => (fmi2SetBoolean(c, none, 0, null()), fmi2OK),
-            SetString => (fmi2SetString(c, none, 0, null()), fmi2OK),
-            GetFMUstate => {
-                let mut s: fmi2FMUstate = null_mut();
-                let status = fmi2GetFMUstate(c, &mut s);
-                if !s.is_null() {
-                    assert_eq!(fmi2FreeFMUstate(c, &mut s), fmi2OK);
-                }
-                (status, fmi2OK)
-            }
-            SetFMUstate => (fmi2SetFMUstate(c, donor_state), fmi2OK),
-            FreeFMUstate => {
-                let mut s: fmi2FMUstate = null_mut();
-                (fmi2FreeFMUstate(c, &mut s), fmi2OK)
-            }
-            SerializedFMUstateSize => {
-                let mut n = 0;
-                (fmi2SerializedFMUstateSize(c, donor_state, &mut n), fmi2OK)
-            }
-            SerializeFMUstate => {
-                let mut bytes = vec![0u8; donor_bytes.len()];
-                (fmi2SerializeFMUstate(c, donor_state, bytes.as_mut_ptr().cast(), bytes.len()), fmi2OK)
-            }
-            DeSerializeFMUstate => {
-                let mut s: fmi2FMUstate = null_mut();
-                let status = fmi2DeSerializeFMUstate(c, donor_bytes.as_ptr().cast(), donor_bytes.len(), &mut s);
-                if !s.is_null() {
-                    assert_eq!(fmi2FreeFMUstate(c, &mut s), fmi2OK);
-                }
-                (status, fmi2OK)
-            }
-            GetDirectionalDerivative => (fmi2GetDirectionalDerivative(c, none, 0, none, 0, null(), null_mut()), fmi2Error),
-            SetRealInputDerivatives => (fmi2SetRealInputDerivatives(c, none, 0, null(), null()), fmi2Error),
-            GetRealOutputDerivatives => (fmi2GetRealOutputDerivatives(c, none, 0, null(), null_mut()), fmi2Error),
-            DoStep => (fmi2DoStep(c, 0.0, 0.01, fmi2True), fmi2OK),
-            CancelStep => (fmi2CancelStep(c), fmi2Error),
-            GetStatus => {
-                let mut s = fmi2OK;
-                (fmi2GetStatus(c, fmi2DoStepStatus, &mut s), fmi2Discard)
-            }
-            GetRealStatus => {
-                let mut x = 0.0;
-                (fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &mut x), fmi2OK)
-            }
-            GetIntegerStatus => {
-                let mut x = 0;
-                (fmi2GetIntegerStatus(c, fmi2DoStepStatus, &mut x), fmi2Discard)
-            }
-            GetBooleanStatus => {
-                let mut x = 7;
-                let status = fmi2GetBooleanStatus(c, fmi2Terminated, &mut x);
-                if status == fmi2OK {
-                    assert_eq!(x, fmi2False);
-                }
-                (status, fmi2OK)
-            }
-            GetStringStatus => {
-                let mut p: fmi2String = null();
-                (fmi2GetStringStatus(c, fmi2PendingStatus, &mut p), fmi2Discard)
-            }
-            GetTypesPlatform | GetVersion | Instantiate | FreeInstance => unreachable!(),
-        }
-    }
-}
-
 #[test]
 fn call_sequence_matrix_through_the_c_api() {
     let donor = Fmu::new("donor");
@@ -453,7 +247,7 @@ fn call_sequence_matrix_through_the_c_api() {
             }
             let fmu = in_phase(phase);
             let allowed = standard_table(f.name()).contains(&phase.name());
-            let (status, when_allowed) = call_legally(f, &fmu, donor_state, &donor_bytes);
+            let (status, when_allowed) = call_legally(f, fmu.c, donor_state, &donor_bytes);
             let message = fmu.errors().first().cloned().unwrap_or_default();
             let cell = format!("{} in {}", f.name(), phase.name());
             if allowed {

@@ -186,6 +186,19 @@ impl Model for ShiftControllerFmu {
         Ok(())
     }
 
+    /// Besides the controller itself, the sample clock: the next sample lies within one sample
+    /// period of the state's time (else do_step would loop over a huge or endless backlog).
+    fn check_state(&self, time: f64) -> Result<(), String> {
+        let Some(c) = &self.controller else { return Ok(()) };
+        c.check()?;
+        let ts = c.params().sample_period;
+        let next = self.start_time + self.next_sample as f64 * ts;
+        if !(self.start_time.is_finite() && (next - time).abs() <= ts * (1.0 + 1e-6)) {
+            return Err(format!("the next controller sample at {next} s is not within one sample period of t = {time} s"));
+        }
+        Ok(())
+    }
+
     fn update_outputs(&mut self, _values: &mut Values) {
         // Outputs are held between samples; none depends directly on an input.
     }

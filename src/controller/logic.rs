@@ -246,6 +246,12 @@ impl Controller {
         Ok(c)
     }
 
+    /// Can the controller (e.g. decoded from a saved state) be continued? Parameters and map valid.
+    pub fn check(&self) -> Result<(), String> {
+        self.params.validate()?;
+        self.map.check()
+    }
+
     pub fn params(&self) -> &ControllerParams {
         &self.params
     }

@@ -586,7 +586,8 @@ impl<M: Model> Instance<M> {
         if !matches!(snapshot.phase, Phase::Instantiated | Phase::InitializationMode | Phase::StepComplete | Phase::Terminated) {
             return Err(format!("serialized FMU state has the phase {}, which a state cannot be in", snapshot.phase.name()));
         }
-        Ok(())
+        state::check_snapshot(d, snapshot)?;
+        snapshot.model.check_state(snapshot.time).map_err(|e| format!("serialized FMU state is inconsistent: {e}"))
     }
 
     fn status_kind_name(kind: ffi::fmi2StatusKind) -> Option<&'static str> {

@@ -90,6 +90,15 @@ pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
 
     fn update_outputs(&mut self, values: &mut Values);
 
+    /// Is this model struct, decoded from a serialized FMU state taken at instance time
+    /// `time`, one the model can continue from? fmi2DeSerializeFMUstate refuses it otherwise, so
+    /// that corrupt bytes that happen to decode (wrong vector lengths, NaN, a sample clock
+    /// far from the time) can never make a later call panic or loop. The message names what is
+    /// wrong.
+    fn check_state(&self, _time: f64) -> Result<(), String> {
+        Ok(())
+    }
+
     fn do_step(
         &mut self,
         values: &mut Values,

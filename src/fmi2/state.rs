@@ -26,7 +26,7 @@ use std::any::Any;
 
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
-use super::description::Values;
+use super::description::{Causality, ModelDescription, Values, VarType};
 use super::instance::Phase;
 
 pub const STATE_MAGIC: u64 = 0x5354_4154_4555_4d46; // "FMUESTAT" read as little-endian u64
@@ -168,6 +168,46 @@ pub fn deserialize<M: DeserializeOwned>(guid: &str, bytes: &[u8]) -> Result<Snap
         return Err(format!("serialized FMU state payload has {} undecoded trailing bytes", rest.len()));
     }
     Ok(snapshot)
+}
+
+/// The generic part of validating a decoded snapshot (the shapes are checked by the instance):
+/// times, step size and tolerance finite, every Real value finite, every input and parameter
+/// inside its XML range (what fmi2Set* would have accepted).
+pub fn check_snapshot<M>(description: &ModelDescription, snapshot: &Snapshot<M>) -> Result<(), String> {
+    let bad = |what: &str, x: f64| Err(format!("serialized FMU state has {what} = {x}"));
+    let e = &snapshot.experiment;
+    if !snapshot.time.is_finite() {
+        return bad("the time", snapshot.time);
+    }
+    if !e.start_time.is_finite() {
+        return bad("the start time", e.start_time);
+    }
+    if !(e.tolerance.is_finite() && e.tolerance > 0.0) {
+        return bad("the tolerance", e.tolerance);
+    }
+    if let Some(stop) = e.stop_time.filter(|s| !(s.is_finite() && *s >= e.start_time)) {
+        return bad("the stop time", stop);
+    }
+    if let Some(h) = snapshot.last_step_size.filter(|h| !(h.is_finite() && *h > 0.0)) {
+        return bad("the last step size", h);
+    }
+    for v in description.variables {
+        let (x, settable) = match v.var_type {
+            VarType::Real => (snapshot.values.real[v.index], true),
+            VarType::Integer => (f64::from(snapshot.values.integer[v.index]), true),
+            _ => continue,
+        };
+        if !x.is_finite() {
+            return Err(format!("serialized FMU state has {} = {x}", v.name));
+        }
+        let bounded = settable && matches!(v.causality, Causality::Input | Causality::Parameter);
+        let outside = v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi);
+        let not_an_item = v.var_type == VarType::Integer && !v.enumeration_values.is_empty() && !v.enumeration_values.contains(&(x as i32));
+        if bounded && (outside || not_an_item) {
+            return Err(format!("serialized FMU state has {} = {x}, outside what the variable allows", v.name));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

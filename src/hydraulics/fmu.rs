@@ -158,6 +158,25 @@ impl Model for ClutchHydraulicsFmu {
         Ok(())
     }
 
+    /// The circuit is what its parameters give (valid parameters, consistent derived
+    /// constants); the state, the step-size hint and the last inputs are finite.
+    fn check_state(&self, _time: f64) -> Result<(), String> {
+        if let Some(circuit) = &self.circuit {
+            if Circuit::new(circuit.params.clone())? != *circuit {
+                return Err("the circuit's derived constants do not match its parameters".to_owned());
+            }
+        }
+        if let Some(sim) = &self.sim {
+            if sim.y.iter().any(|y| !y.is_finite()) || !(sim.h.is_finite() && sim.h >= 0.0) {
+                return Err("the hydraulic state or the step-size hint is not finite".to_owned());
+            }
+        }
+        if !(self.last_inputs.current.is_finite() && self.last_inputs.supply_pressure.is_finite()) {
+            return Err("the inputs of the last step are not finite".to_owned());
+        }
+        Ok(())
+    }
+
     fn update_outputs(&mut self, _values: &mut Values) {
         // No direct feedthrough: every output is a function of the state and the inputs of
         // the last step, so changed inputs change nothing until the next step.

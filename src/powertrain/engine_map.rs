@@ -100,6 +100,19 @@ impl EngineMap {
         Ok(EngineMap { throttle, speed, torque })
     }
 
+    /// Does the map have the shape `parse` guarantees (axes of at least 2 strictly increasing
+    /// finite values, one finite torque per axis pair)? For maps decoded from a saved state.
+    pub fn check(&self) -> Result<(), String> {
+        let axis_ok = |a: &[f64]| a.len() >= 2 && a.iter().all(|x| x.is_finite()) && a.windows(2).all(|w| w[1] > w[0]);
+        if !axis_ok(&self.throttle) || !axis_ok(&self.speed) {
+            return Err("engine map axes are not strictly increasing finite values".to_owned());
+        }
+        if self.torque.len() != self.throttle.len() * self.speed.len() || self.torque.iter().any(|t| !t.is_finite()) {
+            return Err("engine map torque table does not match its axes".to_owned());
+        }
+        Ok(())
+    }
+
     /// Engine torque (N·m) at `throttle` (0..1) and engine speed `omega` (rad/s).
     pub fn torque(&self, throttle: f64, omega: f64) -> f64 {
         let (i, u) = locate(&self.throttle, throttle);

@@ -205,6 +205,10 @@ impl Model for PowertrainFmu {
         }
     }
 
+    fn check_state(&self, _time: f64) -> Result<(), String> {
+        self.powertrain.as_ref().map_or(Ok(()), Powertrain::check)
+    }
+
     fn do_step(
         &mut self,
         values: &mut Values,

@@ -133,6 +133,17 @@ impl OdeSystem for Sys<'_> {
 }
 
 impl Powertrain {
+    /// Can the powertrain (e.g. decoded from a saved state) be continued? Parameters valid, map
+    /// well-formed, state and time finite, integrator for this system.
+    pub fn check(&self) -> Result<(), String> {
+        self.params.validate()?;
+        self.map.check()?;
+        if !self.time.is_finite() || self.x.iter().any(|x| !x.is_finite()) {
+            return Err("powertrain state or time is not finite".to_owned());
+        }
+        self.solver.check(N_STATES, 2)
+    }
+
     /// A powertrain with validated parameters, in the steady initial state for default inputs.
     pub fn new(params: PowertrainParams, map: EngineMap) -> Result<Self, String> {
         params.validate()?;

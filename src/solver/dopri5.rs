@@ -170,6 +170,22 @@ impl Dopri5 {
         self.h
     }
 
+    /// Is this integrator (e.g. decoded from a saved state) one for `dim` states and `n_events`
+    /// event functions, with usable settings? `integrate` assumes it.
+    pub fn check(&self, dim: usize, n_events: usize) -> Result<(), String> {
+        let vectors = self.k.iter().chain(&self.rcont).chain([&self.y1, &self.ytmp, &self.atol]);
+        if vectors.into_iter().any(|v| v.len() != dim) || [&self.g_old, &self.g_new, &self.g_tmp].iter().any(|g| g.len() != n_events) {
+            return Err(format!("integrator workspace is not for {dim} states and {n_events} event functions"));
+        }
+        let positive = |x: f64| x > 0.0 && !x.is_nan();
+        if !(self.rtol.is_finite() && positive(self.rtol) && positive(self.h_max) && self.h.is_finite() && self.h >= 0.0 && self.err_old.is_finite())
+            || self.atol.iter().any(|a| !(a.is_finite() && *a > 0.0))
+        {
+            return Err("integrator settings (tolerances, step size) are not finite and positive".to_owned());
+        }
+        Ok(())
+    }
+
     fn dim(&self) -> usize {
         self.y1.len()
     }

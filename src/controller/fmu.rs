@@ -227,3 +227,27 @@ impl Model for ShiftControllerFmu {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi2::model::NoLog;
+
+    /// Regression (found by tests/conformance_fuzz.rs): a decoded state whose sample clock is NaN
+    /// or far from the state's time made do_step loop without end; check_state refuses it.
+    #[test]
+    fn check_state_refuses_a_broken_sample_clock() {
+        let mut values = Values::from_start(&DESCRIPTION);
+        let mut m = ShiftControllerFmu::new(&InstanceContext { instance_name: "t".into(), resource_dir: None }).unwrap();
+        m.initialize(&mut values, 0.0, &mut NoLog).unwrap();
+        m.do_step(&mut values, 0.0, 0.01, &StepSettings { tolerance: 1e-7 }, &mut NoLog).unwrap();
+        assert_eq!(m.check_state(0.01), Ok(()));
+        let mut nan = m.clone();
+        nan.start_time = f64::NAN;
+        assert!(nan.check_state(0.01).unwrap_err().contains("next controller sample"));
+        let mut behind = m.clone();
+        behind.next_sample = 0;
+        assert!(behind.check_state(0.01).is_err(), "10 samples behind");
+        assert!(m.check_state(1e6).is_err(), "a time far from the clock");
+    }
+}

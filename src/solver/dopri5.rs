@@ -410,6 +410,22 @@ impl Dopri5 {
 mod tests {
     use super::*;
 
+    /// Regression (found by tests/conformance_fuzz.rs): a decoded integrator with a workspace
+    /// of the wrong length made `integrate` panic; `check` refuses it.
+    #[test]
+    fn check_refuses_a_foreign_workspace() {
+        let good = Dopri5::new(3, 2);
+        assert_eq!(good.check(3, 2), Ok(()));
+        assert!(good.check(4, 2).is_err());
+        assert!(good.check(3, 1).is_err());
+        let mut short = good.clone();
+        short.k[6].pop();
+        assert!(short.check(3, 2).is_err());
+        let mut nan = good.clone();
+        nan.h = f64::NAN;
+        assert!(nan.check(3, 2).is_err());
+    }
+
     /// Harmonic oscillator x'' = -w² x, with event g = x (crossing downward) and g2 = 1 - t.
     struct Osc {
         w: f64,

@@ -1,0 +1,145 @@
+//! Lifetime of the three real FMUs: 1000 instantiate/free cycles in one process with stable
+//! memory (resident set size); repeated dlopen/dlclose of the library by a C importer
+//! (tests/host/fmu_host.c, compiled here with the system C compiler) with stable memory;
+//! instances on several threads at once, bit-identical to a serial run. The leak checks under
+//! AddressSanitizer/LeakSanitizer and valgrind are on demand: scripts/sanitize.
+//! Writes results/conformance/lifetime.json.
+
+mod common;
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use common::*;
+use dct_fmu::fmi2::description::{Causality, ModelDescription, VarType};
+use dct_fmu::fmi2::ffi::fmi2Status::*;
+
+fn rss_kb() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").unwrap();
+    statm.split_whitespace().nth(1).unwrap().parse::<u64>().unwrap() * 4
+}
+
+fn cycle(md: &'static ModelDescription, i: usize) {
+    let f = Fmu::new(md, &format!("cycle-{i}"));
+    assert!(f.init() <= fmi2Warning);
+    assert!(f.run(3, 1e-3) <= fmi2Warning);
+    let bytes = f.state_bytes();
+    let (status, s) = f.deserialize(&bytes);
+    assert_eq!(status, fmi2OK);
+    assert_eq!(f.set_state(s), fmi2OK);
+    assert_eq!(f.free_state(s), fmi2OK);
+    assert_eq!(f.enter(), fmi2Error, "an illegal call, logged");
+    assert_eq!(f.terminate(), fmi2OK);
+}
+
+#[test]
+fn thousand_instantiate_free_cycles_with_stable_memory() {
+    let mut summary = Vec::new();
+    for md in models() {
+        for i in 0..100 {
+            cycle(md, i);
+        }
+        let before = rss_kb();
+        for i in 100..1000 {
+            cycle(md, i);
+        }
+        let growth = rss_kb().saturating_sub(before);
+        // A leak of one small allocation per cycle would be ≥ 900 × 64 B ≈ 56 kB; the allocator's
+        // own slack is far below 1 MB.
+        assert!(growth < 1024, "{}: RSS grew by {growth} kB over 900 cycles", md.model_name);
+        summary.push((md.model_identifier, vec![("instantiate_free_cycles", 1000), ("rss_growth_kb", growth)]));
+    }
+    write_summary("lifetime_cycles", &summary);
+}
+
+/// A deterministic input programme: every Real input swept through a sine within its range
+/// around its start value.
+fn trace(md: &'static ModelDescription, name: &str) -> Vec<Vec<String>> {
+    let f = Fmu::new(md, name);
+    assert!(f.init() <= fmi2Warning);
+    let inputs: Vec<_> = with_causality(md, Causality::Input).filter(|v| v.var_type == VarType::Real).collect();
+    let mut out = Vec::new();
+    let mut t = 0.0;
+    for k in 0..200 {
+        for (j, v) in inputs.iter().enumerate() {
+            let start = match v.start {
+                dct_fmu::fmi2::description::Start::Real(x) => x,
+                _ => 0.0,
+            };
+            let wave = 0.5 + 0.5 * ((k as f64) * 0.05 + j as f64).sin();
+            let x = match (v.min, v.max) {
+                (Some(lo), Some(hi)) if hi - lo < 1e6 => lo + (hi - lo) * wave,
+                _ => start * (0.5 + wave),
+            };
+            assert!(f.set_real(v.value_reference, x) <= fmi2Warning, "{:?}", f.records());
+        }
+        assert!(f.step(t, 1e-3) <= fmi2Warning, "{:?}", f.records());
+        t += 1e-3;
+        if k % 20 == 19 {
+            out.push(f.snapshot_values());
+        }
+    }
+    out
+}
+
+#[test]
+fn instances_on_several_threads_are_bit_identical_to_serial_runs() {
+    let serial: Vec<_> = models().map(|md| trace(md, "serial")).collect();
+    // Every model twice at once: six instances on six threads.
+    let parallel: Vec<Vec<Vec<Vec<String>>>> = std::thread::scope(|scope| {
+        let handles: Vec<Vec<_>> =
+            models().map(|md| (0..2).map(|i| scope.spawn(move || trace(md, &format!("thread-{i}")))).collect()).collect();
+        handles.into_iter().map(|hs| hs.into_iter().map(|h| h.join().unwrap()).collect()).collect()
+    });
+    let mut summary = Vec::new();
+    for ((md, serial), parallel) in models().zip(&serial).zip(&parallel) {
+        for p in parallel {
+            assert_eq!(p, serial, "{}: a threaded run differs from the serial one", md.model_name);
+        }
+        summary.push((md.model_identifier, vec![("threads", parallel.len() as u64), ("compared_values", (serial.len() * serial[0].len()) as u64)]));
+    }
+    write_summary("lifetime_threads", &summary);
+}
+
+fn library() -> PathBuf {
+    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(REPO).join("target"));
+    let target = if target.is_absolute() { target } else { PathBuf::from(REPO).join(target) };
+    target.join("release").join("libdct_fmu.so")
+}
+
+#[test]
+#[cfg(target_os = "linux")]
+fn repeated_dlopen_dlclose_by_a_c_importer_with_stable_memory() {
+    let lib = library();
+    assert!(lib.is_file(), "{} missing: run `cargo run --release --bin package` first", lib.display());
+    let dir = tempfile::tempdir().unwrap();
+    let host = dir.path().join("fmu_host");
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let built = Command::new(&cc)
+        .args(["-O1", "-Wall", "-Werror", "-o"])
+        .arg(&host)
+        .arg(PathBuf::from(REPO).join("tests/host/fmu_host.c"))
+        .arg("-ldl")
+        .status()
+        .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
+    assert!(built.success());
+    let (loads, cycles) = (30u64, 20u64);
+    let mut summary = Vec::new();
+    for md in models() {
+        let out = Command::new(&host)
+            .arg(&lib)
+            .arg(md.guid)
+            .arg(resource_uri(md))
+            .args([loads.to_string(), cycles.to_string(), "5".into()])
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success() && stdout.ends_with("ok\n"), "{}: {stdout}\n{}", md.model_name, String::from_utf8_lossy(&out.stderr));
+        let rss: Vec<u64> = stdout.lines().filter_map(|l| l.strip_prefix("rss_kb ")).map(|l| l.split(' ').nth(1).unwrap().parse().unwrap()).collect();
+        assert_eq!(rss.len() as u64, loads);
+        let growth = rss[rss.len() - 1].saturating_sub(rss[4]);
+        assert!(growth < 1024, "{}: RSS grew by {growth} kB over {} loads: {rss:?}", md.model_name, loads - 5);
+        summary.push((md.model_identifier, vec![("dlopen_dlclose", loads), ("cycles_per_load", cycles), ("rss_growth_kb", growth)]));
+    }
+    write_summary("lifetime_dlopen", &summary);
+}

@@ -20,6 +20,7 @@ pub mod fmi2;
 pub mod generated;
 pub mod hydraulics;
 pub mod powertrain;
+pub mod reference;
 pub mod registry;
 pub mod solver;
 pub mod xml_tree;

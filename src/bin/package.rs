@@ -279,8 +279,18 @@ fn package(model: &Model, library: &Path, platform: &str, out: &Path) -> Result<
         }
     };
     let binary_path = format!("binaries/{platform}/{id}{}", std::env::consts::DLL_SUFFIX);
+    let description = dct_fmu::generated::ALL.iter().copied().find(|d| d.model_identifier == id.as_str()).expect("checked above");
+    let resource_dir = Path::new(REPO).join("resources").join(id);
+    let resource_uri = resource_dir.is_dir().then(|| format!("file://{}", resource_dir.display()));
+    let reference = dct_fmu::reference::generate(description, resource_uri.as_deref()).map_err(|e| format!("{id}: reference results: {e}"))?;
+    // FMI cross-check layout (modelica/fmi-cross-check), inside the FMU's documentation folder.
+    let mut reference_files = vec![(format!("documentation/{id}_ref.csv"), reference.ref_csv), (format!("documentation/{id}_ref.opt"), reference.opt)];
+    if let Some(inputs) = reference.in_csv {
+        reference_files.push((format!("documentation/{id}_in.csv"), inputs));
+    }
     let mut files_listed: Vec<String> = vec!["modelDescription.xml".into(), binary_path.clone()];
     files_listed.extend(resources.iter().map(|(p, _)| format!("resources/{p}")));
+    files_listed.extend(reference_files.iter().map(|(p, _)| p.clone()));
     let html = documentation::page(&model.root, summary.as_deref(), &files_listed);
 
     let mut entries = vec![
@@ -288,6 +298,7 @@ fn package(model: &Model, library: &Path, platform: &str, out: &Path) -> Result<
         Entry { path: binary_path, data: binary, mode: 0o755 },
         Entry { path: "documentation/index.html".into(), data: html.into_bytes(), mode: 0o644 },
     ];
+    entries.extend(reference_files.into_iter().map(|(path, text)| Entry { path, data: text.into_bytes(), mode: 0o644 }));
     let n_resources = resources.len();
     entries.extend(resources.into_iter().map(|(p, data)| Entry { path: format!("resources/{p}"), data, mode: 0o644 }));
     // resources/ is always there, so the resource location an importer passes exists.

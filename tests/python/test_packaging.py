@@ -16,6 +16,9 @@ def resource_files(repo, model):
 
 def expected_members(repo, model):
     files = [f"binaries/{platform}/{model}.so", "documentation/index.html", "modelDescription.xml"]
+    # Reference results in the FMI cross-check layout (test_reference_results.py); every model
+    # here has inputs, so each has an input file.
+    files += [f"documentation/{model}_{kind}" for kind in ("in.csv", "ref.csv", "ref.opt")]
     files += [f"resources/{r}" for r in resource_files(repo, model)]
     folders = {"resources/"}
     for f in files:

@@ -1,0 +1,293 @@
+//! Reference results in the layout of the FMI cross-check rules (modelica/fmi-cross-check:
+//! `<Model>_ref.csv`, `<Model>_in.csv`, `<Model>_ref.opt`), computed by running the model through
+//! this crate's own exported FMI functions exactly the way fmpy's `simulate_fmu` drives a
+//! co-simulation FMU: fmi2SetupExperiment with the tolerance of the .opt file, the inputs at the
+//! start time applied in initialization mode, then at every communication point t_k = k·StepSize
+//! the inputs of the input file (continuous inputs linearly interpolated, discrete ones held),
+//! one fmi2DoStep, and every output recorded. The packager writes the files into each FMU's
+//! `documentation/` folder; tests/python/test_reference_results.py simulates the packaged FMU
+//! with fmpy from the same files and compares.
+//!
+//! One short scenario per model, chosen to cross events: the Powertrain a clutch handover
+//! (clutch 2 locks), the ClutchHydraulics a fast fill then a holding current (the spool hits its
+//! stops, the piston touches the plates), the ShiftController an upshift request with steady
+//! plant signals (it runs through its shift phases).
+
+use std::ffi::CString;
+use std::fmt::Write as _;
+use std::ptr::{null, null_mut};
+
+use crate::fmi2::description::{Causality, ModelDescription, VarType, Variability};
+use crate::fmi2::exports::*;
+use crate::fmi2::ffi::fmi2Status::*;
+use crate::fmi2::ffi::*;
+
+/// Experiment settings of the `_ref.opt` file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+    pub rel_tol: f64,
+}
+
+/// An input signal as breakpoints (time, value); discrete inputs hold, continuous ones are
+/// interpolated linearly (what fmpy's `Input` does with a cross-check input file).
+pub struct Signal {
+    pub name: &'static str,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The three files.
+pub struct Reference {
+    pub options: Options,
+    pub ref_csv: String,
+    /// None for a model without inputs.
+    pub in_csv: Option<String>,
+    pub opt: String,
+}
+
+/// A running instance without a logger (the reference run must not fail; a failing call is
+/// reported by its status).
+struct Run {
+    c: fmi2Component,
+    md: &'static ModelDescription,
+}
+
+impl Drop for Run {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+    }
+}
+
+fn check(status: fmi2Status, what: &str) -> Result<(), String> {
+    if status <= fmi2Warning {
+        Ok(())
+    } else {
+        Err(format!("{what} returned {}", status.name()))
+    }
+}
+
+impl Run {
+    fn new(md: &'static ModelDescription, resource_uri: Option<&str>, tolerance: f64) -> Result<Run, String> {
+        let callbacks =
+            fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: null_mut() };
+        let name = CString::new("reference").unwrap();
+        let guid = CString::new(md.guid).unwrap();
+        let uri = resource_uri.map(|u| CString::new(u).unwrap());
+        let c = unsafe {
+            fmi2Instantiate(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), uri.as_ref().map_or(null(), |u| u.as_ptr()), &callbacks, 0, 0)
+        };
+        if c.is_null() {
+            return Err(format!("{}: fmi2Instantiate failed", md.model_name));
+        }
+        let run = Run { c, md };
+        check(unsafe { fmi2SetupExperiment(c, fmi2True, tolerance, 0.0, fmi2False, 0.0) }, "fmi2SetupExperiment")?;
+        check(unsafe { fmi2EnterInitializationMode(c) }, "fmi2EnterInitializationMode")?;
+        Ok(run)
+    }
+
+    fn var(&self, name: &str) -> Result<&'static crate::fmi2::description::Variable, String> {
+        self.md.by_name(name).ok_or_else(|| format!("{} has no variable {name}", self.md.model_name))
+    }
+
+    fn get(&self, name: &str) -> Result<f64, String> {
+        let v = self.var(name)?;
+        let vr = v.value_reference;
+        let value = unsafe {
+            match v.var_type {
+                VarType::Real => {
+                    let mut x = 0.0;
+                    check(fmi2GetReal(self.c, &vr, 1, &mut x), name)?;
+                    x
+                }
+                VarType::Integer => {
+                    let mut x = 0;
+                    check(fmi2GetInteger(self.c, &vr, 1, &mut x), name)?;
+                    f64::from(x)
+                }
+                VarType::Boolean => {
+                    let mut x = 0;
+                    check(fmi2GetBoolean(self.c, &vr, 1, &mut x), name)?;
+                    f64::from(x != 0)
+                }
+                VarType::String => return Err(format!("{name} is a String")),
+            }
+        };
+        Ok(value)
+    }
+
+    fn set(&self, name: &str, x: f64) -> Result<(), String> {
+        let v = self.var(name)?;
+        let vr = v.value_reference;
+        let status = unsafe {
+            match v.var_type {
+                VarType::Real => fmi2SetReal(self.c, &vr, 1, &x),
+                VarType::Integer => fmi2SetInteger(self.c, &vr, 1, &(x as i32)),
+                VarType::Boolean => fmi2SetBoolean(self.c, &vr, 1, &((x != 0.0) as i32)),
+                VarType::String => return Err(format!("{name} is a String")),
+            }
+        };
+        check(status, name)
+    }
+}
+
+/// The value of `signal` at `t` as fmpy's `Input.interpolate` computes it (after an event).
+pub fn input_at(signal: &Signal, discrete: bool, t: f64) -> f64 {
+    let p = &signal.points;
+    let i0 = p.partition_point(|(ti, _)| *ti < t);
+    if i0 == 0 {
+        return p[0].1;
+    }
+    if i0 == p.len() {
+        return p[p.len() - 1].1;
+    }
+    if discrete {
+        let mut i = i0 - 1;
+        while i + 1 < p.len() && (p[i + 1].0 < t || is_close(t, p[i + 1].0)) {
+            i += 1;
+        }
+        return p[i].1;
+    }
+    let ((t0, v0), (t1, v1)) = (p[i0 - 1], p[i0]);
+    let w0 = (t1 - t) / (t1 - t0);
+    let w1 = 1.0 - w0;
+    w0 * v0 + w1 * v1
+}
+
+/// Python's math.isclose with its defaults (rel_tol 1e-9), as fmpy uses it.
+fn is_close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+/// The scenario of a model: options and input signals (from the model's own parameters, read in
+/// initialization mode of a probe instance).
+pub fn scenario(md: &'static ModelDescription, resource_uri: Option<&str>) -> Result<(Options, Vec<Signal>), String> {
+    let stop_time = if md.model_identifier == "Powertrain" { 1.0 } else { 0.4 };
+    let options = Options { start_time: 0.0, stop_time, step_size: 1e-3, rel_tol: 1e-6 };
+    let probe = Run::new(md, resource_uri, options.rel_tol)?;
+    let hold = |name: &'static str, value: f64| Signal { name, points: vec![(0.0, value)] };
+    let signals = match md.model_identifier {
+        // Clutch handover (MODEL.md §1.4): from 0.1 s clutch 1 releases over 50 ms while clutch 2
+        // applies to the clamp force of 300 N·m kinetic torque, T = n μ_D R_eff F; it locks at
+        // ≈ 0.52 s (and slips again while its capacity is marginal).
+        "Powertrain" => {
+            let f1 = probe.get("clutch1_clamp_force")?;
+            let f300 = 300.0 / (probe.get("friction_surfaces")? * probe.get("kinetic_friction_coefficient")? * probe.get("clutch_effective_radius")?);
+            vec![
+                Signal { name: "clutch1_clamp_force", points: vec![(0.0, f1), (0.1, f1), (0.15, 0.0)] },
+                // Like a shift controller, the full clamp force once clutch 2 has locked.
+                Signal { name: "clutch2_clamp_force", points: vec![(0.0, 0.0), (0.1, 0.0), (0.15, f300), (0.6, f300), (0.65, f1)] },
+                hold("throttle", probe.get("throttle")?),
+                hold("road_grade", probe.get("road_grade")?),
+            ]
+        }
+        // From the steady state at 0 A: at 10 ms a fast fill at the maximum current for 45 ms, then
+        // within one step down to the current whose static valve balance gives ≈ 6.7 bar
+        // (MODEL.md §2.2/§2.4).
+        "ClutchHydraulics" => {
+            let i_max = probe.get("max_current")?;
+            let i_hold = (6.7e5 * probe.get("feedback_area_difference")? + probe.get("spool_spring_preload")?) / probe.get("solenoid_force_gain")?;
+            vec![
+                Signal { name: "solenoid_current", points: vec![(0.0, 0.0), (0.009, 0.0), (0.01, i_max), (0.055, i_max), (0.056, i_hold)] },
+                hold("supply_pressure", probe.get("supply_pressure")?),
+            ]
+        }
+        // A steady 3rd-gear plant at 80 km/h (MODEL.md §1.10) and an upshift request at 50 ms.
+        "ShiftController" => {
+            let omega_t = 22.222 / 0.32;
+            vec![
+                hold("accelerator_pedal", probe.get("accelerator_pedal")?),
+                Signal { name: "requested_gear", points: vec![(0.0, 3.0), (0.05, 4.0)] },
+                hold("engine_speed", 4.443 * omega_t),
+                hold("drum_speed", 4.443 * omega_t),
+                hold("transmission_speed", omega_t),
+                hold("clutch1_pressure", 19.0e5),
+                hold("clutch2_pressure", 0.0),
+                hold("clutch1_torque_estimate", 180.0),
+                hold("clutch2_torque_estimate", 0.0),
+                hold("engine_torque", 207.0),
+                hold("clutch1_locked", 1.0),
+                hold("clutch2_locked", 0.0),
+            ]
+        }
+        other => return Err(format!("no reference scenario for {other}")),
+    };
+    Ok((options, signals))
+}
+
+fn number(x: f64) -> String {
+    format!("{x}")
+}
+
+/// Simulate the scenario and render the three files.
+pub fn generate(md: &'static ModelDescription, resource_uri: Option<&str>) -> Result<Reference, String> {
+    let (options, signals) = scenario(md, resource_uri)?;
+    let discrete: Vec<bool> = signals
+        .iter()
+        .map(|s| md.by_name(s.name).is_some_and(|v| matches!(v.variability, Variability::Discrete | Variability::Tunable)))
+        .collect();
+    let outputs: Vec<&'static str> = md.variables.iter().filter(|v| v.causality == Causality::Output && v.var_type != VarType::String).map(|v| v.name).collect();
+    let run = Run::new(md, resource_uri, options.rel_tol)?;
+    let apply = |t: f64| -> Result<(), String> {
+        for (s, d) in signals.iter().zip(&discrete) {
+            run.set(s.name, input_at(s, *d, t))?;
+        }
+        Ok(())
+    };
+    let mut csv = String::from("\"time\"");
+    for name in &outputs {
+        write!(csv, ",\"{name}\"").unwrap();
+    }
+    csv.push('\n');
+    let record = |csv: &mut String, t: f64| -> Result<(), String> {
+        csv.push_str(&number(t));
+        for name in &outputs {
+            csv.push(',');
+            csv.push_str(&number(run.get(name)?));
+        }
+        csv.push('\n');
+        Ok(())
+    };
+    apply(options.start_time)?;
+    check(unsafe { fmi2ExitInitializationMode(run.c) }, "fmi2ExitInitializationMode")?;
+    record(&mut csv, options.start_time)?;
+    let n = ((options.stop_time - options.start_time) / options.step_size).round() as usize;
+    let mut t = options.start_time;
+    for k in 0..n {
+        apply(t)?;
+        let next = options.start_time + (k + 1) as f64 * options.step_size;
+        check(unsafe { fmi2DoStep(run.c, t, next - t, fmi2True) }, &format!("fmi2DoStep at t = {t}"))?;
+        t = next;
+        record(&mut csv, t)?;
+    }
+    let in_csv = (!signals.is_empty()).then(|| {
+        // One row per breakpoint time of any signal, every signal evaluated there.
+        let mut times: Vec<f64> = signals.iter().flat_map(|s| s.points.iter().map(|p| p.0)).collect();
+        times.push(options.stop_time);
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let mut text = String::from("\"time\"");
+        for s in &signals {
+            write!(text, ",\"{}\"", s.name).unwrap();
+        }
+        text.push('\n');
+        for t in times {
+            text.push_str(&number(t));
+            for (s, d) in signals.iter().zip(&discrete) {
+                text.push(',');
+                text.push_str(&number(input_at(s, *d, t)));
+            }
+            text.push('\n');
+        }
+        text
+    });
+    let opt = format!(
+        "StartTime, {}\nStopTime, {}\nStepSize, {}\nRelTol, {}\n",
+        number(options.start_time),
+        number(options.stop_time),
+        number(options.step_size),
+        number(options.rel_tol)
+    );
+    Ok(Reference { options, ref_csv: csv, in_csv, opt })
+}

@@ -22,6 +22,8 @@ def main():
     m, b, r, e = load("matrix"), load("bad_inputs"), load("bad_references"), load("engine_map")
     fs, fz = load("fuzz_sequences"), load("fuzz_states")
     lc, ld, lt = load("lifetime_cycles"), load("lifetime_dlopen"), load("lifetime_threads")
+    # On demand only (scripts/sanitize); it fails on any finding, so a summary means 0.
+    sanitize = json.loads((RESULTS / "sanitize.json").read_text()) if (RESULTS / "sanitize.json").is_file() else {}
     rows = [
         ("states reached / calls checked (matrix)", lambda x: f"{m[x]['states']} / {m[x]['calls_checked']}"),
         ("bad values tried (refused by setter / by initialization / accepted)",
@@ -34,7 +36,9 @@ def main():
         ("instantiate/free cycles, RSS growth", lambda x: f"{lc[x]['instantiate_free_cycles']}, {lc[x]['rss_growth_kb']} kB"),
         ("dlopen/dlclose loads, RSS growth", lambda x: f"{ld[x]['dlopen_dlclose']}, {ld[x]['rss_growth_kb']} kB"),
         ("threaded runs bit-identical to serial", lambda x: f"{lt[x]['threads']} × {lt[x]['compared_values']} values"),
-        ("crashes / panics", lambda x: "0"),
+        ("crashes / panics (every test above fails on one)", lambda x: "0"),
+        ("ASan/UBSan errors, leaks (LSan + valgrind), scripts/sanitize",
+         lambda x: f"{sanitize[x]['asan_ubsan_errors']}, {sanitize[x]['leaks']}" if x in sanitize else "not run"),
     ]
     models = sorted(m)
     print("| | " + " | ".join(models) + " |")

@@ -7,7 +7,8 @@
  * initialize / STEPS steps / get+serialize+deserialize+free FMU state / terminate / free
  * cycles, then dlclose. Prints "rss_kb <load> <kB>" after each load and "ok" at the end; any
  * unexpected status is printed and ends the run with exit code 1. The logger formats with
- * vsnprintf, as a C importer does, and counts error messages. */
+ * vsnprintf, as a C importer does, and counts error messages. With FMU_HOST_LEAK=1 in the
+ * environment the first FMU state is never freed: the sanitizer self-test of scripts/sanitize. */
 #include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -61,6 +62,7 @@ int main(int argc, char **argv) {
     const char *path = argv[1], *guid = argv[2], *uri = argv[3];
     int loads = atoi(argv[4]), cycles = atoi(argv[5]), steps = atoi(argv[6]);
     fmi2CallbackFunctions callbacks = {logger, NULL, NULL, NULL, NULL};
+    int leak = getenv("FMU_HOST_LEAK") != NULL;
     for (int load = 0; load < loads; load++) {
         void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
         if (!lib) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 1; }
@@ -99,6 +101,7 @@ int main(int argc, char **argv) {
             free(bytes);
             CHECK(fmi2SetFMUstate(c, copy));
             CHECK(fmi2FreeFMUstate(c, &copy));
+            if (leak && load == 0 && cycle == 0) state = NULL; /* deliberately lost */
             CHECK(fmi2FreeFMUstate(c, &state));
             /* An illegal call and a bad argument: logged errors, nothing else. */
             if (fmi2EnterInitializationMode(c) != 3 || fmi2GetReal(c, NULL, 4, x) != 3) { fprintf(stderr, "not refused\n"); return 1; }

@@ -535,51 +535,58 @@ fn try_bytes(f: &Fmu, bytes: &[u8], n: &mut StateCounts, what: &str, must_reject
 fn structured<M: dct_fmu::fmi2::model::Model>(f: &Fmu, good: &[u8], rng: &mut Rng, n: &mut StateCounts) {
     let guid = f.md.guid;
     let base: Snapshot<M> = state::deserialize(guid, good).expect("a valid state decodes");
-    let mut variants: Vec<(String, Snapshot<M>)> = Vec::new();
+    // (what, snapshot, must be rejected): a state that cannot be an instance's (a phase no state
+    // has, non-finite times, step size or tolerance, a stop time before the start, a non-finite
+    // Real, vectors of the wrong length) must be refused; the others may be accepted but must be
+    // harmless.
+    let mut variants: Vec<(String, Snapshot<M>, bool)> = Vec::new();
     for phase in Phase::ALL {
         let mut s = base.clone();
         s.phase = phase;
-        variants.push((format!("phase {}", phase.name()), s));
+        let valid = matches!(phase, Phase::Instantiated | Phase::InitializationMode | Phase::StepComplete | Phase::Terminated);
+        variants.push((format!("phase {}", phase.name()), s, !valid));
     }
     for x in [f64::NAN, f64::INFINITY, -1.0, 1e300] {
+        let bad = !x.is_finite();
         let mut s = base.clone();
         s.time = x;
-        variants.push((format!("time {x}"), s));
+        variants.push((format!("time {x}"), s, bad));
         let mut s = base.clone();
         s.last_step_size = Some(x);
-        variants.push((format!("last step size {x}"), s));
+        variants.push((format!("last step size {x}"), s, bad || x <= 0.0));
         let mut s = base.clone();
         s.experiment.tolerance = x;
-        variants.push((format!("tolerance {x}"), s));
+        variants.push((format!("tolerance {x}"), s, bad || x <= 0.0));
         let mut s = base.clone();
         s.experiment.stop_time = Some(x);
-        variants.push((format!("stop time {x}"), s));
+        let before_start = x < s.experiment.start_time;
+        variants.push((format!("stop time {x}"), s, bad || before_start));
     }
     for _ in 0..8 {
         let mut s = base.clone();
         let i = rng.below(s.values.real.len());
-        s.values.real[i] = *rng.pick(&[f64::NAN, f64::INFINITY, -1e300]);
-        variants.push((format!("Real value #{i} non-finite"), s));
+        s.values.real[i] = *rng.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
+        variants.push((format!("Real value #{i} non-finite"), s, true));
         let mut s = base.clone();
         if !s.values.integer.is_empty() {
             let i = rng.below(s.values.integer.len());
             s.values.integer[i] = *rng.pick(&[i32::MIN, i32::MAX, -1]);
-            variants.push((format!("Integer value #{i} extreme"), s));
+            variants.push((format!("Integer value #{i} extreme"), s, false));
         }
     }
     let mut s = base.clone();
     s.values.real.push(0.0);
-    variants.push(("one Real too many".into(), s));
+    variants.push(("one Real too many".into(), s, true));
     let mut s = base.clone();
     s.values.boolean.clear();
-    variants.push(("no Booleans".into(), s));
+    variants.push(("no Booleans".into(), s, true));
     let mut s = base.clone();
     s.needs_initialize = !s.needs_initialize;
     s.needs_update = !s.needs_update;
-    variants.push(("lazy flags flipped".into(), s));
-    for (what, snapshot) in variants {
+    variants.push(("lazy flags flipped".into(), s, false));
+    for (what, snapshot, must_reject) in variants {
         let bytes = state::serialize(guid, &snapshot).unwrap();
-        try_bytes(f, &bytes, n, &format!("{}: structured: {what}", f.md.model_name), false);
+        try_bytes(f, &bytes, n, &format!("{}: structured: {what}", f.md.model_name), must_reject);
     }
 }
 

@@ -18,6 +18,29 @@ fn changes_state(f: Function) -> bool {
     matches!(f, EnterInitializationMode | ExitInitializationMode | Terminate | Reset | SetFMUstate | DoStep | SetupExperiment)
 }
 
+/// fmi2Get<Type> of every variable of that type (None for other functions).
+fn get_every_variable(f: Function, fmu: &Fmu) -> Option<dct_fmu::fmi2::ffi::fmi2Status> {
+    use dct_fmu::fmi2::description::VarType;
+    use dct_fmu::fmi2::exports::*;
+    let t = match f {
+        Function::GetReal => VarType::Real,
+        Function::GetInteger => VarType::Integer,
+        Function::GetBoolean => VarType::Boolean,
+        Function::GetString => VarType::String,
+        _ => return None,
+    };
+    let vrs: Vec<u32> = fmu.md.variables.iter().filter(|v| v.var_type == t).map(|v| v.value_reference).collect();
+    let n = vrs.len();
+    Some(unsafe {
+        match t {
+            VarType::Real => fmi2GetReal(fmu.c, vrs.as_ptr(), n, vec![0.0; n].as_mut_ptr()),
+            VarType::Integer => fmi2GetInteger(fmu.c, vrs.as_ptr(), n, vec![0; n].as_mut_ptr()),
+            VarType::Boolean => fmi2GetBoolean(fmu.c, vrs.as_ptr(), n, vec![0; n].as_mut_ptr()),
+            VarType::String => fmi2GetString(fmu.c, vrs.as_ptr(), n, vec![std::ptr::null(); n].as_mut_ptr()),
+        }
+    })
+}
+
 const STATES: [Phase; 6] = [Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete, Phase::StepFailed, Phase::Terminated, Phase::Error];
 
 #[test]
@@ -65,6 +88,14 @@ fn call_sequence_matrix_of_every_fmu() {
                         "{cell}: {message}"
                     );
                     refused += 1;
+                }
+                // The getters once more with every variable of their type: all values readable
+                // wherever the getter is allowed (in initializationMode this runs the lazy
+                // initialization), refused as a whole where it is not.
+                if let Some(status) = get_every_variable(f, &fmu) {
+                    let expected_ok = allowed && status <= fmi2Warning;
+                    assert!(expected_ok || (!allowed && status == fmi2Error), "{cell} (every variable): {status:?} {:?}", fmu.records());
+                    assert!(fmu.panics().is_empty(), "{cell}: {:?}", fmu.panics());
                 }
                 cells += 1;
                 if allowed && changes_state(f) {

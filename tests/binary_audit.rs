@@ -36,7 +36,7 @@ fn exported() -> BTreeSet<String> {
 }
 
 /// `NEEDED` entries, in order.
-pub fn needed() -> Vec<String> {
+fn needed() -> Vec<String> {
     tool("readelf", &["-d"])
         .lines()
         .filter(|l| l.contains("(NEEDED)"))

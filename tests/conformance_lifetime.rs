@@ -1,6 +1,7 @@
 //! Lifetime of the three real FMUs: 1000 instantiate/free cycles in one process with stable
 //! memory (resident set size); repeated dlopen/dlclose of the library by a C importer
-//! (tests/host/fmu_host.c, compiled here with the system C compiler) with stable memory;
+//! (tests/host/fmu_host.c, compiled here with the system C compiler) with stable memory, the
+//! library really unmapped after each dlclose;
 //! instances on several threads at once, bit-identical to a serial run. The leak checks under
 //! AddressSanitizer/LeakSanitizer and valgrind are on demand: scripts/sanitize.
 //! Writes results/conformance/lifetime.json.
@@ -137,6 +138,10 @@ fn repeated_dlopen_dlclose_by_a_c_importer_with_stable_memory() {
         assert!(out.status.success() && stdout.ends_with("ok\n"), "{}: {stdout}\n{}", md.model_name, String::from_utf8_lossy(&out.stderr));
         let rss: Vec<u64> = stdout.lines().filter_map(|l| l.strip_prefix("rss_kb ")).map(|l| l.split(' ').nth(1).unwrap().parse().unwrap()).collect();
         assert_eq!(rss.len() as u64, loads);
+        // dlclose really unmaps the library (nothing of it, e.g. a thread-local destructor,
+        // pins it in the process).
+        let unloaded = stdout.lines().filter(|l| l.starts_with("rss_kb ") && l.ends_with(" unloaded")).count() as u64;
+        assert_eq!(unloaded, loads, "{}: the library stayed loaded after dlclose: {stdout}", md.model_name);
         let growth = rss[rss.len() - 1].saturating_sub(rss[4]);
         assert!(growth < 1024, "{}: RSS grew by {growth} kB over {} loads: {rss:?}", md.model_name, loads - 5);
         summary.push((md.model_identifier, vec![("dlopen_dlclose", loads), ("cycles_per_load", cycles), ("rss_growth_kb", growth)]));

@@ -5,7 +5,8 @@
  *
  * loads LIBRARY with dlopen LOADS times; each time it runs CYCLES instantiate / setup /
  * initialize / STEPS steps / get+serialize+deserialize+free FMU state / terminate / free
- * cycles, then dlclose. Prints "rss_kb <load> <kB>" after each load and "ok" at the end; any
+ * cycles, then dlclose. Prints "rss_kb <load> <kB> unloaded|still-loaded" after each load and
+ * "ok" at the end; any
  * unexpected status is printed and ends the run with exit code 1. The logger formats with
  * vsnprintf, as a C importer does, and counts error messages. With FMU_HOST_LEAK=1 in the
  * environment the first FMU state is never freed: the sanitizer self-test of scripts/sanitize. */
@@ -110,7 +111,10 @@ int main(int argc, char **argv) {
             fmi2FreeInstance(c);
         }
         if (dlclose(lib) != 0) { fprintf(stderr, "dlclose: %s\n", dlerror()); return 1; }
-        printf("rss_kb %d %ld\n", load, rss_kb());
+        /* Really unmapped? RTLD_NOLOAD finds the library only if it is still loaded. */
+        void *still = dlopen(path, RTLD_NOW | RTLD_NOLOAD);
+        if (still) dlclose(still);
+        printf("rss_kb %d %ld %s\n", load, rss_kb(), still ? "still-loaded" : "unloaded");
         fflush(stdout);
     }
     if (errors != 2 * loads * cycles) { fprintf(stderr, "%d error messages, expected %d\n", errors, 2 * loads * cycles); return 1; }

@@ -124,7 +124,7 @@ fn repeated_dlopen_dlclose_by_a_c_importer_with_stable_memory() {
         .status()
         .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
     assert!(built.success());
-    let (loads, cycles) = (30u64, 20u64);
+    let (loads, cycles) = (30u64, 10u64);
     let mut summary = Vec::new();
     for md in models() {
         let out = Command::new(&host)

@@ -1,5 +1,6 @@
 """Command line: python -m dct simulate [CASE|all] [--step 1e-4] [--stop 3] [--set inst.param=value ...]
-[--out results/] [--controller other.fmu]
+[--out results/] [--controller other.fmu]; python -m dct sweep CASE --param inst.param=SPEC ... (sweep.py);
+python -m dct study gain|hydraulics (studies.py).
 
 Writes <out>/<case>.csv (time and every output of every instance, columns `instance.variable`),
 <out>/<case>.png (W2011 Figs. 10-13 style) and <out>/metrics.md (one table, every case run).
@@ -32,8 +33,17 @@ def main(argv=None):
                           "check it first: python -m dct.check_controller FMU --actuation ...)")
     sim.add_argument("--no-plot", action="store_true")
     sim.add_argument("--verbose", "-v", action="store_true", help="show the FMUs' log messages")
+    from . import studies, sweep
+
+    sweep.add_arguments(sub.add_parser("sweep", help="a parameter sweep of one case, serial or on Dask (docs/SWEEPS.md)"))
+    studies.add_arguments(sub.add_parser("study", help="the shipped sweep studies (docs/SWEEPS.md)"))
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
+    logging.basicConfig(level=logging.DEBUG if getattr(args, "verbose", False) else logging.WARNING,
+                        format="%(name)s: %(message)s")
+    if args.command == "sweep":
+        return sweep.main(args)
+    if args.command == "study":
+        return studies.main(args)
 
     from .metrics import markdown_table, shift_metrics
     from .runner import Runner, SimulationError, parse_set, simulate_case

@@ -575,3 +575,61 @@ def simulate_case(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, fm
             runner.close()
     res.info["case"] = case.name
     return res
+
+
+class _PooledFmuInstance(FmuInstance):
+    """An FmuInstance that ReusingRunner keeps between runs. At the end of Runner.run(), free()
+    does fmi2Reset instead of fmi2FreeInstance: the instance is back in the instantiated state with
+    every variable at its start value (FMI 2.0 §4.2.4), ready for the next run's parameters.
+    release() frees it for good. When the reset fails (an FMU in fmi2Fatal), `broken` is set and
+    the runner replaces the instance."""
+
+    broken = False
+
+    def free(self):
+        try:
+            self.slave.reset()
+        except Exception:  # noqa: BLE001  (fatal: this instance cannot be reused)
+            self.broken = True
+        self.terminated = False
+        self.messages.clear()
+
+    def release(self):
+        self.terminated = True  # reset or terminated: fmi2FreeInstance is allowed without terminate
+        FmuInstance.free(self)
+
+
+class ReusingRunner(Runner):
+    """A Runner that creates its FMU instances once and re-runs them after fmi2Reset (fmpy unloads
+    the shared library at fmi2FreeInstance, so a fresh instance per run reloads it). Each run sets
+    its own parameters on top of the start values fmi2Reset restored, so a run does not depend on
+    the runs before it: tests/python/test_sweep.py checks, bit for bit, that run B after run A
+    equals run B on fresh instances. Not thread-safe: one ReusingRunner per process or thread
+    (the sweep workers keep one per system in a module-level cache, dct/sweep.py)."""
+
+    def __init__(self, *args, **kwargs):
+        self._pool = {}
+        self.instances_created = 0
+        super().__init__(*args, **kwargs)
+
+    def _instances(self):
+        out = {}
+        for inst in self.system.instances:
+            if inst in self.components:  # Python stand-ins are cheap: a new one each run
+                out[inst] = self.components[inst].new_instance(inst)
+                continue
+            pooled = self._pool.get(inst)
+            if pooled is None or pooled.broken:
+                if pooled is not None:
+                    pooled.release()
+                pooled = self._pool[inst] = _PooledFmuInstance(inst, self.models[self._model_key[inst]],
+                                                               self.logging_on)
+                self.instances_created += 1
+            out[inst] = pooled
+        return out
+
+    def close(self):
+        for pooled in self._pool.values():
+            pooled.release()
+        self._pool = {}
+        super().close()

@@ -34,8 +34,9 @@ HYDRAULIC_PARAMETERS = ("solenoid_force_gain", "feedback_area_difference", "spoo
                         "spool_spring_stiffness", "piston_area", "return_spring_preload", "return_spring_stiffness",
                         "contact_travel", "plate_pack_stiffness", "clutch_dead_volume", "inlet_orifice_diameter",
                         "bulk_modulus", "supply_pressure")
-HYDRAULIC_METRICS = ("shift_duration", "torque_phase_duration", "inertia_phase_duration", "torque_hole_pct",
-                     "max_abs_jerk", "post_lockup_pp_wheel", "clutch1_friction_energy", "clutch2_friction_energy")
+HYDRAULIC_METRICS = ("shift_duration", "inertia_phase_duration", "torque_hole_pct", "max_abs_jerk",
+                     "post_lockup_pp_wheel", "offgoing_max_slip_before_torque_phase", "clutch1_friction_energy",
+                     "clutch2_friction_energy")
 CLUTCHES = ("clutch1_hydraulics", "clutch2_hydraulics")
 
 # name: (unit scale, unit, format)
@@ -45,6 +46,7 @@ UNITS = {
     "max_abs_jerk": (1, "m/s³", "{:.1f}"), "post_lockup_pp_wheel": (1, "rad/s²", "{:.2f}"),
     "post_lockup_pp_vehicle": (1, "m/s²", "{:.3f}"), "clutch1_friction_energy": (1, "J", "{:.0f}"),
     "clutch2_friction_energy": (1, "J", "{:.0f}"), "lock_chatter": (1, "", "{:.0f}"),
+    "offgoing_max_slip_before_torque_phase": (1, "rad/s", "{:.2f}"),
 }
 
 

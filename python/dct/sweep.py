@@ -21,7 +21,8 @@ Files in the output folder:
   journal.jsonl  one JSON line per finished run, appended and flushed as results arrive (a killed
                  sweep loses nothing); the resume reads it (the last line of a key wins);
   results.csv    the table: key, case, status, the parameters (blank = not set by the point),
-                 the metrics, timings (t_run, t_sim, t_metrics [s]), worker, error;
+                 the metrics, timings [s] (t_run: the whole run on the worker, t_cpu: its process
+                 CPU time, t_sim: the step loop, t_metrics), worker, error;
   sweep.png      metric vs parameter, a heat map per metric for a two-parameter grid.
 CSV, not Parquet: it needs no package (pyarrow is a ~40 MB wheel in CI's venv), a few thousand
 rows of ~40 columns are small, and floats are written in round-trip repr (exact).
@@ -61,7 +62,7 @@ from .system import CASES, REPO, SYSTEMS, case_parameters, fmu_path
 log = logging.getLogger("dct.sweep")
 
 #: Columns that measure time or place, not the model: excluded when runs are compared.
-TIMING_COLUMNS = ("wall_time", "real_time_factor", "t_run", "t_sim", "t_metrics", "worker")
+TIMING_COLUMNS = ("wall_time", "real_time_factor", "t_run", "t_cpu", "t_sim", "t_metrics", "worker")
 #: Metrics plotted by default.
 PLOT_METRICS = ("shift_duration", "inertia_phase_duration", "torque_hole_pct", "max_abs_jerk",
                 "post_lockup_pp_wheel", "post_lockup_pp_vehicle", "clutch1_friction_energy",
@@ -240,7 +241,7 @@ def run_task(task: Task) -> dict:
     from .metrics import shift_metrics
     from .runner import simulate_case
 
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     row = dict(key=task.key, case=task.case, status="ok", error="", point=task.point, metrics={})
     try:
         runner = _runner(CASES[task.case].system, task.fmu_dir)
@@ -253,6 +254,7 @@ def run_task(task: Task) -> dict:
         row["status"] = "error"
         row["error"] = f"{type(e).__name__}: {e}"
     row["t_run"] = time.perf_counter() - t0
+    row["t_cpu"] = time.process_time() - cpu0
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row
 
@@ -403,7 +405,7 @@ def dask_client(scheduler=None, workers=None):
     _worker_env()
     logging.getLogger("distributed").setLevel(logging.WARNING)  # the scheduler runs in this process
     n = workers or os.cpu_count() or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         yield client
 
@@ -416,7 +418,7 @@ def flatten(row, columns):
     for c in columns:
         out[c] = row["point"].get(c)
     out.update(row.get("metrics", {}))
-    for c in ("t_run", "t_sim", "t_metrics", "worker", "error"):
+    for c in ("t_run", "t_cpu", "t_sim", "t_metrics", "worker", "error"):
         out[c] = row.get(c, "")
     return out
 

@@ -1,0 +1,186 @@
+"""Benchmark of the sweep execution (not a test; run on demand, ideally on a quiet machine):
+
+    PYTHONPATH=python .venv/bin/python -m dct.sweep_bench [--points 16] [--repeat 3] [--full] [--workers 2]
+
+The same N points of the `balanced` case (torque_estimate_gain from 0.9 to 1.1), all in one
+invocation so that the ratios compare like with like:
+
+1. speed-up: a LocalCluster of 1 worker and one of W workers (processes, 1 thread each) are both
+   started and warmed up (one task per worker: FMUs extracted and instantiated) before any clock
+   runs; then the N points run on the 1-worker cluster, then on the W-worker one, `--repeat` times
+   alternately (so slow phases of a shared machine hit both). Reported: the speed-up from the
+   fastest repeat of each and from the medians, and each configuration's CPU share
+   (process CPU time / wall time of the runs on the workers: 1.0 on an idle machine, lower when
+   other processes take the cores).
+2. per-run cost outside the FMUs: serial runs on fresh instances (Runner) and on reused ones
+   (run_task: ReusingRunner, fmi2Reset between runs); one-step runs (stop = one communication
+   step) through run_task with every FMI call timed give the fixed cost of a run, split into the
+   time inside the FMUs (fmi2Reset, setup, parameters, initialization, read-back) and the Python
+   around it; the metrics (t_metrics of the full runs) and the Dask dispatch (wall x workers minus
+   the workers' busy time, per run) are added to that.
+Default scenario: shift command at 0.1 s, stop 0.95 s (as in tests/python/test_sweep.py);
+--full runs the 3 s reference scenario.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import statistics
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from . import sweep as sw
+from .runner import FmuInstance, Runner, simulate_case
+
+
+def _load():
+    return "load average %.2f/%.2f/%.2f" % os.getloadavg()
+
+
+def _warm(client, task):
+    addresses = list(client.scheduler_info()["workers"])
+    client.gather([client.submit(sw.run_task, task, key=f"warm-{i}-{time.time_ns()}", workers=[a], pure=False)
+                   for i, a in enumerate(addresses)])
+    return len(addresses)
+
+
+def _batch(tasks, client):
+    t0 = time.perf_counter()
+    rows = list(sw.execute(tasks, client))
+    return time.perf_counter() - t0, rows
+
+
+@contextlib.contextmanager
+def _timed_fmi_calls(acc):
+    """Adds the wall time of every FMI call (fmpy's wrapped calls and the runner's raw fast path)
+    to acc["fmu"] while active."""
+    from fmpy import fmi1
+
+    originals = {"call": fmi1._FMU._call}
+
+    def timed(fn):
+        def wrapper(*a, **k):
+            t = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                acc["fmu"] += time.perf_counter() - t
+        return wrapper
+
+    fmi1._FMU._call = timed(originals["call"])
+    for name in ("get_outputs", "set_inputs", "do_step"):
+        originals[name] = getattr(FmuInstance, name)
+        setattr(FmuInstance, name, timed(originals[name]))
+    try:
+        yield
+    finally:
+        fmi1._FMU._call = originals.pop("call")
+        for name, fn in originals.items():
+            setattr(FmuInstance, name, fn)
+
+
+def fixed_cost(task, n=10):
+    """(per-run wall, per-run time in FMI calls) of one-step runs of `task` on reused instances."""
+    one_step = sw.Task(task.key, task.case, task.point, task.overrides, task.step, task.step, task.fmu_dir)
+    sw.run_task(one_step)
+    acc = {"fmu": 0.0}
+    with _timed_fmi_calls(acc):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            row = sw.run_task(one_step)
+            if row["status"] != "ok":
+                raise RuntimeError(row["error"])
+        wall = time.perf_counter() - t0
+    return wall / n, acc["fmu"] / n
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m dct.sweep_bench", description=__doc__.split("\n\n")[0])
+    p.add_argument("--points", type=int, default=16)
+    p.add_argument("--repeat", type=int, default=3, help="alternate 1-worker and W-worker batches this often")
+    p.add_argument("--workers", type=int, default=2, help="workers of the parallel configuration (default 2)")
+    p.add_argument("--full", action="store_true", help="the 3 s reference scenario (shift at 2 s)")
+    args = p.parse_args(argv)
+    fixed, stop = ({}, 3.0) if args.full else ({"controller.shift_start_time": 0.1}, 0.95)
+    gains = [float(g) for g in np.linspace(0.9, 1.1, args.points)]
+    with tempfile.TemporaryDirectory() as tmp:
+        tasks = sw.Sweep("balanced", sw.design_grid({"controller.torque_estimate_gain": gains}), tmp, fixed=fixed,
+                         stop_time=stop).tasks
+    n = len(tasks)
+    print(f"{n} runs of balanced, stop {stop} s, step 1e-4 s; {os.cpu_count()} cores; {_load()}", flush=True)
+
+    # ---- 1. speed-up
+    W = args.workers
+    walls = {1: [], W: []}
+    rows = {1: [], W: []}
+    with sw.dask_client(workers=1) as c1, sw.dask_client(workers=W) as cw:
+        _warm(c1, tasks[0])
+        _warm(cw, tasks[0])
+        for r in range(args.repeat):
+            for w, client in ((1, c1), (W, cw)):
+                wall, got = _batch(tasks, client)
+                walls[w].append(wall)
+                rows[w].append(got)
+                print(f"  repeat {r + 1}: {w} worker{'s' if w > 1 else ''} {wall:.2f} s  ({_load()})", flush=True)
+    bad = [x for w in rows for batch in rows[w] for x in batch if x["status"] != "ok"]
+    if bad:
+        print(f"sweep_bench: {len(bad)} runs failed, e.g. {bad[0]['error']}", file=sys.stderr)
+        return 1
+
+    def cpu_share(w):
+        return statistics.median(sum(x["t_cpu"] for x in b) / sum(x["t_run"] for x in b) for b in rows[w])
+
+    def dispatch(w):  # per run: the workers' idle time within the batch
+        return statistics.median((wall * w - sum(x["t_run"] for x in b)) / n for wall, b in zip(walls[w], rows[w]))
+
+    # ---- 2. per-run cost
+    t0 = time.perf_counter()
+    with Runner("hydraulic") as runner:
+        for t in tasks:
+            simulate_case("balanced", t.overrides, stop_time=stop, runner=runner)
+    fresh = (time.perf_counter() - t0) / n
+    sw.run_task(tasks[0])
+    reused_wall, reused_rows = _batch(tasks, None)
+    reused = reused_wall / n
+    fixed_wall, fixed_fmu = fixed_cost(tasks[0])
+    sw.close_runners()
+    t_metrics = statistics.mean(x["t_metrics"] for x in reused_rows)
+    t_run = statistics.mean(x["t_run"] for x in reused_rows)
+    t_sim = statistics.mean(x["t_sim"] for x in reused_rows)
+
+    ms = 1e3
+    print()
+    print("| configuration | wall, fastest / median of repeats [s] | CPU share | dispatch per run [ms] |")
+    print("|---|---:|---:|---:|")
+    for w in (1, W):
+        print(f"| Dask LocalCluster, {w} worker{'s' if w > 1 else ''} | {min(walls[w]):.2f} / "
+              f"{statistics.median(walls[w]):.2f} | {cpu_share(w):.2f} | {ms * dispatch(w):.1f} |")
+    best, med = min(walls[1]) / min(walls[W]), statistics.median(walls[1]) / statistics.median(walls[W])
+    print(f"\nspeed-up {W} workers over 1: {best:.2f}x fastest repeats, {med:.2f}x medians "
+          f"(target >= 1.7x with 2 workers on 2 cores)")
+    outside = (fixed_wall - fixed_fmu) + t_metrics + dispatch(1)
+    print()
+    print("| per run (serial, this process) | ms |")
+    print("|---|---:|")
+    print(f"| whole run, fresh instances (Runner) | {ms * fresh:.1f} |")
+    print(f"| whole run, reused instances (run_task: ReusingRunner + metrics) | {ms * reused:.1f} |")
+    print(f"| of which the step loop (t_sim) | {ms * t_sim:.1f} |")
+    print(f"| fixed cost of a run (one-step run, reused instances) | {ms * fixed_wall:.1f} |")
+    print(f"| of which inside FMI calls (reset, setup, parameters, initialization, read-back) | {ms * fixed_fmu:.1f} |")
+    print(f"| of which Python around them (runner set-up, bind, parameter handling) | {ms * (fixed_wall - fixed_fmu):.1f} |")
+    print(f"| metrics (shift_metrics on the full result) | {ms * t_metrics:.1f} |")
+    print(f"| Dask dispatch (1 worker, median) | {ms * dispatch(1):.1f} |")
+    print(f"\nper-run overhead outside the FMUs (Python fixed cost + metrics + dispatch): {ms * outside:.1f} ms "
+          f"= {100 * outside / t_run:.1f} % of a {ms * t_run:.0f} ms run")
+    print(f"instance reuse: a run on reused instances takes {reused / fresh:.2f} of one on fresh instances")
+    print(f"machine: {_load()}; other processes share the cores: compare the CPU shares, rerun on a quiet machine")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -91,10 +91,7 @@ class ParameterSpace:
                     self.variables[f"{inst}.{v.name}"] = v
 
     def fmu_digest(self) -> str:
-        h = hashlib.sha256()
-        for model in sorted(self.files):
-            h.update(model.encode() + b"\0" + hashlib.sha256(self.files[model].read_bytes()).digest())
-        return h.hexdigest()
+        return fmu_digest(self.files)
 
     def variable(self, name):
         try:
@@ -131,6 +128,14 @@ class ParameterSpace:
         if name in params:
             return float(params[name])
         return float(self.variable(name).start)
+
+
+def fmu_digest(files: dict) -> str:
+    """SHA-256 over {model: FMU path}: the identity of the FMUs a run used."""
+    h = hashlib.sha256()
+    for model in sorted(files):
+        h.update(model.encode() + b"\0" + hashlib.sha256(pathlib.Path(files[model]).read_bytes()).digest())
+    return h.hexdigest()
 
 
 def _expand(name):
@@ -211,29 +216,35 @@ class Task:
     stop_time: float
     step: float
     fmu_dir: str | None = None
+    fmus: str = ""         # fmu_digest of the client's FMUs: a worker with other FMUs refuses the task
 
 
-_RUNNERS: dict = {}  # (system, fmu_dir) -> ReusingRunner: this process's cache (see the module docstring)
+_RUNNERS: dict = {}  # (system, fmu_dir) -> (ReusingRunner, fmu_digest): this process's cache (module docstring)
 
 
-def _runner(system, fmu_dir):
+def _runner(system, fmu_dir, digest=""):
     from .runner import ReusingRunner
 
     key = (system, None if fmu_dir is None else str(fmu_dir))
     if key not in _RUNNERS:
-        _RUNNERS[key] = ReusingRunner(system, fmu_dir=fmu_dir)
-    return _RUNNERS[key]
+        runner = ReusingRunner(system, fmu_dir=fmu_dir)
+        _RUNNERS[key] = (runner, fmu_digest({m.identifier: m.path for m in runner.models.values()}))
+    runner, have = _RUNNERS[key]
+    if digest and have != digest:
+        raise RuntimeError(f"this worker's FMUs ({', '.join(str(m.path) for m in runner.models.values())}) "
+                           f"differ from the client's (SHA-256 {have[:12]} against {digest[:12]})")
+    return runner
 
 
 def close_runners():
     """Frees this process's cached runners (their instances and extracted FMUs)."""
     while _RUNNERS:
-        _RUNNERS.popitem()[1].close()
+        _RUNNERS.popitem()[1][0].close()
 
 
 def cache_info():
     """{"system fmu_dir": instances created} of this process's cache (to check FMUs load once)."""
-    return {f"{s} {d}": r.instances_created for (s, d), r in _RUNNERS.items()}
+    return {f"{s} {d}": r.instances_created for (s, d), (r, _) in _RUNNERS.items()}
 
 
 def run_task(task: Task) -> dict:
@@ -244,7 +255,7 @@ def run_task(task: Task) -> dict:
     t0, cpu0 = time.perf_counter(), time.process_time()
     row = dict(key=task.key, case=task.case, status="ok", error="", point=task.point, metrics={})
     try:
-        runner = _runner(CASES[task.case].system, task.fmu_dir)
+        runner = _runner(CASES[task.case].system, task.fmu_dir, task.fmus)
         res = simulate_case(task.case, task.overrides, stop_time=task.stop_time, step=task.step, runner=runner)
         t1 = time.perf_counter()
         row["metrics"] = shift_metrics(res)
@@ -295,7 +306,7 @@ class Sweep:
                 continue
             seen.add(key)
             self.tasks.append(Task(key, self.case, p, overrides, self.stop_time, self.step,
-                                   None if self.fmu_dir is None else str(self.fmu_dir)))
+                                   None if self.fmu_dir is None else str(self.fmu_dir), digest))
 
     @property
     def journal(self):

@@ -86,7 +86,7 @@ def _timed_fmi_calls(acc):
 
 def fixed_cost(task, n=10):
     """(per-run wall, per-run time in FMI calls) of one-step runs of `task` on reused instances."""
-    one_step = sw.Task(task.key, task.case, task.point, task.overrides, task.step, task.step, task.fmu_dir)
+    one_step = sw.Task(task.key, task.case, task.point, task.overrides, task.step, task.step, task.fmu_dir, task.fmus)
     sw.run_task(one_step)
     acc = {"fmu": 0.0}
     with _timed_fmi_calls(acc):

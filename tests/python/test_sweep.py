@@ -207,3 +207,17 @@ def test_command_line_writes_table_and_heat_map(tmp_path):
     bad = subprocess.run(cmd[:-4] + ["--param", "powertrain.nonexistent=1,2", "--out", str(tmp_path / "x")],
                          env=env, capture_output=True, text=True, cwd=REPO)
     assert bad.returncode == 2 and "not a parameter or input" in bad.stderr
+
+
+def test_a_worker_with_other_fmus_refuses_the_task(serial):
+    """The key holds the client's FMU hashes; a worker whose FMUs differ (a cluster node with a
+    stale build) records an error instead of results under that key."""
+    import dataclasses
+
+    task = dataclasses.replace(serial[1].tasks[0], fmus="0" * 64)
+    try:
+        row = sw.run_task(task)
+    finally:
+        sw.close_runners()
+    assert row["status"] == "error" and "differ from the client's" in row["error"]
+    assert serial[1].tasks[0].fmus == sw.ParameterSpace("hydraulic").fmu_digest()

@@ -17,7 +17,8 @@ invocation so that the ratios compare like with like:
    step) through run_task with every FMI call timed give the fixed cost of a run, split into the
    time inside the FMUs (fmi2Reset, setup, parameters, initialization, read-back) and the Python
    around it; the metrics (t_metrics of the full runs) and the Dask dispatch (wall x workers minus
-   the workers' busy time, per run) are added to that.
+   the workers' busy time, per run: scheduling latency and the batch's tail, when one worker
+   waits for the other's last run) are added to that. Fresh and reused runs alternate run by run.
 Default scenario: shift command at 0.1 s, stop 0.95 s (as in tests/python/test_sweep.py);
 --full runs the 3 s reference scenario.
 """
@@ -139,14 +140,17 @@ def main(argv=None):
         return statistics.median((wall * w - sum(x["t_run"] for x in b)) / n for wall, b in zip(walls[w], rows[w]))
 
     # ---- 2. per-run cost
-    t0 = time.perf_counter()
+    # fresh and reused instances alternately, run by run (a load change hits both)
+    sw.run_task(tasks[0])
+    fresh_times, reused_rows = [], []
     with Runner("hydraulic") as runner:
         for t in tasks:
+            t0 = time.perf_counter()
             simulate_case("balanced", t.overrides, stop_time=stop, runner=runner)
-    fresh = (time.perf_counter() - t0) / n
-    sw.run_task(tasks[0])
-    reused_wall, reused_rows = _batch(tasks, None)
-    reused = reused_wall / n
+            fresh_times.append(time.perf_counter() - t0)
+            reused_rows.append(sw.run_task(t))
+    fresh = statistics.mean(fresh_times)
+    reused = statistics.mean(x["t_run"] for x in reused_rows)
     fixed_wall, fixed_fmu = fixed_cost(tasks[0])
     sw.close_runners()
     t_metrics = statistics.mean(x["t_metrics"] for x in reused_rows)
@@ -167,7 +171,7 @@ def main(argv=None):
     print()
     print("| per run (serial, this process) | ms |")
     print("|---|---:|")
-    print(f"| whole run, fresh instances (Runner) | {ms * fresh:.1f} |")
+    print(f"| whole run, fresh instances (Runner, no metrics) | {ms * fresh:.1f} |")
     print(f"| whole run, reused instances (run_task: ReusingRunner + metrics) | {ms * reused:.1f} |")
     print(f"| of which the step loop (t_sim) | {ms * t_sim:.1f} |")
     print(f"| fixed cost of a run (one-step run, reused instances) | {ms * fixed_wall:.1f} |")
@@ -177,7 +181,8 @@ def main(argv=None):
     print(f"| Dask dispatch (1 worker, median) | {ms * dispatch(1):.1f} |")
     print(f"\nper-run overhead outside the FMUs (Python fixed cost + metrics + dispatch): {ms * outside:.1f} ms "
           f"= {100 * outside / t_run:.1f} % of a {ms * t_run:.0f} ms run")
-    print(f"instance reuse: a run on reused instances takes {reused / fresh:.2f} of one on fresh instances")
+    print(f"instance reuse: a run on reused instances takes {(reused - t_metrics) / fresh:.3f} of one on fresh "
+          f"instances ({ms * (fresh - reused + t_metrics):.1f} ms less per run)")
     print(f"machine: {_load()}; other processes share the cores: compare the CPU shares, rerun on a quiet machine")
     return 0
 

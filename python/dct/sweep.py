@@ -415,7 +415,7 @@ def dask_client(scheduler=None, workers=None):
         return
     _worker_env()
     logging.getLogger("distributed").setLevel(logging.WARNING)  # the scheduler runs in this process
-    n = workers or os.cpu_count() or 1
+    n = workers or (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()) or 1
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         yield client

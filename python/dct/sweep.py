@@ -27,9 +27,11 @@ Files in the output folder:
 CSV, not Parquet: it needs no package (pyarrow is a ~40 MB wheel in CI's venv), a few thousand
 rows of ~40 columns are small, and floats are written in round-trip repr (exact).
 
-A failed run (an FMU error, a value outside [min, max], a non-converging initialization, a worker
-that died) becomes a row with status "error" and the message; the sweep goes on. Failed points
-count as finished (a deterministic failure would fail again); `retry_failed` runs them again.
+A failed run (an FMU error, a value outside [min, max], a non-converging initialization) becomes
+a row with status "error" and the message; the sweep goes on. Failed points count as finished (a
+deterministic failure would fail again); `retry_failed` runs them again. A run the cluster lost
+(its worker died, the connection broke, the scheduler could not unpickle the task) is a row with
+status "lost" and the error, and runs again at the next invocation.
 
 Execution. `run_task` is what a worker runs. Each worker process keeps one ReusingRunner per
 (system, FMU folder) in the module-level cache _RUNNERS: the FMUs are extracted and instantiated
@@ -327,14 +329,19 @@ class Sweep:
                         rows[row["key"]] = row
         return rows
 
+    def pending(self, retry_failed=False, done=None) -> list[Task]:
+        """The tasks to run: never run, lost by the cluster, or (retry_failed) failed."""
+        done = self.finished() if done is None else done
+        return [t for t in self.tasks if t.key not in done or done[t.key]["status"] == "lost"
+                or (retry_failed and done[t.key]["status"] != "ok")]
+
     def run(self, client=None, progress=True, retry_failed=False) -> list[dict]:
         """Runs the points not finished yet (serially when `client` is None, else on the Dask
         client), appends them to the journal, writes results.csv; returns this sweep's rows in
         design order (points that did not finish, e.g. after Ctrl-C, are missing)."""
         self.out.mkdir(parents=True, exist_ok=True)
         done = self.finished()
-        todo = [t for t in self.tasks
-                if t.key not in done or (retry_failed and done[t.key]["status"] != "ok")]
+        todo = self.pending(retry_failed, done)
         self.computed = 0
         if todo:
             log.info("%d of %d points to run (%d finished before)", len(todo), len(self.tasks), len(self.tasks) - len(todo))
@@ -347,7 +354,8 @@ class Sweep:
                     self.computed += 1
                     bar.update(1)
                     if row["status"] != "ok":
-                        bar.write(f"sweep: point {row['point']} failed: {row['error'].splitlines()[0]}", file=sys.stderr)
+                        bar.write(f"sweep: point {row['point']} {'failed' if row['status'] == 'error' else 'lost'}: "
+                                  f"{row['error'].splitlines()[0]}", file=sys.stderr)
         finally:
             rows = [done[t.key] for t in self.tasks if t.key in done]
             write_table(self.out / "results.csv", rows, self.columns)
@@ -382,8 +390,8 @@ def execute(tasks, client=None):
             t = futures[future]
             try:
                 row = future.result()
-            except Exception as e:  # noqa: BLE001  (KilledWorker, a lost connection...)
-                row = dict(key=t.key, case=t.case, status="error", error=f"{type(e).__name__}: {e}",
+            except Exception as e:  # noqa: BLE001  (KilledWorker, a lost connection, a scheduler that cannot unpickle...)
+                row = dict(key=t.key, case=t.case, status="lost", error=f"{type(e).__name__}: {e}",
                            point=t.point, metrics={})
             future.release()
             yield row
@@ -596,17 +604,18 @@ def run_sweep(sweep: Sweep, args):
             return sweep.run(None, progress=not args.no_progress, retry_failed=args.retry_failed)
         finally:
             close_runners()
-    todo = len(sweep.tasks) - len(sweep.finished().keys() & {t.key for t in sweep.tasks})
-    if todo == 0 and not args.retry_failed:  # nothing to run: no cluster to start
+    if not sweep.pending(args.retry_failed):  # nothing to run: no cluster to start
         return sweep.run(None, progress=False)
     with dask_client(args.scheduler, args.workers) as client:
         return sweep.run(client, progress=not args.no_progress, retry_failed=args.retry_failed)
 
 
 def summary(sweep, rows):
-    failed = sum(r["status"] != "ok" for r in rows)
+    failed = sum(r["status"] == "error" for r in rows)
+    lost = sum(r["status"] == "lost" for r in rows)
     return (f"sweep {sweep.case}: {len(rows)} of {len(sweep.tasks)} points in {sweep.out}/results.csv "
-            f"({sweep.computed} computed now, {len(rows) - sweep.computed} from before, {failed} failed)")
+            f"({sweep.computed} computed now, {len(rows) - sweep.computed} from before, {failed} failed"
+            + (f", {lost} lost by the cluster: they run again next time)" if lost else ")"))
 
 
 def main(args) -> int:

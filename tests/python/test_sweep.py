@@ -221,3 +221,20 @@ def test_a_worker_with_other_fmus_refuses_the_task(serial):
         sw.close_runners()
     assert row["status"] == "error" and "differ from the client's" in row["error"]
     assert serial[1].tasks[0].fmus == sw.ParameterSpace("hydraulic").fmu_digest()
+
+
+def test_points_the_cluster_lost_run_again(tmp_path):
+    """A row of status "lost" (the worker died, the scheduler could not unpickle the task: see
+    sweep.execute) is not a finished point, unlike a model error."""
+    s = new_sweep(tmp_path, {GAIN: [1.0, 10.5]})
+    lost = dict(key=s.tasks[0].key, case="balanced", status="lost", error="KilledWorker: ...", point=s.tasks[0].point,
+                metrics={})
+    failed = dict(lost, key=s.tasks[1].key, status="error", point=s.tasks[1].point)
+    s.journal.parent.mkdir(parents=True, exist_ok=True)
+    s.journal.write_text(json.dumps(lost) + "\n" + json.dumps(failed) + "\n")
+    assert [t.key for t in s.pending()] == [s.tasks[0].key]
+    try:
+        rows = s.run(None, progress=False)
+    finally:
+        sw.close_runners()
+    assert s.computed == 1 and [r["status"] for r in rows] == ["ok", "error"]

@@ -345,6 +345,13 @@ class Sweep:
         self.computed = 0
         if todo:
             log.info("%d of %d points to run (%d finished before)", len(todo), len(self.tasks), len(self.tasks) - len(todo))
+        if self.journal.is_file() and self.journal.stat().st_size:
+            with open(self.journal, "rb") as f:
+                f.seek(-1, os.SEEK_END)
+                cut = f.read(1) != b"\n"
+            if cut:  # a line cut by a kill: end it, so that the next row starts on a line of its own
+                with open(self.journal, "a") as f:
+                    f.write("\n")
         try:
             with open(self.journal, "a") as journal, _progress(len(todo), progress, self.case) as bar:
                 for row in execute(todo, client):
@@ -376,7 +383,8 @@ def _progress(total, enabled, desc):
 
 def execute(tasks, client=None):
     """Yields the row of each task as it finishes: in order in this process without a client,
-    in completion order on a Dask client. A task whose worker died is an error row."""
+    in completion order on a Dask client. A task the cluster lost (its worker died...) is a row
+    of status "lost"."""
     if client is None:
         for t in tasks:
             yield run_task(t)

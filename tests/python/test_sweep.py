@@ -151,6 +151,8 @@ def test_rerun_computes_nothing_and_extension_computes_only_new_points(serial):
     finally:
         sw.close_runners()
     assert more.computed == 2 and len(rows_more) == 10
+    assert new_sweep(out, {GAIN: [0.9, 1.0, 10.5, 1.1, 0.95], "controller.strategy": ["speed", "speed_torque"]}
+                     ).pending() == []  # the rows after the cut line are in the journal
     retry = new_sweep(out)
     try:
         retry.run(None, progress=False, retry_failed=True)

@@ -465,8 +465,23 @@ def write_table(path, rows, columns):
 
 
 def varying(rows, columns):
-    """The parameter columns that take more than one value among the rows."""
-    return [c for c in columns if len({json.dumps(r["point"].get(c)) for r in rows}) > 1]
+    """The parameter columns that take more than one value among the rows, less those equal to
+    an earlier one in every row (the second column of a linked axis a+b)."""
+    out = []
+    for c in columns:
+        values = [json.dumps(r["point"].get(c)) for r in rows]
+        if len(set(values)) > 1 and not any(values == [json.dumps(r["point"].get(o)) for r in rows] for o in out):
+            out.append(c)
+    return out
+
+
+def _is_grid(rows, var):
+    """Two parameters set in every row, every combination once: a full-factorial grid."""
+    if len(var) != 2 or any(r["point"].get(v) is None for r in rows for v in var):
+        return False
+    xs, ys = ({json.dumps(r["point"][v]) for r in rows} for v in var)
+    pairs = {(json.dumps(r["point"][var[0]]), json.dumps(r["point"][var[1]])) for r in rows}
+    return len(pairs) == len(rows) == len(xs) * len(ys)
 
 
 def plot(path, rows, columns, metrics=PLOT_METRICS, title=None):
@@ -481,8 +496,7 @@ def plot(path, rows, columns, metrics=PLOT_METRICS, title=None):
     var = varying(rows, columns) or columns[:1]
     ok = [r for r in rows if r["status"] == "ok"]
     metrics = [m for m in metrics if any(m in r["metrics"] for r in ok)] or list(PLOT_METRICS)
-    grid2 = len(var) == 2 and len(rows) == len({(json.dumps(r["point"].get(var[0])), json.dumps(r["point"].get(var[1])))
-                                                  for r in rows})
+    grid2 = _is_grid(rows, var)
     ncol = 2 if len(metrics) > 1 else 1
     nrow = math.ceil(len(metrics) / ncol)
     if len(var) == 1 or grid2:
@@ -527,6 +541,11 @@ def _curve(ax, rows, var, metric, line=True):
         ax.legend(fontsize=7)
     if labels:
         ax.set_xticks(range(len(labels)), labels)
+    else:
+        from matplotlib.ticker import MaxNLocator
+
+        ax.xaxis.set_major_locator(MaxNLocator(5))
+    ax.tick_params(labelsize=7)
     ax.set_xlabel(p, fontsize=8)
     ax.set_ylabel(metric, fontsize=8)
     ax.grid(True, alpha=0.3)

@@ -240,3 +240,17 @@ def test_points_the_cluster_lost_run_again(tmp_path):
     finally:
         sw.close_runners()
     assert s.computed == 1 and [r["status"] for r in rows] == ["ok", "error"]
+
+
+def test_plot_kind_follows_the_design():
+    def rows(points):
+        return [dict(point=p, status="ok", metrics={}) for p in points]
+
+    grid = rows(sw.design_grid({"a.x": [1, 2, 3], "b.y": [4, 5]}))
+    assert sw.varying(grid, ["a.x", "b.y"]) == ["a.x", "b.y"] and sw._is_grid(grid, ["a.x", "b.y"])
+    linked = rows(sw.design_grid({"a.x+b.x": [1, 2, 3]}))
+    assert sw.varying(linked, ["a.x", "b.x"]) == ["a.x"]  # one curve, not a diagonal heat map
+    partial = rows([{"a.x": 1, "b.y": 4}, {"a.x": 2}])  # a list design leaving b.y at its case value
+    assert not sw._is_grid(partial, ["a.x", "b.y"])
+    mc = rows(sw.design_monte_carlo({"a.x": ("uniform", 0, 1), "b.y": ("uniform", 0, 1)}, 4, seed=0))
+    assert not sw._is_grid(mc, ["a.x", "b.y"])

@@ -11,7 +11,11 @@ invocation so that the ratios compare like with like:
    alternately (so slow phases of a shared machine hit both). Reported: the speed-up from the
    fastest repeat of each and from the medians, and each configuration's CPU share
    (process CPU time / wall time of the runs on the workers: 1.0 on an idle machine, lower when
-   other processes take the cores).
+   other processes take the cores). On a loaded machine the wall-clock speed-up says more about
+   the other load than about the sweep, so the CPU time per run with 1 and with W workers is
+   reported too (their ratio is what concurrent runs cost each other: shared caches, memory
+   bandwidth, clock) and a projection for an idle machine, W (cpu_1 + d) / (cpu_W + d), with d the
+   1-worker dispatch time per run.
 2. per-run cost outside the FMUs: serial runs on fresh instances (Runner) and on reused ones
    (run_task: ReusingRunner, fmi2Reset between runs); one-step runs (stop = one communication
    step) through run_task with every FMI call timed give the fixed cost of a run, split into the
@@ -167,6 +171,15 @@ def main(argv=None):
     best, med = min(walls[1]) / min(walls[W]), statistics.median(walls[1]) / statistics.median(walls[W])
     print(f"\nspeed-up {W} workers over 1: {best:.2f}x fastest repeats, {med:.2f}x medians "
           f"(target >= 1.7x with 2 workers on 2 cores)")
+
+    def cpu_per_run(w):
+        return statistics.median(statistics.mean(x["t_cpu"] for x in b) for b in rows[w])
+
+    cpu1, cpuw = cpu_per_run(1), cpu_per_run(W)
+    projected = W * (cpu1 + dispatch(1)) / (cpuw + dispatch(1))
+    print(f"CPU time per run: {ms * cpu1:.0f} ms with 1 worker, {ms * cpuw:.0f} ms with {W} "
+          f"(x{cpuw / cpu1:.3f}: what {W} concurrent runs cost each other); projected speed-up on an idle "
+          f"machine, W (cpu_1 + dispatch_1) / (cpu_W + dispatch_1): {projected:.2f}x")
     outside = (fixed_wall - fixed_fmu) + t_metrics + dispatch(1)
     print()
     print("| per run (serial, this process) | ms |")
@@ -182,7 +195,7 @@ def main(argv=None):
     print(f"\nper-run overhead outside the FMUs (Python fixed cost + metrics + dispatch): {ms * outside:.1f} ms "
           f"= {100 * outside / t_run:.1f} % of a {ms * t_run:.0f} ms run")
     print(f"instance reuse: a run on reused instances takes {(reused - t_metrics) / fresh:.3f} of one on fresh "
-          f"instances ({ms * (fresh - reused + t_metrics):.1f} ms less per run)")
+          f"instances (difference {ms * (reused - t_metrics - fresh):+.1f} ms per run)")
     print(f"machine: {_load()}; other processes share the cores: compare the CPU shares, rerun on a quiet machine")
     return 0
 

@@ -104,6 +104,15 @@ def _raw(dll, name, argtypes):
     return f
 
 
+def output_variables(md):
+    """The outputs of a model description as (Real, Integer/Enumeration, Boolean) lists, each in
+    modelDescription order: the layout of an instance's outputs on the buses."""
+    outputs = [v for v in md.modelVariables if v.causality == "output"]
+    return ([v for v in outputs if v.type == "Real"],
+            [v for v in outputs if v.type in ("Integer", "Enumeration")],
+            [v for v in outputs if v.type == "Boolean"])
+
+
 class FmuInstance:
     """An FMU2Slave with a recording logger and the fast raw-ctypes step path."""
 
@@ -123,10 +132,8 @@ class FmuInstance:
 
         self._callbacks = Callbacks(logger)
         self._call("fmi2Instantiate", lambda: self.slave.instantiate(callbacks=self._callbacks.struct, loggingOn=logging_on))
+        self.out_real, self.out_int, self.out_bool = output_variables(model.md)
         self.outputs = [v for v in model.md.modelVariables if v.causality == "output"]
-        self.out_real = [v for v in self.outputs if v.type == "Real"]
-        self.out_int = [v for v in self.outputs if v.type in ("Integer", "Enumeration")]
-        self.out_bool = [v for v in self.outputs if v.type == "Boolean"]
         dll = self.slave.dll
         vp = POINTER(c_uint)
         self._f_set_real = _raw(dll, "fmi2SetReal", [c_void_p, vp, c_size_t, POINTER(c_double)])

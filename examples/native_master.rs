@@ -1,0 +1,513 @@
+//! A native (compiled) Gauss–Seidel co-simulation master: the same fixed-step scheme, order,
+//! connections and initialization as python/dct/runner.py, with no Python in the step loop.
+//! Not a test and not part of the FMUs: a measuring tool and the reference for "what a compiled
+//! importer gets".
+//!
+//! It executes a *plan* written by python/dct/native.py (which reads system.py, the cases and the
+//! packaged FMUs' modelDescriptions), so that the system definition exists once:
+//!
+//! ```text
+//! time <start> <stop> <step>
+//! instance <name> <shared library> <guid> <resource URI>      (in Gauss–Seidel order)
+//! param <instance index> r|i|b <value reference> <value>      (set in instantiated mode)
+//! out <instance index> r|i|b <value reference> <bus index>    (r: real bus; i, b: integer bus)
+//! in <instance index> r|i|b <value reference> <bus index>
+//! ```
+//!
+//! Usage: `native_master PLAN [--linked] [--result FILE] [--latency FILE] [--repeat N]`
+//! * default: every instance's shared library (binaries/linux64/<Model>.so of the extracted FMU)
+//!   is loaded with dlopen (libloading) and called through its C ABI;
+//! * `--linked`: the same C entry points, linked into this binary (dct_fmu's rlib) instead of
+//!   dlopen'd, so that the counting global allocator below sees the FMUs' allocations: the
+//!   report gives the number of heap allocations made inside fmi2DoStep (per instance);
+//! * `--result FILE`: the recorded rows (time, real bus, integer bus as f64; little endian), as
+//!   runner.py's Result.data;
+//! * `--latency FILE`: the wall time of every fmi2DoStep call, f64 seconds, one row per
+//!   communication step, one column per instance (Instant::now around each call, ~20 ns);
+//! * `--repeat N`: the whole run N times (new instances each time), the best wall time reported.
+//!
+//! Prints one line of `key=value` figures (wall time of the step loop, real-time factor,
+//! allocations inside fmi2DoStep) for python/dct/native.py.
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ffi::CString;
+use std::io::Write;
+use std::ptr::null_mut;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use dct_fmu::fmi2::exports;
+use dct_fmu::fmi2::ffi::*;
+
+/// Counts heap allocations (alloc, alloc_zeroed, realloc) of this process.
+struct CountingAllocator;
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.alloc(layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn allocations() -> u64 {
+    ALLOCATIONS.load(Ordering::Relaxed)
+}
+
+/// The FMI 2.0 entry points the master calls.
+#[derive(Clone, Copy)]
+struct Api {
+    instantiate: fmi2InstantiateTYPE,
+    free_instance: fmi2FreeInstanceTYPE,
+    setup_experiment: fmi2SetupExperimentTYPE,
+    enter_initialization_mode: fmi2EnterInitializationModeTYPE,
+    exit_initialization_mode: fmi2ExitInitializationModeTYPE,
+    terminate: fmi2TerminateTYPE,
+    get_real: fmi2GetRealTYPE,
+    get_integer: fmi2GetIntegerTYPE,
+    get_boolean: fmi2GetBooleanTYPE,
+    set_real: fmi2SetRealTYPE,
+    set_integer: fmi2SetIntegerTYPE,
+    set_boolean: fmi2SetBooleanTYPE,
+    do_step: fmi2DoStepTYPE,
+}
+
+impl Api {
+    fn linked() -> Api {
+        Api {
+            instantiate: exports::fmi2Instantiate,
+            free_instance: exports::fmi2FreeInstance,
+            setup_experiment: exports::fmi2SetupExperiment,
+            enter_initialization_mode: exports::fmi2EnterInitializationMode,
+            exit_initialization_mode: exports::fmi2ExitInitializationMode,
+            terminate: exports::fmi2Terminate,
+            get_real: exports::fmi2GetReal,
+            get_integer: exports::fmi2GetInteger,
+            get_boolean: exports::fmi2GetBoolean,
+            set_real: exports::fmi2SetReal,
+            set_integer: exports::fmi2SetInteger,
+            set_boolean: exports::fmi2SetBoolean,
+            do_step: exports::fmi2DoStep,
+        }
+    }
+
+    /// The entry points of a shared library; the library must outlive every use of the Api.
+    fn load(lib: &libloading::Library) -> Result<Api, String> {
+        unsafe fn sym<T: Copy>(lib: &libloading::Library, name: &str) -> Result<T, String> {
+            lib.get::<T>(name.as_bytes()).map(|s| *s).map_err(|e| format!("{name}: {e}"))
+        }
+        unsafe {
+            Ok(Api {
+                instantiate: sym(lib, "fmi2Instantiate")?,
+                free_instance: sym(lib, "fmi2FreeInstance")?,
+                setup_experiment: sym(lib, "fmi2SetupExperiment")?,
+                enter_initialization_mode: sym(lib, "fmi2EnterInitializationMode")?,
+                exit_initialization_mode: sym(lib, "fmi2ExitInitializationMode")?,
+                terminate: sym(lib, "fmi2Terminate")?,
+                get_real: sym(lib, "fmi2GetReal")?,
+                get_integer: sym(lib, "fmi2GetInteger")?,
+                get_boolean: sym(lib, "fmi2GetBoolean")?,
+                set_real: sym(lib, "fmi2SetReal")?,
+                set_integer: sym(lib, "fmi2SetInteger")?,
+                set_boolean: sym(lib, "fmi2SetBoolean")?,
+                do_step: sym(lib, "fmi2DoStep")?,
+            })
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Kind {
+    Real,
+    Integer,
+    Boolean,
+}
+
+fn kind(s: &str) -> Result<Kind, String> {
+    match s {
+        "r" => Ok(Kind::Real),
+        "i" => Ok(Kind::Integer),
+        "b" => Ok(Kind::Boolean),
+        _ => Err(format!("unknown variable kind '{s}' (r, i or b)")),
+    }
+}
+
+/// Value references of one kind of one instance and their places on the bus, in plan order.
+#[derive(Default, Clone)]
+struct Group {
+    vr: Vec<fmi2ValueReference>,
+    bus: Vec<usize>,
+}
+
+#[derive(Default, Clone)]
+struct InstancePlan {
+    name: String,
+    library: String,
+    guid: String,
+    resources: String,
+    params: Vec<(Kind, fmi2ValueReference, String)>,
+    outputs: [Group; 3],
+    inputs: [Group; 3],
+}
+
+struct Plan {
+    start: f64,
+    stop: f64,
+    step: f64,
+    instances: Vec<InstancePlan>,
+    n_real: usize,
+    n_int: usize,
+}
+
+fn parse_plan(text: &str) -> Result<Plan, String> {
+    let mut plan = Plan { start: 0.0, stop: 0.0, step: 0.0, instances: Vec::new(), n_real: 0, n_int: 0 };
+    for (n, line) in text.lines().enumerate() {
+        let f: Vec<&str> = line.split('\t').collect();
+        let bad = |what: &str| format!("plan line {}: {what}: {line:?}", n + 1);
+        let num = |s: &str| s.parse::<f64>().map_err(|_| bad("not a number"));
+        let index = |s: &str| s.parse::<usize>().map_err(|_| bad("not an index"));
+        match f.as_slice() {
+            [] | [""] => {}
+            ["time", start, stop, step] => {
+                (plan.start, plan.stop, plan.step) = (num(start)?, num(stop)?, num(step)?);
+            }
+            ["instance", name, library, guid, resources] => plan.instances.push(InstancePlan {
+                name: name.to_string(),
+                library: library.to_string(),
+                guid: guid.to_string(),
+                resources: resources.to_string(),
+                ..Default::default()
+            }),
+            [what @ ("param" | "out" | "in"), inst, k, vr, rest] => {
+                let i = index(inst)?;
+                let k = kind(k).map_err(|e| bad(&e))?;
+                let vr = vr.parse::<u32>().map_err(|_| bad("not a value reference"))?;
+                let inst = plan.instances.get_mut(i).ok_or_else(|| bad("no such instance"))?;
+                match *what {
+                    "param" => inst.params.push((k, vr, rest.to_string())),
+                    _ => {
+                        let bus = index(rest)?;
+                        let group = if *what == "out" { &mut inst.outputs[k as usize] } else { &mut inst.inputs[k as usize] };
+                        group.vr.push(vr);
+                        group.bus.push(bus);
+                        if *what == "out" {
+                            if k == Kind::Real {
+                                plan.n_real = plan.n_real.max(bus + 1);
+                            } else {
+                                plan.n_int = plan.n_int.max(bus + 1);
+                            }
+                        }
+                    }
+                }
+            }
+            _ => return Err(bad("unknown line")),
+        }
+    }
+    for inst in &plan.instances {
+        for g in &inst.outputs {
+            // one fmi2Get* per group writes straight into its slice of the bus (as runner.py)
+            if g.bus.windows(2).any(|w| w[1] != w[0] + 1) {
+                return Err(format!("{}: the outputs of one kind must be contiguous on the bus", inst.name));
+            }
+        }
+    }
+    if !(plan.step > 0.0) || plan.instances.is_empty() {
+        return Err("the plan needs a `time` line with a step > 0 and at least one instance".into());
+    }
+    Ok(plan)
+}
+
+/// One instantiated FMU with its input buffers.
+struct Instance {
+    name: String,
+    api: Api,
+    c: fmi2Component,
+    plan: InstancePlan,
+    real_in: Vec<f64>,
+    int_in: Vec<i32>,
+    bool_in: Vec<i32>,
+}
+
+fn check(status: fmi2Status, inst: &str, what: &str, t: f64) -> Result<(), String> {
+    if (status as i32) > (fmi2Status::fmi2Warning as i32) {
+        Err(format!("{inst} at t = {t}: {what} returned {status:?}"))
+    } else {
+        Ok(())
+    }
+}
+
+impl Instance {
+    fn new(api: Api, plan: &InstancePlan) -> Result<Instance, String> {
+        let name = CString::new(plan.name.as_str()).map_err(|e| e.to_string())?;
+        let guid = CString::new(plan.guid.as_str()).map_err(|e| e.to_string())?;
+        let resources = CString::new(plan.resources.as_str()).map_err(|e| e.to_string())?;
+        // No logger: a stable-Rust master cannot define the variadic callback; our FMUs accept
+        // NULL (they then log nothing). Nothing else differs from fmpy's call.
+        let callbacks =
+            fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: null_mut() };
+        let c = unsafe { (api.instantiate)(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), resources.as_ptr(), &callbacks, fmi2False, fmi2False) };
+        if c.is_null() {
+            return Err(format!("{}: fmi2Instantiate returned NULL", plan.name));
+        }
+        let n = |k: Kind| plan.inputs[k as usize].vr.len();
+        Ok(Instance {
+            name: plan.name.clone(),
+            api,
+            c,
+            plan: plan.clone(),
+            real_in: vec![0.0; n(Kind::Real)],
+            int_in: vec![0; n(Kind::Integer)],
+            bool_in: vec![0; n(Kind::Boolean)],
+        })
+    }
+
+    fn set_parameters(&mut self) -> Result<(), String> {
+        for (k, vr, value) in &self.plan.params {
+            let what = format!("setting parameter vr {vr} = {value}");
+            let status = unsafe {
+                match k {
+                    Kind::Real => {
+                        let v: f64 = value.parse().map_err(|_| what.clone())?;
+                        (self.api.set_real)(self.c, vr, 1, &v)
+                    }
+                    Kind::Integer => {
+                        let v: i32 = value.parse().map_err(|_| what.clone())?;
+                        (self.api.set_integer)(self.c, vr, 1, &v)
+                    }
+                    Kind::Boolean => {
+                        let v: i32 = value.parse().map_err(|_| what.clone())?;
+                        (self.api.set_boolean)(self.c, vr, 1, &v)
+                    }
+                }
+            };
+            check(status, &self.name, &what, 0.0)?;
+        }
+        Ok(())
+    }
+
+    /// Inputs gathered from the buses, one fmi2Set* per kind (runner.py FmuInstance.set_inputs).
+    #[inline]
+    fn set_inputs(&mut self, rbus: &[f64], ibus: &[i32], t: f64) -> Result<(), String> {
+        let [r, i, b] = &self.plan.inputs;
+        unsafe {
+            if !r.vr.is_empty() {
+                for (dst, &src) in self.real_in.iter_mut().zip(&r.bus) {
+                    *dst = rbus[src];
+                }
+                check((self.api.set_real)(self.c, r.vr.as_ptr(), r.vr.len(), self.real_in.as_ptr()), &self.name, "fmi2SetReal", t)?;
+            }
+            if !i.vr.is_empty() {
+                for (dst, &src) in self.int_in.iter_mut().zip(&i.bus) {
+                    *dst = ibus[src];
+                }
+                check((self.api.set_integer)(self.c, i.vr.as_ptr(), i.vr.len(), self.int_in.as_ptr()), &self.name, "fmi2SetInteger", t)?;
+            }
+            if !b.vr.is_empty() {
+                for (dst, &src) in self.bool_in.iter_mut().zip(&b.bus) {
+                    *dst = (ibus[src] != 0) as i32;
+                }
+                check((self.api.set_boolean)(self.c, b.vr.as_ptr(), b.vr.len(), self.bool_in.as_ptr()), &self.name, "fmi2SetBoolean", t)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Outputs straight into their slices of the buses.
+    #[inline]
+    fn get_outputs(&mut self, rbus: &mut [f64], ibus: &mut [i32], t: f64) -> Result<(), String> {
+        let [r, i, b] = &self.plan.outputs;
+        unsafe {
+            if let Some(&at) = r.bus.first() {
+                check((self.api.get_real)(self.c, r.vr.as_ptr(), r.vr.len(), rbus[at..].as_mut_ptr()), &self.name, "fmi2GetReal", t)?;
+            }
+            if let Some(&at) = i.bus.first() {
+                check((self.api.get_integer)(self.c, i.vr.as_ptr(), i.vr.len(), ibus[at..].as_mut_ptr()), &self.name, "fmi2GetInteger", t)?;
+            }
+            if let Some(&at) = b.bus.first() {
+                check((self.api.get_boolean)(self.c, b.vr.as_ptr(), b.vr.len(), ibus[at..].as_mut_ptr()), &self.name, "fmi2GetBoolean", t)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        unsafe { (self.api.free_instance)(self.c) }
+    }
+}
+
+struct Outcome {
+    wall: f64,
+    rows: Vec<f64>,
+    latency: Vec<f64>,
+    step_allocations: Vec<u64>,
+}
+
+/// One run of the plan: runner.py's Runner.run, operation for operation.
+fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, String> {
+    let (t0, h) = (plan.start, plan.step);
+    let n_steps = ((plan.stop - plan.start) / h).round() as usize;
+    let mut insts = Vec::new();
+    for (p, api) in plan.instances.iter().zip(apis) {
+        insts.push(Instance::new(*api, p)?);
+    }
+    let mut rbus = vec![0.0; plan.n_real];
+    let mut ibus = vec![0i32; plan.n_int];
+    for inst in &insts {
+        check(unsafe { (inst.api.setup_experiment)(inst.c, fmi2False, 0.0, t0, fmi2True, plan.stop) }, &inst.name, "fmi2SetupExperiment", t0)?;
+    }
+    for inst in &mut insts {
+        inst.set_parameters()?;
+    }
+    for inst in &insts {
+        check(unsafe { (inst.api.enter_initialization_mode)(inst.c) }, &inst.name, "fmi2EnterInitializationMode", t0)?;
+    }
+    for inst in &mut insts {
+        inst.get_outputs(&mut rbus, &mut ibus, t0)?;
+    }
+    let mut previous: Option<(Vec<f64>, Vec<i32>)> = None;
+    let mut converged = false;
+    for _ in 0..10 {
+        for inst in &mut insts {
+            inst.set_inputs(&rbus, &ibus, t0)?;
+            inst.get_outputs(&mut rbus, &mut ibus, t0)?;
+        }
+        // runner.py compares with np.array_equal(equal_nan=True): NaN equals NaN
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x == y || (x.is_nan() && y.is_nan()));
+        if let Some((r, i)) = &previous {
+            if same(r, &rbus) && *i == ibus {
+                converged = true;
+                break;
+            }
+        }
+        previous = Some((rbus.clone(), ibus.clone()));
+    }
+    if !converged {
+        return Err("initialization did not converge in 10 passes".into());
+    }
+    for inst in &insts {
+        check(unsafe { (inst.api.exit_initialization_mode)(inst.c) }, &inst.name, "fmi2ExitInitializationMode", t0)?;
+    }
+    for inst in &mut insts {
+        inst.get_outputs(&mut rbus, &mut ibus, t0)?;
+    }
+
+    let width = 1 + plan.n_real + plan.n_int;
+    let mut rows = vec![0.0; (n_steps + 1) * width];
+    let record = |row: &mut [f64], t: f64, rbus: &[f64], ibus: &[i32]| {
+        row[0] = t;
+        row[1..1 + rbus.len()].copy_from_slice(rbus);
+        for (dst, &v) in row[1 + rbus.len()..].iter_mut().zip(ibus) {
+            *dst = v as f64;
+        }
+    };
+    record(&mut rows[..width], t0, &rbus, &ibus);
+    let mut latency = if record_latency { vec![0.0; n_steps * insts.len()] } else { Vec::new() };
+    let mut step_allocations = vec![0u64; insts.len()];
+    let wall = Instant::now();
+    for k in 0..n_steps {
+        let t = t0 + k as f64 * h;
+        for (j, inst) in insts.iter_mut().enumerate() {
+            inst.set_inputs(&rbus, &ibus, t)?;
+            let before = allocations();
+            let status = if record_latency {
+                let start = Instant::now();
+                let s = unsafe { (inst.api.do_step)(inst.c, t, h, fmi2True) };
+                latency[k * step_allocations.len() + j] = start.elapsed().as_secs_f64();
+                s
+            } else {
+                unsafe { (inst.api.do_step)(inst.c, t, h, fmi2True) }
+            };
+            step_allocations[j] += allocations() - before;
+            check(status, &inst.name, "fmi2DoStep", t)?;
+            inst.get_outputs(&mut rbus, &mut ibus, t + h)?;
+        }
+        record(&mut rows[(k + 1) * width..(k + 2) * width], t0 + (k + 1) as f64 * h, &rbus, &ibus);
+    }
+    let wall = wall.elapsed().as_secs_f64();
+    for inst in &insts {
+        check(unsafe { (inst.api.terminate)(inst.c) }, &inst.name, "fmi2Terminate", plan.stop)?;
+    }
+    Ok(Outcome { wall, rows, latency, step_allocations })
+}
+
+fn write_f64(path: &str, data: &[f64]) -> Result<(), String> {
+    let mut bytes = Vec::with_capacity(data.len() * 8);
+    for v in data {
+        bytes.extend_from_slice(&v.to_le_bytes());
+    }
+    std::fs::File::create(path).and_then(|mut f| f.write_all(&bytes)).map_err(|e| format!("{path}: {e}"))
+}
+
+fn main_inner() -> Result<(), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: native_master PLAN [--linked] [--result FILE] [--latency FILE] [--repeat N]";
+    let plan_path = args.first().ok_or(usage)?;
+    let (mut linked, mut result, mut latency, mut repeat) = (false, None, None, 1usize);
+    let mut it = args[1..].iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--linked" => linked = true,
+            "--result" => result = Some(it.next().ok_or(usage)?.clone()),
+            "--latency" => latency = Some(it.next().ok_or(usage)?.clone()),
+            "--repeat" => repeat = it.next().and_then(|s| s.parse().ok()).filter(|&n| n >= 1).ok_or(usage)?,
+            _ => return Err(usage.into()),
+        }
+    }
+    let text = std::fs::read_to_string(plan_path).map_err(|e| format!("{plan_path}: {e}"))?;
+    let plan = parse_plan(&text)?;
+    let mut libraries = Vec::new(); // kept alive until the end of main
+    let mut apis = Vec::new();
+    for inst in &plan.instances {
+        if linked {
+            apis.push(Api::linked());
+        } else {
+            let lib = unsafe { libloading::Library::new(&inst.library) }.map_err(|e| format!("{}: {e}", inst.library))?;
+            apis.push(Api::load(&lib)?);
+            libraries.push(lib);
+        }
+    }
+    let mut best: Option<Outcome> = None;
+    for _ in 0..repeat {
+        let outcome = run(&plan, &apis, latency.is_some())?;
+        if best.as_ref().is_none_or(|b| outcome.wall < b.wall) {
+            best = Some(outcome);
+        }
+    }
+    let best = best.expect("repeat >= 1");
+    if let Some(path) = &result {
+        write_f64(path, &best.rows)?;
+    }
+    if let Some(path) = &latency {
+        write_f64(path, &best.latency)?;
+    }
+    let allocs: Vec<String> = plan.instances.iter().zip(&best.step_allocations).map(|(p, n)| format!("{}:{n}", p.name)).collect();
+    println!(
+        "wall={:.6e} real_time_factor={:.6e} linked={linked} do_step_allocations={}",
+        best.wall,
+        (plan.stop - plan.start) / best.wall,
+        if linked { allocs.join(",") } else { "unknown".into() }
+    );
+    Ok(())
+}
+
+fn main() {
+    if let Err(e) = main_inner() {
+        eprintln!("native_master: {e}");
+        std::process::exit(1);
+    }
+}

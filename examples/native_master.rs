@@ -355,6 +355,8 @@ struct Outcome {
     rows: Vec<f64>,
     latency: Vec<f64>,
     step_allocations: Vec<u64>,
+    /// Per instance: the fmi2DoStep calls that allocated, and the first few of their times.
+    allocating_steps: Vec<(u64, Vec<f64>)>,
 }
 
 /// One run of the plan: runner.py's Runner.run, operation for operation.
@@ -418,6 +420,7 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
     record(&mut rows[..width], t0, &rbus, &ibus);
     let mut latency = if record_latency { vec![0.0; n_steps * insts.len()] } else { Vec::new() };
     let mut step_allocations = vec![0u64; insts.len()];
+    let mut allocating_steps = vec![(0u64, Vec::with_capacity(5)); insts.len()];
     let wall = Instant::now();
     for k in 0..n_steps {
         let t = t0 + k as f64 * h;
@@ -432,7 +435,15 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
             } else {
                 unsafe { (inst.api.do_step)(inst.c, t, h, fmi2True) }
             };
-            step_allocations[j] += allocations() - before;
+            let allocated = allocations() - before;
+            if allocated > 0 {
+                step_allocations[j] += allocated;
+                let (n, times) = &mut allocating_steps[j];
+                *n += 1;
+                if times.len() < 400 {
+                    times.push(t);
+                }
+            }
             check(status, &inst.name, "fmi2DoStep", t)?;
             inst.get_outputs(&mut rbus, &mut ibus, t + h)?;
         }
@@ -442,7 +453,7 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
     for inst in &insts {
         check(unsafe { (inst.api.terminate)(inst.c) }, &inst.name, "fmi2Terminate", plan.stop)?;
     }
-    Ok(Outcome { wall, rows, latency, step_allocations })
+    Ok(Outcome { wall, rows, latency, step_allocations, allocating_steps })
 }
 
 fn write_f64(path: &str, data: &[f64]) -> Result<(), String> {
@@ -495,7 +506,16 @@ fn main_inner() -> Result<(), String> {
     if let Some(path) = &latency {
         write_f64(path, &best.latency)?;
     }
-    let allocs: Vec<String> = plan.instances.iter().zip(&best.step_allocations).map(|(p, n)| format!("{}:{n}", p.name)).collect();
+    // instance:allocations:calls that allocated:first times (s, '/'-separated)
+    let allocs: Vec<String> = plan
+        .instances
+        .iter()
+        .zip(best.step_allocations.iter().zip(&best.allocating_steps))
+        .map(|(p, (n, (calls, times)))| {
+            let times: Vec<String> = times.iter().map(|t| format!("{t}")).collect();
+            format!("{}:{n}:{calls}:{}", p.name, times.join("/"))
+        })
+        .collect();
     println!(
         "wall={:.6e} real_time_factor={:.6e} linked={linked} do_step_allocations={}",
         best.wall,

@@ -11,6 +11,7 @@
 //! * [`solver`]: integrators used inside fmi2DoStep.
 
 pub mod checks;
+mod clone_reuse;
 pub mod controller;
 pub mod fmi2;
 pub mod generated;

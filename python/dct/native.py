@@ -117,8 +117,11 @@ def simulate_native(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, 
             info["wall_time"] = float(info.pop("wall"))
             info["real_time_factor"] = float(info["real_time_factor"])
             if linked:
-                info["do_step_allocations"] = {k: int(n) for k, n in
-                                               (p.split(":") for p in info["do_step_allocations"].split(","))}
+                # instance:allocations:calls that allocated:first times
+                fields = [p.split(":") for p in info["do_step_allocations"].split(",")]
+                info["do_step_allocations"] = {f[0]: int(f[1]) for f in fields}
+                info["allocating_do_steps"] = {f[0]: int(f[2]) for f in fields}
+                info["first_allocating_times"] = {f[0]: [float(x) for x in f[3].split("/") if x] for f in fields}
             data = np.fromfile(tmp / "rows.f64", dtype="<f8").reshape(-1, len(names))
             if latency:
                 info["latency"] = np.fromfile(tmp / "latency.f64", dtype="<f8").reshape(data.shape[0] - 1, -1)

@@ -12,13 +12,14 @@ use crate::generated::shift_controller::{enums, var, DESCRIPTION};
 use crate::powertrain::EngineMap;
 
 /// The ShiftController FMU.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct ShiftControllerFmu {
     controller: Option<Controller>,
     start_time: f64,
     /// Index of the next sample: it is at start_time + next_sample · sample_period.
     next_sample: u64,
 }
+crate::clone_reuse::clone_reusing_buffers!(ShiftControllerFmu { controller, start_time, next_sample });
 
 impl ShiftControllerFmu {
     pub fn controller(&self) -> Option<&Controller> {

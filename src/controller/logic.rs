@@ -3,6 +3,7 @@
 //! [`Controller::sample`] runs one sample at time t with the inputs of that sample and updates
 //! the held outputs; the caller (the FMU binding, or a test loop) decides the sample instants.
 
+use crate::clone_reuse::CapacityVec;
 use serde::{Deserialize, Serialize};
 
 use super::params::{Actuation, ControllerParams, Strategy, TargetTorqueMode, TorquePhaseMode};
@@ -104,7 +105,7 @@ struct ClutchCommand {
 }
 
 /// Memory of the shift in progress (or of the last one).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct Shift {
     /// Clutch index (0 or 1) of the off-going and the on-coming clutch.
     off: usize,
@@ -124,9 +125,6 @@ struct Shift {
     sync_speed: f64,
     integral: f64,
     balancing: bool,
-    /// Transmission-speed samples of the last `acceleration_window` (oldest first), for the
-    /// least-squares acceleration estimate.
-    history: Vec<f64>,
 }
 
 /// Warnings logged at most once.
@@ -138,7 +136,7 @@ struct Warned {
 }
 
 /// The controller.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
     params: ControllerParams,
     map: EngineMap,
@@ -153,6 +151,17 @@ pub struct Controller {
     last_good: Inputs,
     warned: Warned,
     out: Outputs,
+    /// Transmission-speed samples of the shift in progress over the last `acceleration_window`
+    /// (oldest first), for the least-squares acceleration estimate. Kept here rather than in
+    /// `Shift` so that `Shift` is `Copy` and the buffer, reserved once, is never reallocated
+    /// inside fmi2DoStep.
+    history: CapacityVec<f64>,
+}
+crate::clone_reuse::clone_reusing_buffers!(Controller { params, map, gear, phase, shift, last_requested_gear, time_trigger_done, samples, throttle_return, last_good, warned, out, history });
+
+/// Samples in the least-squares acceleration window.
+fn history_len(p: &ControllerParams) -> usize {
+    ((p.acceleration_window / p.sample_period).round() as usize).max(2)
 }
 
 /// Largest throttle (0..1) whose map torque at `omega` does not exceed `torque` (bisection;
@@ -240,6 +249,7 @@ impl Controller {
                 shift_count: 0,
                 warning_count: 0,
             },
+            history: CapacityVec(Vec::with_capacity(history_len(&params) + 1)),
             params,
         };
         c.steady_outputs(&Inputs::default());
@@ -429,8 +439,8 @@ impl Controller {
             sync_speed: 0.0,
             integral: 0.0,
             balancing: false,
-            history: Vec::new(),
         });
+        self.history.clear();
         self.throttle_return = None;
         self.out.shift_command_time = t;
         self.out.torque_phase_start_time = -1.0;
@@ -501,7 +511,7 @@ impl Controller {
 
         // Phase transitions (several may happen at one sample when a duration is 0).
         for _ in 0..5 {
-            let Some(s) = self.shift.clone() else { break };
+            let Some(s) = self.shift else { break };
             let since = t - s.phase_start;
             let slip = u.drum_speed - p.gear_ratio[s.on] * u.transmission_speed;
             match self.phase {
@@ -546,7 +556,7 @@ impl Controller {
         }
 
         // Commands of the (new) phase.
-        let Some(s) = self.shift.clone() else {
+        let Some(s) = self.shift else {
             self.steady_outputs(&u);
             return;
         };
@@ -605,7 +615,7 @@ impl Controller {
                 throttle = self.speed_control(&u, slip, ts);
                 // Optional active damping of the transmission-vehicle mode: the on-coming torque
                 // is modulated against the deviation of the hub speed from its least-squares line.
-                let history = &self.shift.as_ref().unwrap().history;
+                let history = &self.history;
                 let (_, fit_end) = least_squares_line(history, ts);
                 // Ideal actuation only: through the valve and piston lag the modulation destabilises the mode.
                 let deviation = if history.len() >= 2 && p.actuation == Actuation::Ideal {
@@ -633,12 +643,12 @@ impl Controller {
         let s = self.shift.as_mut().unwrap();
         // Transmission acceleration: least-squares slope over the window (averages out the
         // 38 Hz transmission-vehicle ripple that a difference quotient would amplify).
-        let n_max = ((p.acceleration_window / ts).round() as usize).max(2);
-        s.history.push(u.transmission_speed);
-        if s.history.len() > n_max {
-            s.history.remove(0);
+        let n_max = history_len(&p);
+        self.history.push(u.transmission_speed);
+        if self.history.len() > n_max {
+            self.history.remove(0);
         }
-        let alpha_t = least_squares_slope(&s.history, ts);
+        let alpha_t = least_squares_slope(&self.history, ts);
         let sync_raw = p.gear_ratio[s.on] * u.transmission_speed;
         let a = if p.sync_speed_filter_time > 0.0 { ts / (p.sync_speed_filter_time + ts) } else { 1.0 };
         s.sync_speed += a * (sync_raw - s.sync_speed);

@@ -557,6 +557,19 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// The rollback copy of fmi2DoStep: model and values as they are now. `clone_from` into the
+    /// existing copy reuses its heap buffers (the models' Clone impls keep them,
+    /// crate::clone_reuse), so that a step does not allocate.
+    fn refresh_step_backup(&mut self) {
+        match &mut self.step_backup {
+            Some((model, values)) => {
+                model.clone_from(&self.model);
+                restore_values(values, &self.values);
+            }
+            None => self.step_backup = Some((self.model.clone(), self.values.clone())),
+        }
+    }
+
     fn restore_step_backup(&mut self) {
         if let Some((model, values)) = &self.step_backup {
             if self.step_running {
@@ -741,6 +754,8 @@ impl<M: Model> FmuInstance for Instance<M> {
         self.needs_update = false;
         self.last_step_size = None;
         self.phase = Phase::StepComplete;
+        // Allocate the rollback copy here, so that fmi2DoStep only refreshes it in place.
+        self.refresh_step_backup();
         self.status_ok()
     }
 
@@ -926,13 +941,7 @@ impl<M: Model> FmuInstance for Instance<M> {
                 return self.fail(&format!("communicationStepSize {h} differs from the previous {h0} (canHandleVariableCommunicationStepSize=false)"));
             }
         }
-        match &mut self.step_backup {
-            Some((model, values)) => {
-                model.clone_from(&self.model);
-                restore_values(values, &self.values);
-            }
-            None => self.step_backup = Some((self.model.clone(), self.values.clone())),
-        }
+        self.refresh_step_backup();
         self.step_running = true;
         self.phase = Phase::StepInProgress;
         let settings = StepSettings { tolerance: self.experiment.tolerance };

@@ -16,7 +16,7 @@ pub const DEFAULT_MAP_CSV: &str = include_str!("../../resources/Powertrain/engin
 
 const RPM_TO_RAD_PER_S: f64 = std::f64::consts::PI / 30.0;
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct EngineMap {
     /// Throttle axis as a fraction 0..1 (the file gives percent), strictly increasing.
     throttle: Vec<f64>,
@@ -25,6 +25,7 @@ pub struct EngineMap {
     /// Torques in N·m, row-major: `torque[i * speed.len() + j]` at (throttle[i], speed[j]).
     torque: Vec<f64>,
 }
+crate::clone_reuse::clone_reusing_buffers!(EngineMap { throttle, speed, torque });
 
 impl EngineMap {
     /// The default map of MODEL.md §1.7.

@@ -11,13 +11,14 @@ use crate::fmi2::model::{InstanceContext, LogCategory, Model, ModelError, ModelL
 use crate::generated::powertrain::{enums::parameter_preset, var, DESCRIPTION};
 
 /// The Powertrain FMU.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct PowertrainFmu {
     /// The FMU's unpacked `resources/` folder, if the importer gave one.
     resource_dir: Option<PathBuf>,
     /// `None` until the first `initialize`.
     powertrain: Option<Powertrain>,
 }
+crate::clone_reuse::clone_reusing_buffers!(PowertrainFmu { resource_dir, powertrain });
 
 impl PowertrainFmu {
     pub fn powertrain(&self) -> Option<&Powertrain> {

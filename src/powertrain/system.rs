@@ -94,7 +94,7 @@ pub struct Outputs {
 
 /// The powertrain model. `Clone + Serialize + Deserialize` hold everything needed to continue
 /// bit-identically (state, modes, integrator step size and controller memory, counters).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Powertrain {
     params: PowertrainParams,
     map: EngineMap,
@@ -104,6 +104,7 @@ pub struct Powertrain {
     clutch_events: u64,
     solver: Dopri5,
 }
+crate::clone_reuse::clone_reusing_buffers!(Powertrain { params, map, x, modes, time, clutch_events, solver });
 
 /// The ODE system seen by the integrator: the model with fixed inputs and modes.
 struct Sys<'a> {

@@ -96,7 +96,7 @@ pub enum Outcome {
 }
 
 /// The DOPRI5 integrator with its workspace.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Dopri5 {
     /// Relative tolerance.
     pub rtol: f64,
@@ -120,6 +120,7 @@ pub struct Dopri5 {
     g_new: Vec<f64>,
     g_tmp: Vec<f64>,
 }
+crate::clone_reuse::clone_reusing_buffers!(Dopri5 { rtol, atol, h_max, max_steps, h, err_old, stats, k, y1, ytmp, rcont, g_old, g_new, g_tmp });
 
 impl Dopri5 {
     /// An integrator for `dim` states and `n_events` event functions.

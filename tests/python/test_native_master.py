@@ -1,0 +1,86 @@
+"""The native master (examples/native_master.rs, driven by dct.native) against the fmpy runner,
+and the allocation count of fmi2DoStep.
+
+* Both masters make the same FMI calls with the same values in the same order (Gauss-Seidel,
+  runner.py), so the recorded outputs must be bit-identical, whether the master dlopens the
+  packaged FMU binaries or links the same code.
+* Linked, the master's counting global allocator sees every heap allocation of the FMUs: none in
+  the steady phase, and only on the few steps with a discrete event (a log message is formatted
+  then) during the shift.
+
+The master is built by `cargo test --release` (scripts/test) or
+`cargo build --release --example native_master`.
+"""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "python"))
+
+from dct.native import MASTER, simulate_native  # noqa: E402
+from dct.runner import Runner, simulate_case  # noqa: E402
+
+# The shift early, so that a short window holds a steady phase and the whole eventful part.
+SHIFT_AT = 0.05
+WINDOW = 0.8
+OVERRIDES = {"controller.shift_start_time": SHIFT_AT}
+
+
+@pytest.fixture(scope="module")
+def runner():
+    if not MASTER.is_file():
+        pytest.fail(f"{MASTER.relative_to(REPO)} missing: cargo build --release --example native_master")
+    with Runner("hydraulic") as r:
+        yield r
+
+
+@pytest.fixture(scope="module")
+def fmpy_result(runner):
+    return simulate_case("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner)
+
+
+def _identical(a, b):
+    assert a.names == b.names
+    assert a.data.shape == b.data.shape
+    same = (a.data == b.data) | (np.isnan(a.data) & np.isnan(b.data))
+    if not same.all():
+        row, col = np.argwhere(~same)[0]
+        pytest.fail(f"first difference at t = {a.data[row, 0]}: {a.names[col]} fmpy {a.data[row, col]!r} "
+                    f"native {b.data[row, col]!r}")
+
+
+def test_the_shift_happens_in_the_window(fmpy_result):
+    phase = fmpy_result["controller.shift_phase"]
+    assert phase[0] == 0 and phase.max() >= 3, "the window must cover the shift up to the inertia phase"
+    assert fmpy_result["controller.current_gear"][-1] == 4, "the shift must complete within the window"
+
+
+@pytest.mark.parametrize("linked", [False, True], ids=["dlopen", "linked"])
+def test_native_master_is_bit_identical_to_fmpy(runner, fmpy_result, linked):
+    native = simulate_native("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner,
+                             linked=linked)
+    _identical(fmpy_result, native)
+
+
+def test_do_step_allocates_only_on_event_steps(runner):
+    native = simulate_native("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner,
+                             linked=True)
+    calls = native.info["allocating_do_steps"]
+    first = native.info["first_allocating_times"]
+    assert set(calls) == {"controller", "clutch1_hydraulics", "clutch2_hydraulics", "powertrain"}
+    n_steps = native.data.shape[0] - 1
+    for inst, n in calls.items():
+        # 8000 calls per instance; the shift has a handful of discrete events per instance
+        assert n <= 10, f"{inst}: {n} of {n_steps} fmi2DoStep calls allocated (first at t = {first[inst]})"
+        assert all(t >= SHIFT_AT - 1e-9 for t in first[inst]), \
+            f"{inst} allocated in the steady phase before the shift command, at t = {first[inst]}"
+
+
+def test_steady_do_step_never_allocates(runner):
+    native = simulate_native("balanced", stop_time=0.2, step=1e-3, runner=runner, linked=True)
+    assert native.info["do_step_allocations"] == {
+        "controller": 0, "clutch1_hydraulics": 0, "clutch2_hydraulics": 0, "powertrain": 0}

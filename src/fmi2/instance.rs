@@ -310,6 +310,8 @@ pub struct Instance<M: Model> {
     index: [Vec<(u32, usize)>; 4],
     /// Storage behind the pointers fmi2GetString hands out.
     string_out: Vec<CString>,
+    /// Scratch list of the variables of the current get/set call (kept: no allocation per call).
+    resolved: Vec<&'static Variable>,
 }
 
 fn type_slot(t: VarType) -> usize {
@@ -391,6 +393,7 @@ impl<M: Model> Instance<M> {
             step_running: false,
             index,
             string_out: Vec::new(),
+            resolved: Vec::new(),
         })
     }
 
@@ -400,8 +403,10 @@ impl<M: Model> Instance<M> {
     }
 
     /// The variables for `vrs`, or an error naming the first unknown one.
+    /// The returned list is the instance's scratch buffer: give it back with `self.resolved = list`.
     fn resolve(&mut self, var_type: VarType, vrs: &[u32]) -> Result<Vec<&'static Variable>, fmi2Status> {
-        let mut out = Vec::with_capacity(vrs.len());
+        let mut out = std::mem::take(&mut self.resolved);
+        out.clear();
         for &vr in vrs {
             match self.lookup(var_type, vr) {
                 Some(v) => out.push(v),
@@ -421,6 +426,7 @@ impl<M: Model> Instance<M> {
                         ),
                         None => format!("unknown {} value reference {vr}", type_name(var_type)),
                     };
+                    self.resolved = out;
                     return Err(self.fail(&message));
                 }
             }
@@ -496,13 +502,17 @@ impl<M: Model> Instance<M> {
             Ok(v) => v,
             Err(s) => return s,
         };
-        if let Err(s) = self.prepare_get(&variables) {
-            return s;
+        let prepared = self.prepare_get(&variables);
+        if prepared.is_ok() {
+            for (slot, v) in out.iter_mut().zip(&variables) {
+                *slot = read(&self.values, v);
+            }
         }
-        for (slot, v) in out.iter_mut().zip(&variables) {
-            *slot = read(&self.values, v);
+        self.resolved = variables;
+        match prepared {
+            Ok(()) => self.status_ok(),
+            Err(s) => s,
         }
-        self.status_ok()
     }
 
     /// Validate every value first, then apply all of them (a rejected call changes nothing).
@@ -512,12 +522,28 @@ impl<M: Model> Instance<M> {
         vrs: &[u32],
         values: &[T],
         check: impl Fn(&Variable, T) -> Result<(), String>,
-        apply: impl Fn(&mut Values, &Variable, T),
+        apply: impl Fn(&mut Values, &Variable, T) -> bool,
     ) -> fmi2Status {
         let variables = match self.resolve(var_type, vrs) {
             Ok(v) => v,
             Err(s) => return s,
         };
+        let status = self.set_resolved(&variables, values, check, apply);
+        self.resolved = variables;
+        status
+    }
+
+    /// `apply` returns whether the value changed (bitwise): setting a value it already has does
+    /// not invalidate the initialization or the outputs (the master's initialization passes and
+    /// every step set all inputs; recomputing e.g. the hydraulic steady state for unchanged
+    /// inputs is the costliest part of a short run).
+    fn set_resolved<T: Copy>(
+        &mut self,
+        variables: &[&'static Variable],
+        values: &[T],
+        check: impl Fn(&Variable, T) -> Result<(), String>,
+        apply: impl Fn(&mut Values, &Variable, T) -> bool,
+    ) -> fmi2Status {
         let set_phase = match self.phase {
             Phase::Instantiated => SetPhase::Instantiated,
             Phase::InitializationMode => SetPhase::Initialization,
@@ -531,10 +557,11 @@ impl<M: Model> Instance<M> {
                 return self.fail(&why);
             }
         }
+        let mut changed = false;
         for (v, &x) in variables.iter().zip(values) {
-            apply(&mut self.values, v, x);
+            changed |= apply(&mut self.values, v, x);
         }
-        if !variables.is_empty() {
+        if changed {
             match self.phase {
                 Phase::InitializationMode => self.needs_initialize = true,
                 Phase::StepComplete => self.needs_update = true,
@@ -747,8 +774,12 @@ impl<M: Model> FmuInstance for Instance<M> {
     }
 
     fn exit_initialization_mode(&mut self) -> fmi2Status {
-        if let Err(status) = self.run_initialize() {
-            return status;
+        // `initialize` is a function of the values: when nothing changed since the last call
+        // (outputs already read in initialization mode), its result is already there.
+        if self.needs_initialize {
+            if let Err(status) = self.run_initialize() {
+                return status;
+            }
         }
         self.time = self.experiment.start_time;
         self.needs_update = false;
@@ -806,6 +837,7 @@ impl<M: Model> FmuInstance for Instance<M> {
             Err(s) => return s,
         };
         if let Err(s) = self.prepare_get(&variables) {
+            self.resolved = variables;
             return s;
         }
         self.string_out.clear();
@@ -814,19 +846,26 @@ impl<M: Model> FmuInstance for Instance<M> {
             *slot = text.as_ptr();
             self.string_out.push(text);
         }
+        self.resolved = variables;
         self.status_ok()
     }
 
     fn set_real(&mut self, vr: &[u32], values: &[f64]) -> fmi2Status {
-        self.set(VarType::Real, vr, values, check_real, |vals, v, x| vals.real[v.index] = x)
+        self.set(VarType::Real, vr, values, check_real, |vals, v, x| {
+            let old = std::mem::replace(&mut vals.real[v.index], x);
+            old.to_bits() != x.to_bits()
+        })
     }
 
     fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> fmi2Status {
-        self.set(VarType::Integer, vr, values, check_integer, |vals, v, x| vals.integer[v.index] = x)
+        self.set(VarType::Integer, vr, values, check_integer, |vals, v, x| std::mem::replace(&mut vals.integer[v.index], x) != x)
     }
 
     fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> fmi2Status {
-        self.set(VarType::Boolean, vr, values, |_, _| Ok(()), |vals, v, x| vals.boolean[v.index] = x != ffi::fmi2False)
+        self.set(VarType::Boolean, vr, values, |_, _| Ok(()), |vals, v, x| {
+            let x = x != ffi::fmi2False;
+            std::mem::replace(&mut vals.boolean[v.index], x) != x
+        })
     }
 
     fn set_string(&mut self, vr: &[u32], values: &[Option<&CStr>]) -> fmi2Status {
@@ -836,7 +875,12 @@ impl<M: Model> FmuInstance for Instance<M> {
             Some(_) => Ok(()),
         };
         let apply = |vals: &mut Values, v: &Variable, x: Option<&CStr>| {
-            vals.string[v.index] = x.and_then(|s| s.to_str().ok()).unwrap_or_default().to_owned();
+            let x = x.and_then(|s| s.to_str().ok()).unwrap_or_default();
+            let changed = vals.string[v.index] != x;
+            if changed {
+                vals.string[v.index] = x.to_owned();
+            }
+            changed
         };
         self.set(VarType::String, vr, values, check, apply)
     }

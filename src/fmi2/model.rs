@@ -70,9 +70,10 @@ pub struct StepSettings {
 /// The FMI layer holds `Values` (all variables) next to the model. Lifecycle:
 /// 1. `new` at fmi2Instantiate (and again at fmi2Reset);
 /// 2. `initialize` whenever initial outputs or calculated parameters are requested in
-///    initialization mode after a parameter or input changed, and at fmi2ExitInitializationMode:
-///    read parameters and inputs, compute the initial state and write every output and
-///    calculated parameter into `values`;
+///    initialization mode after a parameter or input changed (a value set to what it already
+///    is is no change), and at fmi2ExitInitializationMode unless nothing changed since the last
+///    call: read parameters and inputs, compute the initial state and write every output and
+///    calculated parameter into `values` (a function of `values` and the start time alone);
 /// 3. `update_outputs` after inputs changed in step-complete state and an output is read
 ///    (direct feedthrough, as declared in ModelStructure);
 /// 4. `do_step` integrates over [t, t + h] with the inputs in `values` held constant and

@@ -1,0 +1,92 @@
+"""The system benchmarks of docs/PERFORMANCE.md (run by scripts/bench): the `balanced` case (3 s)
+through the fmpy runner and through the native master, and the per-call fmi2DoStep latency
+distribution of every instance, steady phase and shift apart. Prints Markdown.
+
+    PYTHONPATH=python .venv/bin/python -m dct.bench [--repeat 3]
+
+Wall times on a shared machine are noisy: every figure is the best of --repeat runs, and the
+comparisons are ratios of figures measured in the same invocation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import subprocess
+
+import numpy as np
+
+from .native import simulate_native
+from .runner import Runner, simulate_case
+from .system import CASES
+
+SHIFT_START = 2.0   # COMMON["controller.shift_start_time"]
+SHIFT_END = 2.7     # lock-up and its transient are over well before (docs/VALIDATION.md)
+
+
+def machine():
+    model = "unknown CPU"
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+        model = next(line.split(":", 1)[1].strip() for line in out.splitlines() if line.startswith("Model name"))
+    except (OSError, StopIteration):
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return f"{model}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, load average {load:.2f}"
+
+
+def best(n, fn):
+    results = [fn() for _ in range(n)]
+    return min(results, key=lambda r: r.info["wall_time"])
+
+
+def latency_table(result, step):
+    lat = result.info["latency"] * 1e6  # us
+    t = result.data[:-1, 0]            # start of each step
+    rows = []
+    for j, inst in enumerate(result.info["instances"]):
+        for label, mask in (("steady", t < SHIFT_START), ("shift", (t >= SHIFT_START) & (t < SHIFT_END))):
+            x = lat[mask, j]
+            rows.append(f"| {inst} | {step:g} | {label} | {x.size} | {x.mean():.2f} | {np.median(x):.2f} | "
+                        f"{np.percentile(x, 99):.2f} | {x.max():.1f} |")
+    return rows
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m dct.bench")
+    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--case", default="balanced", choices=list(CASES))
+    a = p.parse_args(argv)
+    n = a.repeat
+    print(f"machine: {machine()}\n")
+    print(f"## System: `{a.case}`, 3 s (best of {n})\n")
+    print("| master | comm. step | wall [s] | real-time factor | FMU share of the fmpy wall time |")
+    print("|---|---|---|---|---|")
+    with Runner(CASES[a.case].system) as runner:
+        for step in (1e-4, 1e-3):
+            fm = best(n, lambda: simulate_case(a.case, step=step, runner=runner))
+            nat = best(n, lambda: simulate_native(a.case, step=step, runner=runner))
+            same = np.array_equal(fm.data, nat.data, equal_nan=True)
+            share = nat.info["wall_time"] / fm.info["wall_time"]
+            print(f"| fmpy runner | {step:g} | {fm.info['wall_time']:.3f} | {fm.info['real_time_factor']:.1f} | "
+                  f"{100 * share:.0f} % (native wall / fmpy wall) |")
+            print(f"| native master (dlopen) | {step:g} | {nat.info['wall_time']:.3f} | "
+                  f"{nat.info['real_time_factor']:.1f} | results bit-identical to fmpy: {same} |")
+        print("\n## fmi2DoStep latency per call [us] (native master, dlopen, whole 3 s run, "
+              f"steady: t < {SHIFT_START} s, shift: {SHIFT_START} <= t < {SHIFT_END} s)\n")
+        print("| instance | comm. step | phase | calls | mean | median | p99 | max |")
+        print("|---|---|---|---|---|---|---|---|")
+        for step in (1e-3, 1e-4):
+            r = best(n, lambda: simulate_native(a.case, step=step, runner=runner, latency=True))
+            for row in latency_table(r, step):
+                print(row)
+        alloc = simulate_native(a.case, step=1e-4, runner=runner, linked=True)
+        print("\n## Heap allocations inside fmi2DoStep (native master, FMUs linked, counting allocator, 1e-4 s)\n")
+        for inst, k in alloc.info["do_step_allocations"].items():
+            print(f"- {inst}: {k} allocations in {alloc.info['allocating_do_steps'][inst]} of "
+                  f"{alloc.data.shape[0] - 1} calls (first at t = {alloc.info['first_allocating_times'][inst]})")
+
+
+if __name__ == "__main__":
+    main()

@@ -256,7 +256,8 @@ impl Circuit {
         let p = &self.params;
         let beta = p.bulk_modulus;
         let ptr = p.laminar_transition_pressure;
-        j.fill(0.0);
+        // Not `j.fill(0.0)`: nalgebra's generic element iterator costs ~40 instructions per entry.
+        *j = SMatrix::zeros();
         let s = |k: usize| if y[k] > p.vapour_pressure { 1.0 } else { 0.0 };
         let (ps, pc, pe) = (self.clamp_p(y[PS]), self.clamp_p(y[PC]), self.clamp_p(y[PE]));
         let (pf1, pf2, po, pk) = (self.clamp_p(y[PF1]), self.clamp_p(y[PF2]), self.clamp_p(y[PO]), self.clamp_p(y[PK]));

@@ -22,8 +22,9 @@
 //!   report gives the number of heap allocations made inside fmi2DoStep (per instance);
 //! * `--result FILE`: the recorded rows (time, real bus, integer bus as f64; little endian), as
 //!   runner.py's Result.data;
-//! * `--latency FILE`: the wall time of every fmi2DoStep call, f64 seconds, one row per
-//!   communication step, one column per instance (Instant::now around each call, ~20 ns);
+//! * `--latency FILE`: the wall time and the thread CPU time of every fmi2DoStep call, f64
+//!   seconds, one row per communication step, two columns (wall, CPU) per instance
+//!   (Instant::now and clock_gettime(CLOCK_THREAD_CPUTIME_ID) around each call);
 //! * `--repeat N`: the whole run N times (new instances each time), the best wall time reported.
 //!
 //! Prints one line of `key=value` figures (wall time of the step loop, real-time factor,
@@ -418,7 +419,8 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
         }
     };
     record(&mut rows[..width], t0, &rbus, &ibus);
-    let mut latency = if record_latency { vec![0.0; n_steps * insts.len()] } else { Vec::new() };
+    // per step and instance: (wall time, CPU time of this thread)
+    let mut latency = if record_latency { vec![0.0; 2 * n_steps * insts.len()] } else { Vec::new() };
     let mut step_allocations = vec![0u64; insts.len()];
     let mut allocating_steps = vec![(0u64, Vec::with_capacity(5)); insts.len()];
     let wall = Instant::now();
@@ -428,9 +430,13 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
             inst.set_inputs(&rbus, &ibus, t)?;
             let before = allocations();
             let status = if record_latency {
+                let cpu = thread_cpu_time();
                 let start = Instant::now();
                 let s = unsafe { (inst.api.do_step)(inst.c, t, h, fmi2True) };
-                latency[k * step_allocations.len() + j] = start.elapsed().as_secs_f64();
+                let wall = start.elapsed().as_secs_f64();
+                let at = 2 * (k * step_allocations.len() + j);
+                latency[at] = wall;
+                latency[at + 1] = thread_cpu_time() - cpu;
                 s
             } else {
                 unsafe { (inst.api.do_step)(inst.c, t, h, fmi2True) }
@@ -454,6 +460,15 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
         check(unsafe { (inst.api.terminate)(inst.c) }, &inst.name, "fmi2Terminate", plan.stop)?;
     }
     Ok(Outcome { wall, rows, latency, step_allocations, allocating_steps })
+}
+
+/// CPU time of the calling thread (s): unlike the wall time it does not count the time the thread
+/// was preempted, which on a shared machine dominates the largest wall-clock latencies.
+fn thread_cpu_time() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: a valid out pointer; CLOCK_THREAD_CPUTIME_ID exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
 fn write_f64(path: &str, data: &[f64]) -> Result<(), String> {

@@ -42,14 +42,15 @@ def best(n, fn):
 
 
 def latency_table(result, step):
-    lat = result.info["latency"] * 1e6  # us
-    t = result.data[:-1, 0]            # start of each step
+    wall = result.info["latency"] * 1e6      # us
+    cpu = result.info["cpu_latency"] * 1e6
+    t = result.data[:-1, 0]                  # start of each step
     rows = []
     for j, inst in enumerate(result.info["instances"]):
         for label, mask in (("steady", t < SHIFT_START), ("shift", (t >= SHIFT_START) & (t < SHIFT_END))):
-            x = lat[mask, j]
-            rows.append(f"| {inst} | {step:g} | {label} | {x.size} | {x.mean():.2f} | {np.median(x):.2f} | "
-                        f"{np.percentile(x, 99):.2f} | {x.max():.1f} |")
+            w, c = wall[mask, j], cpu[mask, j]
+            rows.append(f"| {inst} | {step:g} | {label} | {w.size} | {np.median(w):.2f} | {np.percentile(w, 99):.1f} | "
+                        f"{w.max():.0f} | {np.median(c):.2f} | {np.percentile(c, 99):.1f} | {c.max():.0f} |")
     return rows
 
 
@@ -73,12 +74,18 @@ def main(argv=None):
                   f"{100 * share:.0f} % (native wall / fmpy wall) |")
             print(f"| native master (dlopen) | {step:g} | {nat.info['wall_time']:.3f} | "
                   f"{nat.info['real_time_factor']:.1f} | results bit-identical to fmpy: {same} |")
-        print("\n## fmi2DoStep latency per call [us] (native master, dlopen, whole 3 s run, "
-              f"steady: t < {SHIFT_START} s, shift: {SHIFT_START} <= t < {SHIFT_END} s)\n")
-        print("| instance | comm. step | phase | calls | mean | median | p99 | max |")
-        print("|---|---|---|---|---|---|---|---|")
+        print(f"\n## fmi2DoStep latency per call [us] (native master, dlopen, {n} whole 3 s runs, "
+              f"steady: t < {SHIFT_START} s, shift: {SHIFT_START} <= t < {SHIFT_END} s; wall clock and "
+              "CPU time of the thread, which leaves out the time the thread was preempted)\n")
+        print("| instance | comm. step | phase | calls | wall median | wall p99 | wall max | CPU median | CPU p99 | CPU max |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
         for step in (1e-3, 1e-4):
-            r = best(n, lambda: simulate_native(a.case, step=step, runner=runner, latency=True))
+            # every call of all n runs (more samples for the tail)
+            runs = [simulate_native(a.case, step=step, runner=runner, latency=True) for _ in range(n)]
+            r = runs[0]
+            r.info["latency"] = np.vstack([x.info["latency"] for x in runs])
+            r.info["cpu_latency"] = np.vstack([x.info["cpu_latency"] for x in runs])
+            r.data = np.vstack([x.data[:-1] for x in runs] + [r.data[-1:]])
             for row in latency_table(r, step):
                 print(row)
         alloc = simulate_native(a.case, step=1e-4, runner=runner, linked=True)

@@ -90,8 +90,9 @@ def plan(runner: Runner, parameters, stop_time, step, start_time=0.0):
 def simulate_native(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, runner=None, linked=False,
                     latency=None, repeat=1, master=MASTER):
     """Runs a case with the native master; returns a runner.Result (info: wall_time,
-    real_time_factor, do_step_allocations when linked) and, with latency=True, the wall time of
-    every fmi2DoStep call as an array (steps x instances, s) in info["latency"]."""
+    real_time_factor, do_step_allocations when linked) and, with latency=True, the wall time and
+    the thread CPU time of every fmi2DoStep call as arrays (steps x instances, s) in
+    info["latency"] and info["cpu_latency"]."""
     case = CASES[case] if isinstance(case, str) else case
     params = case_parameters(case)
     params.update(overrides or {})
@@ -124,7 +125,8 @@ def simulate_native(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, 
                 info["first_allocating_times"] = {f[0]: [float(x) for x in f[3].split("/") if x] for f in fields}
             data = np.fromfile(tmp / "rows.f64", dtype="<f8").reshape(-1, len(names))
             if latency:
-                info["latency"] = np.fromfile(tmp / "latency.f64", dtype="<f8").reshape(data.shape[0] - 1, -1)
+                lat = np.fromfile(tmp / "latency.f64", dtype="<f8").reshape(data.shape[0] - 1, -1, 2)
+                info["latency"], info["cpu_latency"] = lat[:, :, 0], lat[:, :, 1]
                 info["instances"] = list(runner.system.instances)
     finally:
         if own:

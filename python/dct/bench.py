@@ -54,13 +54,40 @@ def latency_table(result, step):
     return rows
 
 
+def compare(a, n):
+    """Before/after in one run: the baseline's and the current FMUs alternately, n times each,
+    through both masters; best wall times and their ratio, and whether the results are equal."""
+    print(f"## Before/after, same run (alternating, best of {n}): `{a.case}`, 3 s\n")
+    print("| master | comm. step | baseline wall [s] | current wall [s] | speed-up | results bit-identical |")
+    print("|---|---|---|---|---|---|")
+    system = CASES[a.case].system
+    with Runner(system, fmu_dir=a.baseline_fmus) as old, Runner(system) as new:
+        for step in (1e-4, 1e-3):
+            for label, run_old, run_new in (
+                    ("fmpy runner", lambda: simulate_case(a.case, step=step, runner=old),
+                     lambda: simulate_case(a.case, step=step, runner=new)),
+                    ("native master (linked)",
+                     lambda: simulate_native(a.case, step=step, runner=old, linked=True, master=a.baseline_master),
+                     lambda: simulate_native(a.case, step=step, runner=new, linked=True))):
+                runs = [(run_old(), run_new()) for _ in range(n)]
+                w_old = min(r[0].info["wall_time"] for r in runs)
+                w_new = min(r[1].info["wall_time"] for r in runs)
+                same = np.array_equal(runs[0][0].data, runs[0][1].data, equal_nan=True)
+                print(f"| {label} | {step:g} | {w_old:.3f} | {w_new:.3f} | {w_old / w_new:.2f} | {same} |")
+    print()
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m dct.bench")
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--case", default="balanced", choices=list(CASES))
+    p.add_argument("--baseline-fmus", help="FMUs of an earlier revision (scripts/bench --baseline REV)")
+    p.add_argument("--baseline-master", help="the native master built against that revision")
     a = p.parse_args(argv)
     n = a.repeat
     print(f"machine: {machine()}\n")
+    if a.baseline_fmus:
+        compare(a, n)
     print(f"## System: `{a.case}`, 3 s (best of {n})\n")
     print("| master | comm. step | wall [s] | real-time factor | FMU share of the fmpy wall time |")
     print("|---|---|---|---|---|")

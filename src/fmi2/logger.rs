@@ -144,4 +144,11 @@ impl ModelLog for Logger {
             LogCategory::Warning => self.warning(message),
         }
     }
+    fn enabled(&self, category: LogCategory) -> bool {
+        match category {
+            LogCategory::Events => Logger::enabled(self, LOG_EVENTS),
+            // warnings are delivered whatever the debug-logging settings (and counted)
+            LogCategory::Warning => true,
+        }
+    }
 }

@@ -21,12 +21,20 @@ pub enum LogCategory {
 /// (always through a fixed "%s" format) when the category is enabled.
 pub trait ModelLog {
     fn log(&mut self, category: LogCategory, message: &str);
+    /// Would a message of `category` be delivered? When not, a model may skip formatting it (a
+    /// `String` is a heap allocation inside fmi2DoStep).
+    fn enabled(&self, _category: LogCategory) -> bool {
+        true
+    }
 }
 
 /// A log sink that drops everything (for plain-Rust use of a model).
 pub struct NoLog;
 impl ModelLog for NoLog {
     fn log(&mut self, _category: LogCategory, _message: &str) {}
+    fn enabled(&self, _category: LogCategory) -> bool {
+        false
+    }
 }
 
 /// What the instance knows about its environment at instantiation.

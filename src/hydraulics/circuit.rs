@@ -381,8 +381,9 @@ impl Circuit {
         g[3] = if mode.contact { -d } else { d };
     }
 
-    /// Apply event `index` (located by the solver) to the state and mode; returns a message.
-    pub fn apply_event(&self, index: usize, y: &mut State, inputs: &Inputs, mode: &mut Mode) -> String {
+    /// Apply event `index` (located by the solver) to the state and mode; returns what happened
+    /// (its Display is the log message, formatted only if someone logs it).
+    pub fn apply_event(&self, index: usize, y: &mut State, inputs: &Inputs, mode: &mut Mode) -> Event {
         let p = &self.params;
         let xm = p.spool_travel;
         match index {
@@ -399,10 +400,10 @@ impl Circuit {
                     let force = self.spool_force(y, inputs);
                     let presses = if index == 0 { force > 0.0 } else { force < 0.0 };
                     mode.spool = if presses { stuck } else { SpoolMode::Free };
-                    format!("spool hit its {name} end stop at {v:.4e} m/s (inelastic){}", if presses { ", held" } else { ", rebounds with zero velocity" })
+                    Event::SpoolAtStop { side: name, velocity: v, held: presses }
                 } else {
                     mode.spool = SpoolMode::Free;
-                    format!("spool leaves its {name} end stop")
+                    Event::SpoolLeavesStop { side: name }
                 }
             }
             2 => {
@@ -412,18 +413,18 @@ impl Circuit {
                     y[VP] = 0.0;
                     let presses = self.piston_force(y, mode) <= 0.0;
                     mode.piston = if presses { PistonMode::AtStop } else { PistonMode::Free };
-                    format!("piston returned to its end stop at {v:.4e} m/s (inelastic){}", if presses { ", held" } else { "" })
+                    Event::PistonAtStop { velocity: v, held: presses }
                 } else {
                     mode.piston = PistonMode::Free;
-                    "piston leaves its end stop (stroke begins)".to_owned()
+                    Event::PistonLeavesStop
                 }
             }
             _ => {
                 mode.contact = !mode.contact;
                 if mode.contact {
-                    format!("piston contacts the plate pack (x_p = X_0) at {:.4e} m/s", y[VP])
+                    Event::Contact { velocity: y[VP] }
                 } else {
-                    "piston separates from the plate pack (clamp force 0)".to_owned()
+                    Event::Separation
                 }
             }
         }
@@ -666,6 +667,39 @@ impl StiffSystem<N, NE> for ModeSystem<'_> {
     }
 }
 
+/// A discrete event of the circuit ([`Circuit::apply_event`]); Display gives the log message.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Event {
+    /// The spool reached an end stop (`side`) at `velocity`; `held` if the force presses it there.
+    SpoolAtStop { side: &'static str, velocity: f64, held: bool },
+    SpoolLeavesStop { side: &'static str },
+    /// The piston returned to its end stop at `velocity`; `held` if the force presses it there.
+    PistonAtStop { velocity: f64, held: bool },
+    PistonLeavesStop,
+    /// The piston reached the plate pack at `velocity`.
+    Contact { velocity: f64 },
+    Separation,
+}
+
+impl std::fmt::Display for Event {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Event::SpoolAtStop { side, velocity, held } => write!(
+                f,
+                "spool hit its {side} end stop at {velocity:.4e} m/s (inelastic){}",
+                if held { ", held" } else { ", rebounds with zero velocity" }
+            ),
+            Event::SpoolLeavesStop { side } => write!(f, "spool leaves its {side} end stop"),
+            Event::PistonAtStop { velocity, held } => {
+                write!(f, "piston returned to its end stop at {velocity:.4e} m/s (inelastic){}", if held { ", held" } else { "" })
+            }
+            Event::PistonLeavesStop => f.write_str("piston leaves its end stop (stroke begins)"),
+            Event::Contact { velocity } => write!(f, "piston contacts the plate pack (x_p = X_0) at {velocity:.4e} m/s"),
+            Event::Separation => f.write_str("piston separates from the plate pack (clamp force 0)"),
+        }
+    }
+}
+
 /// Everything needed to continue a simulation bit-identically: state, mode, step-size hint and
 /// counters (the solver is one-step: it keeps no other history).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -702,7 +736,7 @@ impl Simulator {
     }
 
     /// Integrate from `t` to `t_end` with constant `inputs`, locating and applying events;
-    /// `on_event(time, message)` is called for each.
+    /// `on_event(time, event)` is called for each.
     pub fn advance(
         &mut self,
         circuit: &Circuit,
@@ -710,7 +744,7 @@ impl Simulator {
         t: f64,
         t_end: f64,
         rtol: f64,
-        on_event: &mut dyn FnMut(f64, &str),
+        on_event: &mut dyn FnMut(f64, &Event),
     ) -> Result<(), String> {
         let inputs = circuit.clamp_inputs(*inputs);
         if circuit.params.coil_time_constant <= 0.0 {
@@ -731,8 +765,8 @@ impl Simulator {
                     if events > MAX_EVENTS_PER_STEP {
                         return Err(format!("more than {MAX_EVENTS_PER_STEP} events in one step at t = {te} s (chattering)"));
                     }
-                    let message = circuit.apply_event(index, &mut self.y, &inputs, &mut self.mode);
-                    on_event(te, &message);
+                    let event = circuit.apply_event(index, &mut self.y, &inputs, &mut self.mode);
+                    on_event(te, &event);
                 }
             }
         }

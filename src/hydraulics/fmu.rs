@@ -175,8 +175,11 @@ impl Model for ClutchHydraulicsFmu {
         let rtol = if rtol.is_finite() && rtol > 0.0 { rtol.clamp(1e-12, 0.1) } else { DESCRIPTION.default_experiment.tolerance };
         let inputs = circuit.clamp_inputs(read_inputs(values));
         let backup = sim.clone();
-        let result = sim.advance(circuit, &inputs, time, time + step, rtol, &mut |t, message| {
-            log.log(LogCategory::Events, &format!("t = {t:.9} s: {message}"));
+        let result = sim.advance(circuit, &inputs, time, time + step, rtol, &mut |t, event| {
+            // formatted only when it is logged: no allocation in a step with logging off
+            if log.enabled(LogCategory::Events) {
+                log.log(LogCategory::Events, &format!("t = {t:.9} s: {event}"));
+            }
         });
         if let Err(message) = result {
             *sim = backup;

@@ -12,5 +12,5 @@ pub mod fmu;
 pub mod orifice;
 pub mod params;
 
-pub use circuit::{Circuit, Inputs, Mode, Outputs, PistonMode, Simulator, SpoolMode};
+pub use circuit::{Circuit, Event, Inputs, Mode, Outputs, PistonMode, Simulator, SpoolMode};
 pub use params::{InitialState, Params};

@@ -220,8 +220,10 @@ impl Model for PowertrainFmu {
             .ok_or_else(|| ModelError::Error("do_step before the powertrain was initialized".into()))?;
         let u = read_inputs(values);
         let report = pt.step(&u, time, step, settings.tolerance).map_err(ModelError::Discard)?;
-        for event in &report.events {
-            log.log(LogCategory::Events, &event.to_string());
+        if log.enabled(LogCategory::Events) {
+            for event in &report.events {
+                log.log(LogCategory::Events, &event.to_string());
+            }
         }
         write_outputs(values, &pt.outputs(&u));
         Ok(())

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::{EngineMap, Inputs, Outputs, Powertrain, PowertrainParams, Preset};
+use super::{EngineMap, Inputs, Outputs, Powertrain, PowertrainParams, Preset, StepReport};
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, StepSettings};
 use crate::generated::powertrain::{enums::parameter_preset, var, DESCRIPTION};
@@ -17,8 +17,12 @@ pub struct PowertrainFmu {
     resource_dir: Option<PathBuf>,
     /// `None` until the first `initialize`.
     powertrain: Option<Powertrain>,
+    /// The clutch events of the last step: a buffer reserved at instantiation and reused, so
+    /// that a step with events does not allocate (its contents are not state: not serialized).
+    #[serde(skip)]
+    report: StepReport,
 }
-crate::clone_reuse::clone_reusing_buffers!(PowertrainFmu { resource_dir, powertrain });
+crate::clone_reuse::clone_reusing_buffers!(PowertrainFmu { resource_dir, powertrain, report });
 
 impl PowertrainFmu {
     pub fn powertrain(&self) -> Option<&Powertrain> {
@@ -179,7 +183,9 @@ impl Model for PowertrainFmu {
     }
 
     fn new(context: &InstanceContext) -> ModelResult<Self> {
-        Ok(PowertrainFmu { resource_dir: context.resource_dir.clone(), powertrain: None })
+        // A step rarely has more than 2 clutch events; more only reallocate.
+        let report = StepReport { events: Vec::with_capacity(8) };
+        Ok(PowertrainFmu { resource_dir: context.resource_dir.clone(), powertrain: None, report })
     }
 
     fn initialize(&mut self, values: &mut Values, start_time: f64, log: &mut dyn ModelLog) -> ModelResult {
@@ -214,17 +220,17 @@ impl Model for PowertrainFmu {
         settings: &StepSettings,
         log: &mut dyn ModelLog,
     ) -> ModelResult {
-        let pt = self
-            .powertrain
-            .as_mut()
-            .ok_or_else(|| ModelError::Error("do_step before the powertrain was initialized".into()))?;
+        let PowertrainFmu { powertrain, report, .. } = self;
+        let pt = powertrain.as_mut().ok_or_else(|| ModelError::Error("do_step before the powertrain was initialized".into()))?;
         let u = read_inputs(values);
-        let report = pt.step(&u, time, step, settings.tolerance).map_err(ModelError::Discard)?;
+        pt.step_into(&u, time, step, settings.tolerance, report).map_err(ModelError::Discard)?;
         if log.enabled(LogCategory::Events) {
             for event in &report.events {
                 log.log(LogCategory::Events, &event.to_string());
             }
         }
+        // Consumed: empty, the FMI layer's rollback copy of it (capacity 0) need not grow.
+        report.events.clear();
         write_outputs(values, &pt.outputs(&u));
         Ok(())
     }

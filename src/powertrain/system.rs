@@ -56,11 +56,13 @@ impl fmt::Display for ClutchEvent {
 }
 
 /// What one `step` did.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Default, PartialEq)]
 pub struct StepReport {
-    /// Clutch events in time order (this vector allocates only when an event happens).
+    /// Clutch events in time order (this vector allocates only when an event happens; reused
+    /// by [`Powertrain::step_into`]).
     pub events: Vec<ClutchEvent>,
 }
+crate::clone_reuse::clone_reusing_buffers!(StepReport { events });
 
 /// Every output of the Powertrain FMU (INTERFACES.md), SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -221,6 +223,15 @@ impl Powertrain {
     /// Integrate over [t, t + h] with the inputs held constant, locating every clutch event.
     /// `tol` is the relative tolerance. On error the powertrain keeps its state at t.
     pub fn step(&mut self, u: &Inputs, t: f64, h: f64, tol: f64) -> Result<StepReport, String> {
+        let mut report = StepReport::default();
+        self.step_into(u, t, h, tol, &mut report)?;
+        Ok(report)
+    }
+
+    /// [`Powertrain::step`] writing into `report` (cleared first): its buffer is reused, so a
+    /// step with clutch events does not allocate once the buffer has the capacity.
+    pub fn step_into(&mut self, u: &Inputs, t: f64, h: f64, tol: f64, report: &mut StepReport) -> Result<(), String> {
+        report.events.clear();
         if !(h > 0.0 && h.is_finite()) {
             return Err(format!("step size {h} must be positive and finite"));
         }
@@ -236,7 +247,6 @@ impl Powertrain {
         let mut tc = t;
         let mut x = self.x;
         let mut modes = self.modes;
-        let mut report = StepReport::default();
         let mut push = |ev: ClutchEvent| report.events.push(ev);
 
         // Inputs may have jumped at t: re-check both clutches before integrating.
@@ -265,7 +275,7 @@ impl Powertrain {
         self.time = t_end;
         self.clutch_events +=
             report.events.iter().filter(|e| e.kind != ClutchEventKind::SlipReversed).count() as u64;
-        Ok(report)
+        Ok(())
     }
 
     /// All outputs at the current time with inputs `u`, honouring ModelStructure: outputs

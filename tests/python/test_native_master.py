@@ -5,9 +5,9 @@ and the allocation count of fmi2DoStep.
   runner.py), so the recorded outputs must be bit-identical, whether the master dlopens the
   packaged FMU binaries or links the same code.
 * Linked, the master's counting global allocator sees every heap allocation of the FMUs: none in
-  the steady phase; during the shift none in the ClutchHydraulics (their event messages are
-  formatted only when logged) and only on the few steps with a discrete event in the controller
-  (phase-change messages) and the Powertrain (its list of clutch events).
+  the steady phase; during the shift none in the ClutchHydraulics and the Powertrain (event
+  messages are formatted only when logged, the Powertrain's event list is a reused buffer), and
+  in the controller only on the few sampling steps with a phase change (its message).
 
 The master is built by `cargo test --release` (scripts/test) or
 `cargo build --release --example native_master`.
@@ -76,7 +76,7 @@ def test_do_step_allocates_only_on_event_steps(runner):
     n_steps = native.data.shape[0] - 1
     for inst, n in calls.items():
         # 8000 calls per instance; the shift has a handful of discrete events per instance
-        limit = 0 if "hydraulics" in inst else 10
+        limit = 10 if inst == "controller" else 0
         assert n <= limit, f"{inst}: {n} of {n_steps} fmi2DoStep calls allocated (first at t = {first[inst]})"
         assert all(t >= SHIFT_AT - 1e-9 for t in first[inst]), \
             f"{inst} allocated in the steady phase before the shift command, at t = {first[inst]}"

@@ -15,6 +15,7 @@
 extern crate self as dct_fmu;
 
 pub mod checks;
+mod clone_reuse;
 pub mod controller;
 pub mod fmi2;
 pub mod generated;

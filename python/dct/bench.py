@@ -1,0 +1,126 @@
+"""The system benchmarks of docs/PERFORMANCE.md (run by scripts/bench): the `balanced` case (3 s)
+through the fmpy runner and through the native master, and the per-call fmi2DoStep latency
+distribution of every instance, steady phase and shift apart. Prints Markdown.
+
+    PYTHONPATH=python .venv/bin/python -m dct.bench [--repeat 3]
+
+Wall times on a shared machine are noisy: every figure is the best of --repeat runs, and the
+comparisons are ratios of figures measured in the same invocation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import subprocess
+
+import numpy as np
+
+from .native import simulate_native
+from .runner import Runner, simulate_case
+from .system import CASES
+
+SHIFT_START = 2.0   # COMMON["controller.shift_start_time"]
+SHIFT_END = 2.7     # lock-up and its transient are over well before (docs/VALIDATION.md)
+
+
+def machine():
+    model = "unknown CPU"
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+        model = next(line.split(":", 1)[1].strip() for line in out.splitlines() if line.startswith("Model name"))
+    except (OSError, StopIteration):
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return f"{model}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, load average {load:.2f}"
+
+
+def best(n, fn):
+    results = [fn() for _ in range(n)]
+    return min(results, key=lambda r: r.info["wall_time"])
+
+
+def latency_table(result, step):
+    wall = result.info["latency"] * 1e6      # us
+    cpu = result.info["cpu_latency"] * 1e6
+    t = result.data[:-1, 0]                  # start of each step
+    rows = []
+    for j, inst in enumerate(result.info["instances"]):
+        for label, mask in (("steady", t < SHIFT_START), ("shift", (t >= SHIFT_START) & (t < SHIFT_END))):
+            w, c = wall[mask, j], cpu[mask, j]
+            rows.append(f"| {inst} | {step:g} | {label} | {w.size} | {np.median(w):.2f} | {np.percentile(w, 99):.1f} | "
+                        f"{w.max():.0f} | {np.median(c):.2f} | {np.percentile(c, 99):.1f} | {c.max():.0f} |")
+    return rows
+
+
+def compare(a, n):
+    """Before/after in one run: the baseline's and the current FMUs alternately, n times each,
+    through both masters; best wall times and their ratio, and whether the results are equal."""
+    print(f"## Before/after, same run (alternating, best of {n}): `{a.case}`, 3 s\n")
+    print("| master | comm. step | baseline wall [s] | current wall [s] | speed-up | results bit-identical |")
+    print("|---|---|---|---|---|---|")
+    system = CASES[a.case].system
+    with Runner(system, fmu_dir=a.baseline_fmus) as old, Runner(system) as new:
+        for step in (1e-4, 1e-3):
+            for label, run_old, run_new in (
+                    ("fmpy runner", lambda: simulate_case(a.case, step=step, runner=old),
+                     lambda: simulate_case(a.case, step=step, runner=new)),
+                    ("native master (linked)",
+                     lambda: simulate_native(a.case, step=step, runner=old, linked=True, master=a.baseline_master),
+                     lambda: simulate_native(a.case, step=step, runner=new, linked=True))):
+                runs = [(run_old(), run_new()) for _ in range(n)]
+                w_old = min(r[0].info["wall_time"] for r in runs)
+                w_new = min(r[1].info["wall_time"] for r in runs)
+                same = np.array_equal(runs[0][0].data, runs[0][1].data, equal_nan=True)
+                print(f"| {label} | {step:g} | {w_old:.3f} | {w_new:.3f} | {w_old / w_new:.2f} | {same} |")
+    print()
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m dct.bench")
+    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--case", default="balanced", choices=list(CASES))
+    p.add_argument("--baseline-fmus", help="FMUs of an earlier revision (scripts/bench --baseline REV)")
+    p.add_argument("--baseline-master", help="the native master built against that revision")
+    a = p.parse_args(argv)
+    n = a.repeat
+    print(f"machine: {machine()}\n")
+    if a.baseline_fmus:
+        compare(a, n)
+    print(f"## System: `{a.case}`, 3 s (best of {n})\n")
+    print("| master | comm. step | wall [s] | real-time factor | FMU share of the fmpy wall time |")
+    print("|---|---|---|---|---|")
+    with Runner(CASES[a.case].system) as runner:
+        for step in (1e-4, 1e-3):
+            fm = best(n, lambda: simulate_case(a.case, step=step, runner=runner))
+            nat = best(n, lambda: simulate_native(a.case, step=step, runner=runner))
+            same = np.array_equal(fm.data, nat.data, equal_nan=True)
+            share = nat.info["wall_time"] / fm.info["wall_time"]
+            print(f"| fmpy runner | {step:g} | {fm.info['wall_time']:.3f} | {fm.info['real_time_factor']:.1f} | "
+                  f"{100 * share:.0f} % (native wall / fmpy wall) |")
+            print(f"| native master (dlopen) | {step:g} | {nat.info['wall_time']:.3f} | "
+                  f"{nat.info['real_time_factor']:.1f} | results bit-identical to fmpy: {same} |")
+        print(f"\n## fmi2DoStep latency per call [us] (native master, dlopen, {n} whole 3 s runs, "
+              f"steady: t < {SHIFT_START} s, shift: {SHIFT_START} <= t < {SHIFT_END} s; wall clock and "
+              "CPU time of the thread, which leaves out the time the thread was preempted)\n")
+        print("| instance | comm. step | phase | calls | wall median | wall p99 | wall max | CPU median | CPU p99 | CPU max |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
+        for step in (1e-3, 1e-4):
+            # every call of all n runs (more samples for the tail)
+            runs = [simulate_native(a.case, step=step, runner=runner, latency=True) for _ in range(n)]
+            r = runs[0]
+            r.info["latency"] = np.vstack([x.info["latency"] for x in runs])
+            r.info["cpu_latency"] = np.vstack([x.info["cpu_latency"] for x in runs])
+            r.data = np.vstack([x.data[:-1] for x in runs] + [r.data[-1:]])
+            for row in latency_table(r, step):
+                print(row)
+        alloc = simulate_native(a.case, step=1e-4, runner=runner, linked=True)
+        print("\n## Heap allocations inside fmi2DoStep (native master, FMUs linked, counting allocator, 1e-4 s)\n")
+        for inst, k in alloc.info["do_step_allocations"].items():
+            print(f"- {inst}: {k} allocations in {alloc.info['allocating_do_steps'][inst]} of "
+                  f"{alloc.data.shape[0] - 1} calls (first at t = {alloc.info['first_allocating_times'][inst]})")
+
+
+if __name__ == "__main__":
+    main()

@@ -15,8 +15,15 @@
 //! order-2 solution, L-stable and stiffly accurate, a W-method (order kept with an approximate
 //! Jacobian). Form (autonomous; inputs are constant over a call):
 //!   (I − hγJ) k_i = h f(y + Σ_{j<i} α_ij k_j) + hJ Σ_{j<i} γ_ij k_j,   y₁ = y + Σ b_i k_i,
-//! error estimate Σ (b_i − b̂_i) k_i in a weighted RMS norm, PI-free standard controller
-//! h_new = h·clamp(0.9·err^(−1/3), 0.2, 5). Dense output: cubic Hermite from (y₀, f₀, y₁, f₁),
+//! error estimate Σ (b_i − b̂_i) k_i in a weighted RMS norm, computed in the variables u_i (below,
+//! no Jacobian–vector product per stage). Standard controller h_new = h·clamp(0.9·err^(−1/3),
+//! 0.2, 5), with no increase on the step after a rejection (Hairer–Nørsett–Wanner I, II.4); when
+//! the controller would enlarge h by less than 20 % the step is kept, and with it the Jacobian
+//! and the LU factorisation of the previous step (as RADAU5 does, Hairer–Wanner II, IV.8; a
+//! W-method keeps its order with the outdated Jacobian, the error control checks the rest; a step
+//! rejected with an outdated Jacobian re-evaluates it). This halves the cost of the
+//! oscillation-resolving steps of the clutch hydraulics (docs/PERFORMANCE.md §3); Jacobian and
+//! factorisation are never kept across calls. Dense output: cubic Hermite from (y₀, f₀, y₁, f₁),
 //! where f₁ is reused as the next step's f₀ (first-same-as-last), used to locate events.
 //!
 //! Events: the system returns event functions g_k(y) whose *rise above 0* is an event (the
@@ -117,6 +124,88 @@ const GAMMAS: [[f64; 4]; 4] = [
 ];
 const B: [f64; 4] = [2.421_238_070_609_534_6e-1, -1.223_250_583_904_514_7, 1.545_260_255_335_102, 4.358_665_215_084_59e-1];
 const B_HAT: [f64; 4] = [3.781_090_314_581_937e-1, -9.604_229_221_242_318e-2, 0.5, 2.179_332_607_542_295e-1];
+
+// The same method in the variables u_i = Σ_{j≤i} γ_ij k_j (Hairer–Wanner II, IV.7, (7.25)), which
+// needs no product of the Jacobian with a vector per stage:
+//   (I/(hγ) − J) u_i = f(y + Σ_{j<i} a_ij u_j) + Σ_{j<i} (c_ij/h) u_j,   y₁ = y + Σ m_i u_i,
+// with Γ = (γ_ij) (γ_ii = γ), A = (α_ij) Γ⁻¹, C = diag(1/γ) − Γ⁻¹, m = b Γ⁻¹, m̂ = b̂ Γ⁻¹.
+const fn gamma_matrix() -> [[f64; 4]; 4] {
+    let mut g = GAMMAS;
+    let mut i = 0;
+    while i < 4 {
+        g[i][i] = GAMMA;
+        i += 1;
+    }
+    g
+}
+/// Inverse of a lower triangular 4×4 matrix (forward substitution, column by column).
+const fn inverse_lower(g: [[f64; 4]; 4]) -> [[f64; 4]; 4] {
+    let mut inv = [[0.0; 4]; 4];
+    let mut c = 0;
+    while c < 4 {
+        let mut r = c;
+        while r < 4 {
+            let mut s = if r == c { 1.0 } else { 0.0 };
+            let mut j = c;
+            while j < r {
+                s -= g[r][j] * inv[j][c];
+                j += 1;
+            }
+            inv[r][c] = s / g[r][r];
+            r += 1;
+        }
+        c += 1;
+    }
+    inv
+}
+const GAMMA_INV: [[f64; 4]; 4] = inverse_lower(gamma_matrix());
+const fn stage_a() -> [[f64; 4]; 4] {
+    let mut a = [[0.0; 4]; 4];
+    let mut i = 0;
+    while i < 4 {
+        let mut j = 0;
+        while j < 4 {
+            let mut l = 0;
+            while l < 4 {
+                a[i][j] += ALPHA[i][l] * GAMMA_INV[l][j];
+                l += 1;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    a
+}
+const fn stage_c() -> [[f64; 4]; 4] {
+    let mut c = [[0.0; 4]; 4];
+    let mut i = 0;
+    while i < 4 {
+        let mut j = 0;
+        while j < i {
+            c[i][j] = -GAMMA_INV[i][j];
+            j += 1;
+        }
+        i += 1;
+    }
+    c
+}
+const fn weights(b: [f64; 4]) -> [f64; 4] {
+    let mut m = [0.0; 4];
+    let mut j = 0;
+    while j < 4 {
+        let mut i = 0;
+        while i < 4 {
+            m[j] += b[i] * GAMMA_INV[i][j];
+            i += 1;
+        }
+        j += 1;
+    }
+    m
+}
+const A_U: [[f64; 4]; 4] = stage_a();
+const C_U: [[f64; 4]; 4] = stage_c();
+const M_U: [f64; 4] = weights(B);
+const M_HAT_U: [f64; 4] = weights(B_HAT);
 
 /// Dense LU factorisation with partial pivoting of a small fixed-size matrix (no allocation;
 /// nalgebra's own `lu()` needs type-level dimension bounds that a const-generic N cannot give).
@@ -248,7 +337,14 @@ where
     }
     let mut jac = SMatrix::<f64, N, N>::zeros();
     let mut jac_valid = false;
+    // The factorised iteration matrix and the step it was made for: kept while the step and the
+    // Jacobian are kept (a W-method keeps its order with an outdated Jacobian).
+    let mut lu: Option<Lu<N>> = None;
+    let mut lu_h = f64::NAN;
+    let mut jac_reused = false;
     let mut attempts = 0u64;
+    // Hairer–Nørsett–Wanner I, II.4: no step increase right after a rejection.
+    let mut after_rejection = false;
     let mut k: [SVector<f64, N>; 4] = [SVector::zeros(); 4];
     let mut f1 = SVector::<f64, N>::zeros();
     let mut fi = SVector::<f64, N>::zeros();
@@ -274,20 +370,24 @@ where
             system.jacobian(y, &mut jac);
             stats.jacobian_evaluations += 1;
             jac_valid = true;
+            jac_reused = false;
         }
-        let iteration = SMatrix::<f64, N, N>::identity() - jac * (hs * GAMMA);
-        stats.lu_decompositions += 1;
-        let lu = Lu::new(iteration);
+        if lu.is_none() || hs != lu_h {
+            let iteration = SMatrix::<f64, N, N>::identity() * (1.0 / (hs * GAMMA)) - jac;
+            stats.lu_decompositions += 1;
+            lu = Lu::new(iteration);
+            lu_h = hs;
+        }
         let mut ok = lu.is_some();
         if ok {
             for i in 0..4 {
                 let mut yi = *y;
-                let mut gsum = SVector::<f64, N>::zeros();
+                let mut coupling = SVector::<f64, N>::zeros();
                 for j in 0..i {
-                    if ALPHA[i][j] != 0.0 {
-                        yi += k[j] * ALPHA[i][j];
+                    if A_U[i][j] != 0.0 {
+                        yi += k[j] * A_U[i][j];
                     }
-                    gsum += k[j] * GAMMAS[i][j];
+                    coupling += k[j] * (C_U[i][j] / hs);
                 }
                 let fstage = if i == 0 {
                     &f0
@@ -296,7 +396,7 @@ where
                     stats.rhs_evaluations += 1;
                     &fi
                 };
-                let rhs = fstage * hs + jac * gsum * hs;
+                let rhs = fstage + coupling;
                 match lu.as_ref().map(|lu| lu.solve(&rhs)) {
                     Some(sol) if sol.iter().all(|v| v.is_finite()) => k[i] = sol,
                     _ => {
@@ -311,8 +411,8 @@ where
         if ok {
             let mut err = SVector::<f64, N>::zeros();
             for i in 0..4 {
-                y1 += k[i] * B[i];
-                err += k[i] * (B[i] - B_HAT[i]);
+                y1 += k[i] * M_U[i];
+                err += k[i] * (M_U[i] - M_HAT_U[i]);
             }
             let mut sum = 0.0;
             for i in 0..N {
@@ -329,6 +429,12 @@ where
             stats.rejected_steps += 1;
             let factor = if ok { (0.9 * err_norm.powf(-1.0 / 3.0)).clamp(0.2, 0.9) } else { 0.25 };
             *h = hs * factor;
+            after_rejection = true;
+            if jac_reused {
+                // Rejected with an outdated Jacobian: evaluate it anew.
+                jac_valid = false;
+                lu = None;
+            }
             if !h.is_finite() {
                 return Err(SolverError::NonFinite { time: *t });
             }
@@ -339,8 +445,13 @@ where
         system.rhs(&y1, &mut f1);
         stats.rhs_evaluations += 1;
         stats.steps += 1;
-        let factor = if err_norm > 0.0 { (0.9 * err_norm.powf(-1.0 / 3.0)).clamp(0.2, 5.0) } else { 5.0 };
-        let h_next = hs * factor;
+        let fac_max = if after_rejection { 1.0 } else { 5.0 };
+        after_rejection = false;
+        let factor = if err_norm > 0.0 { (0.9 * err_norm.powf(-1.0 / 3.0)).clamp(0.2, fac_max) } else { fac_max };
+        // Keep the step (and with it the Jacobian and the factorisation) when the controller
+        // would enlarge it by less than 20 % (Hairer–Wanner II, IV.8, as in RADAU5).
+        let keep = (1.0..1.2).contains(&factor) && hs == proposed;
+        let h_next = if keep { hs } else { hs * factor };
         system.events(&y1, &mut g1);
         // Earliest event whose function rose above zero.
         let mut best: Option<(usize, f64)> = None;
@@ -365,7 +476,11 @@ where
         *y = y1;
         f0 = f1;
         g0 = g1;
-        jac_valid = false;
+        jac_valid = keep;
+        jac_reused = keep;
+        if !keep {
+            lu = None;
+        }
         // Keep the hint unclipped when the step was cut to hit t_end.
         *h = if hs < proposed { h_next.max(proposed) } else { h_next };
     }
@@ -439,16 +554,17 @@ mod tests {
         }
     }
 
-    /// One fixed step of the method (no error control), for the order test.
-    fn fixed_step_error(h: f64) -> f64 {
+    /// One fixed step of the method (no error control), for the order test; with `exact_jacobian`
+    /// false the solver is given a wrong, constant Jacobian (the W-method property: order kept).
+    fn fixed_step_error(h: f64, exact_jacobian: bool) -> f64 {
         // Nonlinear scalar test y' = -y², y(0) = 1: y = 1/(1 + t).
-        struct Riccati;
+        struct Riccati(bool);
         impl StiffSystem<1, 1> for Riccati {
             fn rhs(&self, y: &SVector<f64, 1>, f: &mut SVector<f64, 1>) {
                 f[0] = -y[0] * y[0];
             }
             fn jacobian(&self, y: &SVector<f64, 1>, j: &mut SMatrix<f64, 1, 1>) {
-                j[(0, 0)] = -2.0 * y[0];
+                j[(0, 0)] = if self.0 { -2.0 * y[0] } else { -0.7 };
             }
             fn events(&self, _y: &SVector<f64, 1>, g: &mut SVector<f64, 1>) {
                 g[0] = -1.0;
@@ -466,17 +582,19 @@ mod tests {
             let mut hh = h;
             let s = Settings { rtol: 1e6, h_max: h, h_min: 1e-14, max_steps: 10 };
             let t_end = t + h;
-            integrate(&Riccati, &mut t, &mut y, t_end, &mut hh, &s, &mut stats).unwrap();
+            integrate(&Riccati(exact_jacobian), &mut t, &mut y, t_end, &mut hh, &s, &mut stats).unwrap();
         }
         (y[0] - 0.5).abs()
     }
 
     #[test]
     fn third_order_convergence() {
-        let e1 = fixed_step_error(0.1);
-        let e2 = fixed_step_error(0.05);
-        let order = (e1 / e2).log2();
-        assert!(order > 2.7 && order < 3.5, "observed order {order} ({e1:e}, {e2:e})");
+        for exact in [true, false] {
+            let e1 = fixed_step_error(0.1, exact);
+            let e2 = fixed_step_error(0.05, exact);
+            let order = (e1 / e2).log2();
+            assert!(order > 2.7 && order < 3.5, "observed order {order} ({e1:e}, {e2:e}), exact Jacobian {exact}");
+        }
     }
 
     #[test]

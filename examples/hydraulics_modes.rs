@@ -1,0 +1,81 @@
+//! Why the hydraulics need many internal steps at the fast fill and in contact: the circuit's
+//! Jacobian eigenvalues (frequency, damping ratio) and the amplitude of the oscillation the
+//! solver must resolve. Not a test: it prints numbers (docs/PERFORMANCE.md §3).
+//!
+//! Case: the exhausted steady state (i = 0, P_L = 25 bar), then i = i_max (the fast fill of the
+//! `balanced` case's oncoming clutch), communication step 1e-3 s, rtol 1e-6.
+//!
+//! cargo run --release --example hydraulics_modes
+use dct_fmu::hydraulics::circuit::{ix, State, N};
+use dct_fmu::hydraulics::{Circuit, Inputs, Mode, Params, PistonMode, Simulator};
+use nalgebra::SMatrix;
+
+/// The eigenvalues of the Jacobian with |Im| > 0 (one of each pair) and the fastest real ones.
+fn print_modes(circuit: &Circuit, y: &State, inputs: &Inputs, mode: &Mode, label: &str) {
+    let mut j = SMatrix::<f64, N, N>::zeros();
+    circuit.jacobian(y, inputs, mode, &mut j);
+    let mut eig: Vec<_> = j.complex_eigenvalues().iter().copied().collect();
+    eig.sort_by(|a, b| b.norm().partial_cmp(&a.norm()).unwrap());
+    println!("{label}: mode {mode:?}, P_k = {:.4} bar, v_p = {:.3e} m/s", y[ix::PK] * 1e-5, y[ix::VP]);
+    for l in eig.iter().filter(|l| l.norm() > 1e3 && l.im >= 0.0) {
+        if l.im > 0.0 {
+            let wn = l.norm();
+            println!("   λ = {:.4e} ± {:.4e}i /s: f = {:.2} kHz, damping ratio {:.4}", l.re, l.im, l.im / std::f64::consts::TAU * 1e-3, -l.re / wn);
+        } else {
+            println!("   λ = {:.4e} /s (real)", l.re);
+        }
+    }
+}
+
+/// The communication step that costs the most in the `balanced` case (clutch 2 at 2.003 s: the
+/// stroke begins); its own function so that `valgrind --tool=callgrind
+/// --toggle-collect='*worst_step*'` counts its instructions alone.
+#[inline(never)]
+fn worst_step(sim: &mut Simulator, circuit: &Circuit, inputs: &Inputs, t: f64, dt: f64, rtol: f64, events: &mut Vec<String>) {
+    sim.advance(circuit, inputs, t, t + dt, rtol, &mut |te, e| events.push(format!("{te:.7} s: {e}"))).unwrap();
+}
+
+fn main() {
+    let p = Params::default();
+    let circuit = Circuit::new(p.clone()).unwrap();
+    let exhausted = Inputs { current: 0.0, supply_pressure: 25e5 };
+    let (y, mode) = circuit.steady_state(&exhausted).unwrap();
+    let fill = Inputs { current: p.max_current, ..exhausted };
+    let mut sim = Simulator::new(y, mode);
+    let (dt, rtol) = (1e-3, 1e-6);
+    let mut t = 0.0;
+    let mut printed_stroke = false;
+    let mut printed_contact = false;
+    for n in 0..200 {
+        let before = sim.stats;
+        let mut events = Vec::new();
+        if n == 3 {
+            worst_step(&mut sim, &circuit, &fill, t, dt, rtol, &mut events);
+        } else {
+            sim.advance(&circuit, &fill, t, t + dt, rtol, &mut |te, e| events.push(format!("{te:.7} s: {e}"))).unwrap();
+        }
+        t += dt;
+        let steps = sim.stats.steps - before.steps;
+        let rej = sim.stats.rejected_steps - before.rejected_steps;
+        if steps + rej > 60 || !events.is_empty() {
+            let (jac, lu) = (sim.stats.jacobian_evaluations - before.jacobian_evaluations, sim.stats.lu_decompositions - before.lu_decompositions);
+            println!("step ending {t:.3} s: {steps} steps ({rej} rejected), {jac} Jacobians, {lu} LU {events:?}");
+        }
+        if !printed_stroke && sim.mode.piston == PistonMode::Free {
+            print_modes(&circuit, &sim.y, &fill, &sim.mode, "stroke (piston free, no contact)");
+            printed_stroke = true;
+        }
+        if !printed_contact && sim.mode.contact {
+            print_modes(&circuit, &sim.y, &fill, &sim.mode, "plate contact");
+            printed_contact = true;
+        }
+    }
+    // The piston/oil-column oscillation: undamped estimate from the parameters.
+    let k_oil = p.bulk_modulus * p.piston_area * p.piston_area / p.clutch_dead_volume;
+    let wn = (k_oil / p.piston_mass).sqrt();
+    println!(
+        "oil-column stiffness β A_p²/V_k0 = {k_oil:.3e} N/m, piston on it: f = {:.2} kHz, mechanical damping ratio c_p/(2√(k m)) = {:.4}",
+        wn / std::f64::consts::TAU * 1e-3,
+        p.piston_damping / (2.0 * (k_oil * p.piston_mass).sqrt())
+    );
+}

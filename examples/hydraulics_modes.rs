@@ -70,6 +70,30 @@ fn main() {
             printed_contact = true;
         }
     }
+    // Amplitude of the oscillation after the stroke begins: P_k and v_p every 1 µs, minus their
+    // centred mean over one period (13.4 kHz: 74 samples), largest deviation per 0.5 ms.
+    let (y0, mode0) = circuit.steady_state(&exhausted).unwrap();
+    let mut fine = Simulator::new(y0, mode0);
+    let (mut pk, mut vp) = (Vec::new(), Vec::new());
+    let n_fine = 8000;
+    for n in 0..n_fine {
+        let t0 = n as f64 * 1e-6;
+        fine.advance(&circuit, &fill, t0, t0 + 1e-6, rtol, &mut |_, _| {}).unwrap();
+        pk.push(fine.y[ix::PK]);
+        vp.push(fine.y[ix::VP]);
+    }
+    let period = 74;
+    let deviation = |s: &[f64], i: usize| s[i] - s[i - period / 2..i + period / 2].iter().sum::<f64>() / (period / 2 * 2) as f64;
+    println!("oscillation after the stroke begins (rtol·|P_k| ≈ {:.2} Pa):", rtol * pk[3500].abs());
+    for w in 0..9 {
+        let (a, b) = (3100 + 500 * w, 3600 + 500 * w);
+        if b + period > n_fine {
+            break;
+        }
+        let dp = (a..b).map(|i| deviation(&pk, i).abs()).fold(0.0, f64::max);
+        let dv = (a..b).map(|i| deviation(&vp, i).abs()).fold(0.0, f64::max);
+        println!("   {:.1}–{:.1} ms: P_k ± {dp:.3e} Pa, v_p ± {dv:.3e} m/s", a as f64 * 1e-3, b as f64 * 1e-3);
+    }
     // The piston/oil-column oscillation: undamped estimate from the parameters.
     let k_oil = p.bulk_modulus * p.piston_area * p.piston_area / p.clutch_dead_volume;
     let wn = (k_oil / p.piston_mass).sqrt();

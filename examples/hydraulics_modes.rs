@@ -63,10 +63,19 @@ fn main() {
         }
         if !printed_stroke && sim.mode.piston == PistonMode::Free {
             print_modes(&circuit, &sim.y, &fill, &sim.mode, "stroke (piston free, no contact)");
+            // Which mass oscillates: the same state with the piston mass, then the spool mass, doubled.
+            for (label, tweak) in [("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p.clone() }),
+                                   ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p.clone() })] {
+                print_modes(&Circuit::new(tweak).unwrap(), &sim.y, &fill, &sim.mode, label);
+            }
             printed_stroke = true;
         }
         if !printed_contact && sim.mode.contact {
             print_modes(&circuit, &sim.y, &fill, &sim.mode, "plate contact");
+            for (label, tweak) in [("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p.clone() }),
+                                   ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p.clone() })] {
+                print_modes(&Circuit::new(tweak).unwrap(), &sim.y, &fill, &sim.mode, label);
+            }
             printed_contact = true;
         }
     }

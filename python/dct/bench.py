@@ -75,6 +75,31 @@ def compare(a, n):
                 same = np.array_equal(runs[0][0].data, runs[0][1].data, equal_nan=True)
                 print(f"| {label} | {step:g} | {w_old:.3f} | {w_new:.3f} | {w_old / w_new:.2f} | {same} |")
     print()
+    latency_comparison(a, n, system)
+
+
+def latency_comparison(a, n, system, step=1e-3):
+    """Shift-phase fmi2DoStep latency of the baseline's and the current FMUs, alternating n runs
+    each (native master, dlopen: the same master loads either set of FMUs)."""
+    print(f"## Before/after, same run: shift-phase fmi2DoStep latency [us] at {step:g} s ({n} alternating runs each)\n")
+    print("| instance | FMUs | calls | wall median | wall p99 | wall max | CPU median | CPU p99 | CPU max |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    samples = {"baseline": [], "current": []}
+    with Runner(system, fmu_dir=a.baseline_fmus) as old, Runner(system) as new:
+        for _ in range(n):
+            for label, runner in (("baseline", old), ("current", new)):
+                r = simulate_native(a.case, step=step, runner=runner, latency=True)
+                t = r.data[:-1, 0]
+                shift = (t >= SHIFT_START) & (t < SHIFT_END)
+                samples[label].append((r.info["latency"][shift] * 1e6, r.info["cpu_latency"][shift] * 1e6))
+                instances = r.info["instances"]
+    for j, inst in enumerate(instances):
+        for label, runs in samples.items():
+            w = np.concatenate([x[0][:, j] for x in runs])
+            c = np.concatenate([x[1][:, j] for x in runs])
+            print(f"| {inst} | {label} | {w.size} | {np.median(w):.2f} | {np.percentile(w, 99):.1f} | {w.max():.0f} | "
+                  f"{np.median(c):.2f} | {np.percentile(c, 99):.1f} | {c.max():.0f} |")
+    print()
 
 
 def main(argv=None):

@@ -102,6 +102,26 @@ def latency_comparison(a, n, system, step=1e-3):
     print()
 
 
+def tolerance_table(case, n, runner, tolerances=(1e-6, 1e-5, 1e-4)):
+    """Worst-case hydraulics fmi2DoStep at 1e-3 s against the hydraulics' solver_tolerance (the
+    knob a HIL user has), with the shift metrics at 1e-4 s to show what the looser tolerance costs."""
+    from .metrics import shift_metrics
+    print(f"\n## ClutchHydraulics solver_tolerance vs worst-case fmi2DoStep at 1e-3 s (native master, {n} whole runs, "
+          "CPU time of the thread [us]) and the shift metrics at 1e-4 s\n")
+    print("| solver_tolerance | clutch1 max / p99 | clutch2 max / p99 | shift duration [ms] | post-lock-up p-p [rad/s²] | torque hole [%] |")
+    print("|---|---|---|---|---|---|")
+    for tol in tolerances:
+        ov = {"clutch1_hydraulics.solver_tolerance": tol, "clutch2_hydraulics.solver_tolerance": tol}
+        runs = [simulate_native(case, overrides=ov, step=1e-3, runner=runner, latency=True) for _ in range(n)]
+        cpu = np.vstack([r.info["cpu_latency"] for r in runs]) * 1e6
+        inst = runs[0].info["instances"]
+        cells = [f"{cpu[:, inst.index(i)].max():.0f} / {np.percentile(cpu[:, inst.index(i)], 99):.1f}"
+                 for i in ("clutch1_hydraulics", "clutch2_hydraulics")]
+        m = shift_metrics(simulate_native(case, overrides=ov, step=1e-4, runner=runner))
+        print(f"| {tol:g} | {cells[0]} | {cells[1]} | {1e3 * m['shift_duration']:.3f} | "
+              f"{m['post_lockup_pp_wheel']:.4f} | {m['torque_hole_pct']:.3f} |")
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m dct.bench")
     p.add_argument("--repeat", type=int, default=3)
@@ -140,6 +160,7 @@ def main(argv=None):
             r.data = np.vstack([x.data[:-1] for x in runs] + [r.data[-1:]])
             for row in latency_table(r, step):
                 print(row)
+        tolerance_table(a.case, n, runner)
         alloc = simulate_native(a.case, step=1e-4, runner=runner, linked=True)
         print("\n## Heap allocations inside fmi2DoStep (native master, FMUs linked, counting allocator, 1e-4 s)\n")
         for inst, k in alloc.info["do_step_allocations"].items():

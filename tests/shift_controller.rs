@@ -4,8 +4,8 @@
 //!
 //! The controller is driven through its FMU binding (`Model` + `Values`), so the sample placement
 //! inside do_step is what is tested. Run with `--nocapture` to see the measured figures;
-//! `CTRL_DUMP=name` writes a CSV trace of every closed-loop run to /tmp/ctrl_name_N.csv, and the
-//! ignored tests (`--ignored`) print calibration sweeps (ideal and hydraulic actuation).
+//! `CTRL_DUMP=name` writes a CSV trace of every closed-loop run to /tmp/ctrl_name_N.csv.
+//! Calibration sweeps over the assembled system: `python -m dct sweep` (docs/SWEEPS.md).
 
 use dct_fmu::controller::fmu::ShiftControllerFmu;
 use dct_fmu::controller::{ControllerParams, Phase};

@@ -758,10 +758,10 @@ fn every_corruption_of_a_serialized_state_is_rejected() {
         (
             {
                 let mut b = good.clone();
-                b[8] = 2;
+                b[8] = 1;
                 b
             },
-            "format version 2",
+            "format version 1; this binary reads version 2",
         ),
         (
             {

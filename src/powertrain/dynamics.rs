@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::engine_map::EngineMap;
+use super::engine_map::{EngineMap, ThrottleCell};
 use super::params::PowertrainParams;
 
 /// θ_E − θ_D (rad).
@@ -81,9 +81,54 @@ impl Default for Inputs {
 
 /// Vehicle resistance at the wheel T_V (W2011 Eqs. 14–15; aero with sign(v)·v²).
 pub fn road_load(p: &PowertrainParams, omega_v: f64, grade: f64) -> f64 {
-    let v = omega_v * p.r_w;
-    let aero = 0.5 * p.rho_air * p.a_v * p.c_x * v * v.abs();
-    (p.m_v * p.g * grade.sin() + aero + p.m_v * p.g * p.c_r * grade.cos()) * p.r_w
+    Grade::new(p, grade).road_load(p, omega_v)
+}
+
+/// The grade forces of the road load: M_v g sin φ and M_v g C_r cos φ (N), fixed while the grade
+/// input is (one sin/cos per step instead of one per evaluation).
+#[derive(Debug, Clone, Copy)]
+struct Grade {
+    climbing: f64,
+    rolling: f64,
+}
+
+impl Grade {
+    fn new(p: &PowertrainParams, grade: f64) -> Self {
+        Grade { climbing: p.m_v * p.g * grade.sin(), rolling: p.m_v * p.g * p.c_r * grade.cos() }
+    }
+
+    /// T_V at ω_V, the terms added in the order of the formula (bit-identical to it).
+    fn road_load(self, p: &PowertrainParams, omega_v: f64) -> f64 {
+        let v = omega_v * p.r_w;
+        let aero = 0.5 * p.rho_air * p.a_v * p.c_x * v * v.abs();
+        (self.climbing + aero + self.rolling) * p.r_w
+    }
+}
+
+/// Everything of the equations that depends on the parameters and the inputs only, computed
+/// once for the inputs held over a step: the clutch torques of the clamp forces, the grade
+/// forces and the throttle cell of the engine map. [`evaluate_with`] with it gives exactly
+/// (bit for bit) what [`evaluate`] gives.
+#[derive(Debug, Clone)]
+pub struct Forcing {
+    /// Kinetic friction torques n μ_D R_eff F_k (N·m).
+    pub kinetic: [f64; 2],
+    /// Static capacities T_S,k.
+    pub capacity: [f64; 2],
+    grade: Grade,
+    throttle: ThrottleCell,
+}
+
+impl Forcing {
+    pub fn new(p: &PowertrainParams, map: &EngineMap, u: &Inputs) -> Self {
+        let [f1, f2] = u.clamp_force;
+        Forcing {
+            kinetic: [p.kinetic_torque(f1), p.kinetic_torque(f2)],
+            capacity: [p.static_capacity(f1), p.static_capacity(f2)],
+            grade: Grade::new(p, u.road_grade),
+            throttle: map.throttle_cell(u.throttle),
+        }
+    }
 }
 
 /// Everything the equations give at one (state, inputs, modes).
@@ -109,15 +154,21 @@ pub struct Eval {
 /// Evaluate the model. `modes` must not have both clutches locked (the state machine never
 /// produces that; if it is passed anyway, clutch 2 is treated as slipping with its slip sign).
 pub fn evaluate(p: &PowertrainParams, map: &EngineMap, u: &Inputs, modes: [ClutchMode; 2], x: &[f64]) -> Eval {
+    evaluate_with(p, map, &Forcing::new(p, map, u), modes, x)
+}
+
+/// [`evaluate`] with the input-dependent terms computed once ([`Forcing::new`] of the inputs).
+pub fn evaluate_with(p: &PowertrainParams, map: &EngineMap, f: &Forcing, modes: [ClutchMode; 2], x: &[f64]) -> Eval {
     let [g1, g2] = p.gamma;
+    let x: &[f64; N_STATES] = x.try_into().expect("a state vector of N_STATES values");
     let (w_e, w_d, w_t, w_v) = (x[X_W_E], x[X_W_D], x[X_W_T], x[X_W_V]);
-    let t_map = map.torque(u.throttle, w_e);
+    let t_map = map.torque_at(&f.throttle, w_e);
     let t_e = if p.tau_e > 0.0 { x[X_T_LAG] } else { t_map };
     let t_d = p.k_d * x[X_TWIST_D] + p.c_d * (w_e - w_d);
     let t_s = p.k_t * x[X_TWIST_T] + p.c_t * (w_t - w_v);
-    let t_v = road_load(p, w_v, u.road_grade);
+    let t_v = f.grade.road_load(p, w_v);
     let slip = [w_d - g1 * w_t, w_d - g2 * w_t];
-    let capacity = [p.static_capacity(u.clamp_force[0]), p.static_capacity(u.clamp_force[1])];
+    let capacity = f.capacity;
 
     let mut modes = modes;
     if modes == [ClutchMode::Locked, ClutchMode::Locked] {
@@ -126,7 +177,7 @@ pub fn evaluate(p: &PowertrainParams, map: &EngineMap, u: &Inputs, modes: [Clutc
     let mut t_c = [0.0; 2];
     for k in 0..2 {
         if let ClutchMode::Slipping(dir) = modes[k] {
-            t_c[k] = dir.sign() * p.kinetic_torque(u.clamp_force[k]);
+            t_c[k] = dir.sign() * f.kinetic[k];
         }
     }
     let dw_e = (t_e - t_d) / p.i_e;

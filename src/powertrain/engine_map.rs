@@ -6,6 +6,7 @@
 //! The parser is hand-written (a dozen lines) rather than a CSV crate so that every error
 //! names the file and the 1-based line at fault, which is what a user editing the file needs.
 
+use std::cell::Cell;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -116,8 +117,27 @@ impl EngineMap {
 
     /// Engine torque (N·m) at `throttle` (0..1) and engine speed `omega` (rad/s).
     pub fn torque(&self, throttle: f64, omega: f64) -> f64 {
-        let (i, u) = locate(&self.throttle, throttle);
-        let (j, v) = locate(&self.speed, omega);
+        self.blend(locate(&self.throttle, throttle), locate(&self.speed, omega))
+    }
+
+    /// The throttle cell of `throttle`, for [`EngineMap::torque_at`]: a step holds the throttle,
+    /// so the integrator's many torque evaluations locate it once.
+    pub fn throttle_cell(&self, throttle: f64) -> ThrottleCell {
+        let (index, fraction) = locate(&self.throttle, throttle);
+        ThrottleCell { index, fraction, speed_hint: Cell::new(0) }
+    }
+
+    /// Exactly `torque(throttle, omega)` for the throttle of `cell`: the same cells, the same
+    /// arithmetic. The speed cell is searched from the one found last (the engine speed moves
+    /// by a fraction of a cell within a step), falling back to the binary search.
+    pub fn torque_at(&self, cell: &ThrottleCell, omega: f64) -> f64 {
+        let j = locate_from(&self.speed, omega, cell.speed_hint.get());
+        cell.speed_hint.set(j.0);
+        self.blend((cell.index, cell.fraction), j)
+    }
+
+    /// Bilinear interpolation in the cell (i, j) at the fractions (u, v).
+    fn blend(&self, (i, u): (usize, f64), (j, v): (usize, f64)) -> f64 {
         let m = self.speed.len();
         let t = |a: usize, b: usize| self.torque[a * m + b];
         (1.0 - u) * ((1.0 - v) * t(i, j) + v * t(i, j + 1)) + u * ((1.0 - v) * t(i + 1, j) + v * t(i + 1, j + 1))
@@ -134,12 +154,37 @@ impl EngineMap {
     }
 }
 
+/// A located throttle value ([`EngineMap::throttle_cell`]) and the speed cell last used with it.
+/// Scratch of one step: `Cell` (not `Sync`), held on the stack of the step.
+#[derive(Debug, Clone)]
+pub struct ThrottleCell {
+    index: usize,
+    fraction: f64,
+    speed_hint: Cell<usize>,
+}
+
 /// Interval index and fraction of `x` on a strictly increasing axis, clamped to [0, 1].
 fn locate(axis: &[f64], x: f64) -> (usize, f64) {
     let n = axis.len();
     let i = axis.partition_point(|&a| a <= x).clamp(1, n - 1) - 1;
-    let u = ((x - axis[i]) / (axis[i + 1] - axis[i])).clamp(0.0, 1.0);
-    (i, u)
+    (i, fraction(axis, i, x))
+}
+
+/// `locate(axis, x)`, trying interval `hint` first. `locate`'s index is the number of axis
+/// values `<= x` (NaN: none), clamped to 1..=n-1, minus 1; interval i < n - 1 is therefore the
+/// answer exactly when (i = 0 or axis[i] <= x) and (i = n - 2 or not axis[i + 1] <= x).
+fn locate_from(axis: &[f64], x: f64, hint: usize) -> (usize, f64) {
+    let last = axis.len() - 2;
+    let i = hint;
+    if i <= last && (i == 0 || axis[i] <= x) && (i == last || !(axis[i + 1] <= x)) {
+        return (i, fraction(axis, i, x));
+    }
+    locate(axis, x)
+}
+
+/// Fraction of `x` in interval i, clamped to [0, 1].
+fn fraction(axis: &[f64], i: usize, x: f64) -> f64 {
+    ((x - axis[i]) / (axis[i + 1] - axis[i])).clamp(0.0, 1.0)
 }
 
 #[cfg(test)]
@@ -180,6 +225,31 @@ mod tests {
         assert_eq!(m.torque(-0.2, 0.0), -28.0);
         assert_eq!(m.torque(0.3, 500.0 * RPM), 172.0);
         assert!((m.torque(2.0, 3250.0 * RPM) - 277.5).abs() < 1e-12);
+    }
+
+    /// `torque_at` equals `torque` bit for bit from every hint, on and between the nodes, at
+    /// the axis ends, outside them and at NaN.
+    #[test]
+    fn hinted_search_is_the_binary_search() {
+        let m = EngineMap::default_map();
+        let speeds = m.speed_axis();
+        let mut omegas = vec![f64::NAN, f64::NEG_INFINITY, f64::INFINITY, -1.0, 0.0, 1e9];
+        for w in speeds.windows(2) {
+            omegas.extend([w[0], w[0].next_up(), w[0].next_down(), 0.5 * (w[0] + w[1]), w[1].next_down()]);
+        }
+        let last = *speeds.last().unwrap();
+        omegas.extend([last, last.next_up(), last.next_down()]);
+        for throttle in [-0.1, 0.0, 0.3, 0.325, 0.999, 1.0, 2.0] {
+            let cell = m.throttle_cell(throttle);
+            for hint in 0..speeds.len() + 1 {
+                for &w in &omegas {
+                    cell.speed_hint.set(hint);
+                    let (a, b) = (m.torque_at(&cell, w), m.torque(throttle, w));
+                    assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "{throttle} {w} {hint}: {a} {b}");
+                    assert_eq!(cell.speed_hint.get(), locate(speeds, w).0);
+                }
+            }
+        }
     }
 
     fn parse_err(text: &str) -> String {

@@ -8,6 +8,8 @@ use serde::{Deserialize, Serialize};
 use super::dynamics::*;
 use super::engine_map::EngineMap;
 use super::params::PowertrainParams;
+use crate::clone_reuse::Shared;
+use crate::solver::dopri5::Workspace;
 use crate::solver::{Dopri5, OdeSystem, Outcome, SolverStats};
 
 /// Most events handled inside one `step` before it gives up (a sign of chattering).
@@ -95,11 +97,12 @@ pub struct Outputs {
 }
 
 /// The powertrain model. `Clone + Serialize + Deserialize` hold everything needed to continue
-/// bit-identically (state, modes, integrator step size and controller memory, counters).
+/// bit-identically (state, modes, integrator step size and controller memory, counters). The
+/// engine map never changes after construction: copies share it.
 #[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Powertrain {
     params: PowertrainParams,
-    map: EngineMap,
+    map: Shared<EngineMap>,
     x: [f64; N_STATES],
     modes: [ClutchMode; 2],
     time: f64,
@@ -113,18 +116,18 @@ struct Sys<'a> {
     p: &'a PowertrainParams,
     map: &'a EngineMap,
     u: &'a Inputs,
+    forcing: &'a Forcing,
     modes: [ClutchMode; 2],
 }
 
-impl OdeSystem for Sys<'_> {
-    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
-        dx.copy_from_slice(&evaluate(self.p, self.map, self.u, self.modes, x).dx);
+impl Sys<'_> {
+    fn evaluate(&self, x: &[f64]) -> Eval {
+        evaluate_with(self.p, self.map, self.forcing, self.modes, x)
     }
 
     /// Per clutch: locked → T_S − |T_C| (break-away when < 0); slipping → sign · Δω (slip
     /// reversal when < 0); slipping without clamp force → inactive.
-    fn events(&self, _t: f64, x: &[f64], g: &mut [f64]) {
-        let e = evaluate(self.p, self.map, self.u, self.modes, x);
+    fn event_values(&self, e: &Eval, g: &mut [f64]) {
         for (k, gk) in g.iter_mut().enumerate() {
             *gk = match self.modes[k] {
                 ClutchMode::Locked => e.capacity[k] - e.t_c[k].abs(),
@@ -132,6 +135,23 @@ impl OdeSystem for Sys<'_> {
                 ClutchMode::Slipping(_) => 1.0,
             };
         }
+    }
+}
+
+impl OdeSystem for Sys<'_> {
+    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        dx.copy_from_slice(&self.evaluate(x).dx);
+    }
+
+    fn events(&self, _t: f64, x: &[f64], g: &mut [f64]) {
+        self.event_values(&self.evaluate(x), g);
+    }
+
+    /// One evaluation for both (the event functions are by-products of the model).
+    fn rhs_and_events(&self, _t: f64, x: &[f64], dx: &mut [f64], g: &mut [f64]) {
+        let e = self.evaluate(x);
+        dx.copy_from_slice(&e.dx);
+        self.event_values(&e, g);
     }
 }
 
@@ -144,7 +164,7 @@ impl Powertrain {
         if !self.time.is_finite() || self.x.iter().any(|x| !x.is_finite()) {
             return Err("powertrain state or time is not finite".to_owned());
         }
-        self.solver.check(N_STATES, 2)
+        self.solver.check(N_STATES)
     }
 
     /// A powertrain with validated parameters, in the steady initial state for default inputs.
@@ -152,12 +172,12 @@ impl Powertrain {
         params.validate()?;
         let mut pt = Powertrain {
             params,
-            map,
+            map: Shared::new(map),
             x: [0.0; N_STATES],
             modes: [ClutchMode::Locked, ClutchMode::Slipping(SlipDir::Positive)],
             time: 0.0,
             clutch_events: 0,
-            solver: Dopri5::new(N_STATES, 2),
+            solver: Dopri5::new(N_STATES),
         };
         pt.initialize(&Inputs::default(), 0.0);
         Ok(pt)
@@ -213,7 +233,7 @@ impl Powertrain {
         self.modes[j] = ClutchMode::Slipping(SlipDir::of(slip_j));
         self.time = t0;
         self.clutch_events = 0;
-        self.solver = Dopri5::new(N_STATES, 2);
+        self.solver = Dopri5::new(N_STATES);
 
         let e = evaluate(p, &self.map, u, self.modes, &self.x);
         if e.t_c[k].abs() > e.capacity[k] {
@@ -250,7 +270,9 @@ impl Powertrain {
         for a in &mut atol {
             *a *= tol;
         }
-        let (p, map, solver) = (&self.params, &self.map, &mut self.solver);
+        let (p, map, solver) = (&self.params, &*self.map, &mut self.solver);
+        let forcing = Forcing::new(p, map, u);
+        let mut work = Workspace::<N_STATES, 2>::default();
         let carried = solver.checkpoint();
         solver.set_tolerances(tol, &atol);
         solver.h_max = 0.01;
@@ -261,11 +283,11 @@ impl Powertrain {
         let mut push = |ev: ClutchEvent| report.events.push(ev);
 
         // Inputs may have jumped at t: re-check both clutches before integrating.
-        resolve(p, map, u, tc, &mut x, &mut modes, None, &mut push);
+        resolve(p, map, &forcing, tc, &mut x, &mut modes, None, None, &mut push);
         let mut n_events = 0;
         let result = loop {
-            let sys = Sys { p, map, u, modes };
-            match solver.integrate(&sys, &mut tc, &mut x, t_end) {
+            let sys = Sys { p, map, u, forcing: &forcing, modes };
+            match solver.integrate(&sys, &mut tc, &mut x, t_end, &mut work) {
                 Err(e) => break Err(e),
                 Ok(Outcome::Reached) => break Ok(()),
                 Ok(Outcome::Event { index, .. }) => {
@@ -273,7 +295,7 @@ impl Powertrain {
                     if n_events > MAX_EVENTS_PER_STEP {
                         break Err(format!("more than {MAX_EVENTS_PER_STEP} clutch events in one step at t = {tc}"));
                     }
-                    resolve(p, map, u, tc, &mut x, &mut modes, Some(index), &mut push);
+                    resolve(p, map, &forcing, tc, &mut x, &mut modes, Some(index), None, &mut push);
                 }
             }
         };
@@ -298,10 +320,13 @@ impl Powertrain {
     pub fn outputs(&self, u: &Inputs) -> Outputs {
         let p = &self.params;
         let x = &self.x;
-        let e0 = evaluate(p, &self.map, u, self.modes, x);
+        let forcing = Forcing::new(p, &self.map, u);
+        let e0 = evaluate_with(p, &self.map, &forcing, self.modes, x);
         let (mut xr, mut modes_r) = (self.x, self.modes);
-        resolve(p, &self.map, u, self.time, &mut xr, &mut modes_r, None, &mut |_| {});
-        let e = evaluate(p, &self.map, u, modes_r, &xr);
+        // The re-check starts from e0 (the same state, modes and inputs) and returns the
+        // evaluation at the modes it settles on: no evaluation is made twice.
+        let e = resolve(p, &self.map, &forcing, self.time, &mut xr, &mut modes_r, None, Some(e0), &mut |_| {})
+            .unwrap_or_else(|| evaluate_with(p, &self.map, &forcing, modes_r, &xr));
         let locked = [self.modes[0] == ClutchMode::Locked, self.modes[1] == ClutchMode::Locked];
         Outputs {
             engine_speed: x[X_W_E],
@@ -340,26 +365,36 @@ impl Powertrain {
 /// every located event. `forced` is the index of the event function that just fired: a locked
 /// clutch whose break-away was located breaks away even if round-off puts |T_C| a hair below
 /// T_S, and a slipping clutch whose slip reversal was located counts as synchronous.
+/// `known` is the evaluation at (`x`, `modes`) if the caller has it; returns the evaluation at
+/// the final (`x`, `modes`) if one was made. The model is evaluated once per change of them,
+/// not once per question.
 #[allow(clippy::too_many_arguments)]
 fn resolve(
     p: &PowertrainParams,
     map: &EngineMap,
-    u: &Inputs,
+    forcing: &Forcing,
     t: f64,
     x: &mut [f64; N_STATES],
     modes: &mut [ClutchMode; 2],
     mut forced: Option<usize>,
+    known: Option<Eval>,
     on_event: &mut dyn FnMut(ClutchEvent),
-) {
+) -> Option<Eval> {
     let event = |k: usize, kind, torque, capacity| ClutchEvent { time: t, clutch: k + 1, kind, torque, capacity };
+    // The evaluation at the current (x, modes); None after they changed.
+    let mut current = known;
+    let at = |x: &[f64; N_STATES], modes: [ClutchMode; 2], current: &mut Option<Eval>| -> Eval {
+        *current.get_or_insert_with(|| evaluate_with(p, map, forcing, modes, x))
+    };
     for _pass in 0..4 {
         let mut changed = false;
         // Locked → slipping when the constraint torque exceeds the static capacity.
         for k in 0..2 {
             if modes[k] == ClutchMode::Locked {
-                let e = evaluate(p, map, u, *modes, x);
+                let e = at(x, *modes, &mut current);
                 if e.t_c[k].abs() > e.capacity[k] || forced == Some(k) {
                     modes[k] = ClutchMode::Slipping(SlipDir::of(e.t_c[k]));
+                    current = None;
                     on_event(event(k, ClutchEventKind::BrokeAway, e.t_c[k], e.capacity[k]));
                     changed = true;
                 }
@@ -368,7 +403,7 @@ fn resolve(
         // Slipping: lock when synchronous and able to hold, else slip the way the torque drives.
         for k in 0..2 {
             let ClutchMode::Slipping(dir) = modes[k] else { continue };
-            let e = evaluate(p, map, u, *modes, x);
+            let e = at(x, *modes, &mut current);
             let slip = e.slip[k];
             let synchronous = slip.abs() < p.omega_lock || forced == Some(k);
             // Never both locked (γ₁ ≠ γ₂: both synchronous only at ω_T = 0).
@@ -378,15 +413,17 @@ fn resolve(
                 trial[k] = ClutchMode::Locked;
                 let mut xt = *x;
                 project_lock(p, k, &mut xt);
-                let et = evaluate(p, map, u, trial, &xt);
+                let et = evaluate_with(p, map, forcing, trial, &xt);
                 let t_req = et.t_c[k];
                 if t_req.abs() <= et.capacity[k] {
                     *x = xt;
                     *modes = trial;
+                    current = Some(et);
                     on_event(event(k, ClutchEventKind::Locked, t_req, et.capacity[k]));
                     changed = true;
                 } else if SlipDir::of(t_req) != dir {
                     modes[k] = ClutchMode::Slipping(SlipDir::of(t_req));
+                    current = None;
                     on_event(event(k, ClutchEventKind::SlipReversed, t_req, et.capacity[k]));
                     changed = true;
                 }
@@ -394,6 +431,7 @@ fn resolve(
                 // The slip direction of a clutch without clamp force is free to drift; put it
                 // back in line with the slip before the clutch can carry torque.
                 modes[k] = ClutchMode::Slipping(SlipDir::of(slip));
+                current = None;
                 changed = true;
             }
         }
@@ -402,4 +440,5 @@ fn resolve(
             break;
         }
     }
+    current
 }

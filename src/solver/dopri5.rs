@@ -15,8 +15,8 @@
 //! Coefficients, error estimator, PI controller and dense output follow Hairer, Nørsett,
 //! Wanner, *Solving ODEs I*, §II.4–II.6 and their `dopri5.f`.
 //!
-//! No allocation happens inside [`Dopri5::integrate`]: every work vector is sized in
-//! [`Dopri5::new`].
+//! No allocation happens inside [`Dopri5::integrate`]: the work vectors are arrays of the
+//! caller's [`Workspace`].
 
 use serde::{Deserialize, Serialize};
 
@@ -95,7 +95,10 @@ pub enum Outcome {
     Event { index: usize, t: f64 },
 }
 
-/// The DOPRI5 integrator with its workspace.
+/// The DOPRI5 integrator: its settings and what it carries from call to call. The work
+/// vectors are a [`Workspace`] the caller keeps for the duration of a step (on its stack): they
+/// carry nothing between calls, so they are no part of the integrator's state, of its clones
+/// (the FMI layer's per-step rollback copy) or of a serialized FMU state.
 #[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Dopri5 {
     /// Relative tolerance.
@@ -111,21 +114,56 @@ pub struct Dopri5 {
     /// Previous accepted error (memory of the PI controller).
     err_old: f64,
     stats: SolverStats,
-    // Workspace (its contents do not carry information between calls).
-    k: [Vec<f64>; 7],
-    y1: Vec<f64>,
-    ytmp: Vec<f64>,
-    rcont: [Vec<f64>; 5],
-    g_old: Vec<f64>,
-    g_new: Vec<f64>,
-    g_tmp: Vec<f64>,
 }
-crate::clone_reuse::clone_reusing_buffers!(Dopri5 { rtol, atol, h_max, max_steps, h, err_old, stats, k, y1, ytmp, rcont, g_old, g_new, g_tmp });
+crate::clone_reuse::clone_reusing_buffers!(Dopri5 { rtol, atol, h_max, max_steps, h, err_old, stats });
+
+/// The work vectors of [`Dopri5::integrate`] for `N` states and `M` event functions. Their
+/// contents on entry do not matter (every one is written before it is read in a call).
+#[derive(Debug, Clone)]
+pub struct Workspace<const N: usize, const M: usize> {
+    k: [[f64; N]; 7],
+    y1: [f64; N],
+    ytmp: [f64; N],
+    rcont: [[f64; N]; 5],
+    g_old: [f64; M],
+    g_new: [f64; M],
+    g_tmp: [f64; M],
+}
+
+impl<const N: usize, const M: usize> Default for Workspace<N, M> {
+    fn default() -> Self {
+        Workspace {
+            k: [[0.0; N]; 7],
+            y1: [0.0; N],
+            ytmp: [0.0; N],
+            rcont: [[0.0; N]; 5],
+            g_old: [0.0; M],
+            g_new: [0.0; M],
+            g_tmp: [0.0; M],
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> Workspace<N, M> {
+    /// Dense output at `t` inside the last accepted step [t_old, t_old + h] into `out`.
+    fn dense(&self, t_old: f64, h: f64, t: f64, out: &mut [f64; N]) {
+        dense(&self.rcont, t_old, h, t, out);
+    }
+}
+
+/// Dense output at `t` of the step [t_old, t_old + h] whose coefficients are `rcont`.
+fn dense<const N: usize>(rcont: &[[f64; N]; 5], t_old: f64, h: f64, t: f64, out: &mut [f64; N]) {
+    let s = (t - t_old) / h;
+    let s1 = 1.0 - s;
+    let [r1, r2, r3, r4, r5] = rcont;
+    for i in 0..N {
+        out[i] = r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])));
+    }
+}
 
 impl Dopri5 {
-    /// An integrator for `dim` states and `n_events` event functions.
-    pub fn new(dim: usize, n_events: usize) -> Self {
-        let v = || vec![0.0; dim];
+    /// An integrator for `dim` states.
+    pub fn new(dim: usize) -> Self {
         Dopri5 {
             rtol: 1e-7,
             atol: vec![1e-9; dim],
@@ -134,13 +172,6 @@ impl Dopri5 {
             h: 0.0,
             err_old: 1e-4,
             stats: SolverStats::default(),
-            k: [v(), v(), v(), v(), v(), v(), v()],
-            y1: v(),
-            ytmp: v(),
-            rcont: [v(), v(), v(), v(), v()],
-            g_old: vec![0.0; n_events],
-            g_new: vec![0.0; n_events],
-            g_tmp: vec![0.0; n_events],
         }
     }
 
@@ -171,12 +202,11 @@ impl Dopri5 {
         self.h
     }
 
-    /// Is this integrator (e.g. decoded from a saved state) one for `dim` states and `n_events`
-    /// event functions, with usable settings? `integrate` assumes it.
-    pub fn check(&self, dim: usize, n_events: usize) -> Result<(), String> {
-        let vectors = self.k.iter().chain(&self.rcont).chain([&self.y1, &self.ytmp, &self.atol]);
-        if vectors.into_iter().any(|v| v.len() != dim) || [&self.g_old, &self.g_new, &self.g_tmp].iter().any(|g| g.len() != n_events) {
-            return Err(format!("integrator workspace is not for {dim} states and {n_events} event functions"));
+    /// Is this integrator (e.g. decoded from a saved state) one for `dim` states, with usable
+    /// settings? `integrate` assumes it.
+    pub fn check(&self, dim: usize) -> Result<(), String> {
+        if self.atol.len() != dim {
+            return Err(format!("integrator tolerances are not for {dim} states"));
         }
         let positive = |x: f64| x > 0.0 && !x.is_nan();
         if !(self.rtol.is_finite() && positive(self.rtol) && positive(self.h_max) && self.h.is_finite() && self.h >= 0.0 && self.err_old.is_finite())
@@ -187,61 +217,47 @@ impl Dopri5 {
         Ok(())
     }
 
-    fn dim(&self) -> usize {
-        self.y1.len()
-    }
-
     /// Weighted RMS norm of `v` with the mixed tolerance scale of `a` and `b`.
-    fn norm(&self, v: &[f64], a: &[f64], b: &[f64]) -> f64 {
-        let n = v.len();
+    fn norm<const N: usize>(&self, v: &[f64; N], a: &[f64; N], b: &[f64; N]) -> f64 {
+        let atol: &[f64; N] = self.atol.as_slice().try_into().expect("atol has the state dimension");
         let mut sum = 0.0;
-        for i in 0..n {
-            let sc = self.atol[i] + self.rtol * a[i].abs().max(b[i].abs());
+        for i in 0..N {
+            let sc = atol[i] + self.rtol * a[i].abs().max(b[i].abs());
             let q = v[i] / sc;
             sum += q * q;
         }
-        (sum / n as f64).sqrt()
+        (sum / N as f64).sqrt()
     }
 
-    /// Dense output at `t` inside the last accepted step [t_old, t_old + h] into `out`.
-    fn dense(&self, t_old: f64, h: f64, t: f64, out: &mut [f64]) {
-        let s = (t - t_old) / h;
-        let s1 = 1.0 - s;
-        let [r1, r2, r3, r4, r5] = &self.rcont;
-        for i in 0..out.len() {
-            out[i] = r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])));
-        }
-    }
-
-    /// Integrate `x` from `*t` towards `t_end`, stopping early at the first event.
+    /// Integrate `x` from `*t` towards `t_end`, stopping early at the first event. `sys` has
+    /// `M` event functions; `work` is scratch (see [`Workspace`]).
     ///
     /// On return `*t` and `x` hold the time and state reached. An error is returned (with the
     /// last good state in `x`) when the step size underflows, the step budget is exhausted or
     /// the right-hand side is not finite.
-    pub fn integrate<S: OdeSystem>(
+    pub fn integrate<S: OdeSystem, const N: usize, const M: usize>(
         &mut self,
         sys: &S,
         t: &mut f64,
-        x: &mut [f64],
+        x: &mut [f64; N],
         t_end: f64,
+        work: &mut Workspace<N, M>,
     ) -> Result<Outcome, String> {
-        let n = self.dim();
-        assert_eq!(x.len(), n, "state dimension");
+        assert_eq!(self.atol.len(), N, "state dimension");
         if t_end <= *t {
             return Ok(Outcome::Reached);
         }
         // k1 is recomputed at every call: the inputs may have changed since the last one.
-        sys.rhs(*t, x, &mut self.k[0]);
+        sys.rhs_and_events(*t, x, &mut work.k[0], &mut work.g_old);
         self.stats.rhs_evaluations += 1;
-        sys.events(*t, x, &mut self.g_old);
         self.stats.event_evaluations += 1;
-        if self.k[0].iter().any(|v| !v.is_finite()) {
+        if work.k[0].iter().any(|v| !v.is_finite()) {
             return Err(format!("right-hand side is not finite at t = {t}"));
         }
         if self.h <= 0.0 {
             // Hairer's first guess: a step that changes x by ~1 % of its tolerance-scaled size.
             let d0 = self.norm(x, x, x);
-            let d1 = self.norm(&self.k[0], x, x);
+            let d1 = self.norm(&work.k[0], x, x);
             let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
             self.h = h0.min(self.h_max);
         }
@@ -263,15 +279,22 @@ impl Dopri5 {
             if h < 16.0 * f64::EPSILON * t.abs().max(1.0) {
                 return Err(format!("step size underflow (h = {h:e}) at t = {}", *t));
             }
+            let t_new = if clipped { t_end } else { *t + h };
 
-            self.stages(sys, *t, x, h);
+            Self::stages(sys, *t, x, h, work);
+            // The last stage f(t_new, y1) (FSAL) and the event functions there, together: they
+            // are the model at the same point. (For a step clipped to t_end, t_new = t_end is the
+            // time of y1 up to round-off of t + h; the powertrain's right-hand side does not
+            // depend on t.) The events of a rejected attempt are evaluated in vain.
+            sys.rhs_and_events(t_new, &work.y1, &mut work.k[6], &mut work.g_new);
+            self.stats.rhs_evaluations += 6;
+            self.stats.event_evaluations += 1;
             // Error estimate.
-            for i in 0..n {
-                let k = &self.k;
-                self.ytmp[i] =
-                    h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
+            let Workspace { k, y1, ytmp, rcont, .. } = &mut *work;
+            for i in 0..N {
+                ytmp[i] = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
             }
-            let mut err = self.norm(&self.ytmp, x, &self.y1);
+            let mut err = self.norm(ytmp, x, y1);
             if !err.is_finite() {
                 err = 1e10;
             }
@@ -291,26 +314,23 @@ impl Dopri5 {
                 let proposal = if clipped { h_new.max(self.h) } else { h_new };
 
                 // Dense output coefficients.
-                for i in 0..n {
-                    let k = &self.k;
-                    let ydiff = self.y1[i] - x[i];
+                for i in 0..N {
+                    let ydiff = y1[i] - x[i];
                     let bspl = h * k[0][i] - ydiff;
-                    self.rcont[0][i] = x[i];
-                    self.rcont[1][i] = ydiff;
-                    self.rcont[2][i] = bspl;
-                    self.rcont[3][i] = ydiff - h * k[6][i] - bspl;
-                    self.rcont[4][i] = h
-                        * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
+                    rcont[0][i] = x[i];
+                    rcont[1][i] = ydiff;
+                    rcont[2][i] = bspl;
+                    rcont[3][i] = ydiff - h * k[6][i] - bspl;
+                    rcont[4][i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
                 }
-                let t_new = if clipped { t_end } else { *t + h };
-                sys.events(t_new, &self.y1, &mut self.g_new);
-                self.stats.event_evaluations += 1;
 
                 // Earliest armed event function that went negative.
                 let mut first: Option<(usize, f64)> = None;
-                for i in 0..self.g_new.len() {
-                    if self.g_old[i] >= 0.0 && self.g_new[i] < 0.0 {
-                        let te = self.locate(sys, i, *t, self.g_old[i], t_new, self.g_new[i], h, x);
+                let (g_old, g_new) = (work.g_old, work.g_new);
+                for i in 0..M {
+                    if g_old[i] >= 0.0 && g_new[i] < 0.0 {
+                        let (ga, gb) = (g_old[i], g_new[i]);
+                        let te = Self::locate(&mut self.stats, sys, i, *t, ga, t_new, gb, h, x, work);
                         if first.is_none_or(|(_, tf)| te < tf) {
                             first = Some((i, te));
                         }
@@ -320,13 +340,13 @@ impl Dopri5 {
                 if let Some((index, te)) = first {
                     let t_old = *t;
                     // `x` still holds the step's start value; rcont[0] is a copy of it.
-                    self.dense(t_old, h, te, x);
+                    work.dense(t_old, h, te, x);
                     *t = te;
                     return Ok(Outcome::Event { index, t: te });
                 }
-                x.copy_from_slice(&self.y1);
-                self.k.swap(0, 6); // FSAL: f(t + h, y1) is the next step's k1.
-                std::mem::swap(&mut self.g_old, &mut self.g_new);
+                *x = work.y1;
+                work.k.swap(0, 6); // FSAL: f(t + h, y1) is the next step's k1.
+                std::mem::swap(&mut work.g_old, &mut work.g_new);
                 *t = t_new;
                 if clipped {
                     return Ok(Outcome::Reached);
@@ -339,37 +359,34 @@ impl Dopri5 {
         }
     }
 
-    /// The six stages after k1 of a step of size `h` from (t, x); the 5th-order solution goes
-    /// to `y1` and f(t + h, y1) to k7.
-    fn stages<S: OdeSystem>(&mut self, sys: &S, t: f64, x: &[f64], h: f64) {
-        let n = self.dim();
-        let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
-        let y = &mut self.ytmp;
-        for i in 0..n {
+    /// The five stages after k1 and before the last of a step of size `h` from (t, x); the
+    /// 5th-order solution goes to `y1` (its f, k7, is evaluated by the caller).
+    fn stages<S: OdeSystem, const N: usize, const M: usize>(sys: &S, t: f64, x: &[f64; N], h: f64, work: &mut Workspace<N, M>) {
+        let [k1, k2, k3, k4, k5, k6, _] = &mut work.k;
+        let y = &mut work.ytmp;
+        for i in 0..N {
             y[i] = x[i] + h * A21 * k1[i];
         }
         sys.rhs(t + C2 * h, y, k2);
-        for i in 0..n {
+        for i in 0..N {
             y[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i]);
         }
         sys.rhs(t + C3 * h, y, k3);
-        for i in 0..n {
+        for i in 0..N {
             y[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
         }
         sys.rhs(t + C4 * h, y, k4);
-        for i in 0..n {
+        for i in 0..N {
             y[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
         }
         sys.rhs(t + C5 * h, y, k5);
-        for i in 0..n {
+        for i in 0..N {
             y[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
         sys.rhs(t + h, y, k6);
-        for i in 0..n {
-            self.y1[i] = x[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+        for i in 0..N {
+            work.y1[i] = x[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }
-        sys.rhs(t + h, &self.y1, k7);
-        self.stats.rhs_evaluations += 6;
     }
 
     /// Locate the zero of event function `i` on the dense output of the step
@@ -377,8 +394,8 @@ impl Dopri5 {
     /// (a, ga >= 0), (b, gb < 0). Returns the right end of the final bracket, where g < 0, so
     /// that the event has happened at the returned time. `x_old` is the step's start value.
     #[allow(clippy::too_many_arguments)]
-    fn locate<S: OdeSystem>(
-        &mut self,
+    fn locate<S: OdeSystem, const N: usize, const M: usize>(
+        stats: &mut SolverStats,
         sys: &S,
         i: usize,
         a: f64,
@@ -386,24 +403,23 @@ impl Dopri5 {
         b: f64,
         gb: f64,
         h: f64,
-        x_old: &[f64],
+        x_old: &[f64; N],
+        work: &mut Workspace<N, M>,
     ) -> f64 {
         let t_old = a;
         let tol = 1e-12_f64.max(4.0 * f64::EPSILON * b.abs());
         // ytmp is free here (only the error estimate used it).
-        let mut xd = std::mem::take(&mut self.ytmp);
-        let root = super::roots::illinois(a, ga, b, gb, tol, |c| {
+        let Workspace { ytmp: xd, rcont, g_tmp, .. } = work;
+        super::roots::illinois(a, ga, b, gb, tol, |c| {
             if c == t_old {
                 xd.copy_from_slice(x_old);
             } else {
-                self.dense(t_old, h, c, &mut xd);
+                dense(rcont, t_old, h, c, xd);
             }
-            sys.events(c, &xd, &mut self.g_tmp);
-            self.stats.event_evaluations += 1;
-            self.g_tmp[i]
-        });
-        self.ytmp = xd;
-        root
+            sys.events(c, xd, g_tmp);
+            stats.event_evaluations += 1;
+            g_tmp[i]
+        })
     }
 }
 
@@ -411,20 +427,19 @@ impl Dopri5 {
 mod tests {
     use super::*;
 
-    /// Regression (found by tests/conformance_fuzz.rs): a decoded integrator with a workspace
-    /// of the wrong length made `integrate` panic; `check` refuses it.
+    /// Regression (found by tests/conformance_fuzz.rs): a decoded integrator with tolerances of
+    /// the wrong length made `integrate` panic; `check` refuses it.
     #[test]
-    fn check_refuses_a_foreign_workspace() {
-        let good = Dopri5::new(3, 2);
-        assert_eq!(good.check(3, 2), Ok(()));
-        assert!(good.check(4, 2).is_err());
-        assert!(good.check(3, 1).is_err());
+    fn check_refuses_a_foreign_integrator() {
+        let good = Dopri5::new(3);
+        assert_eq!(good.check(3), Ok(()));
+        assert!(good.check(4).is_err());
         let mut short = good.clone();
-        short.k[6].pop();
-        assert!(short.check(3, 2).is_err());
+        short.atol.pop();
+        assert!(short.check(3).is_err());
         let mut nan = good.clone();
         nan.h = f64::NAN;
-        assert!(nan.check(3, 2).is_err());
+        assert!(nan.check(3).is_err());
     }
 
     /// Harmonic oscillator x'' = -w² x, with event g = x (crossing downward) and g2 = 1 - t.
@@ -447,11 +462,11 @@ mod tests {
         let sys = Osc { w: 2.0 };
         let mut errs = vec![];
         for &tol in &[1e-6, 1e-9] {
-            let mut s = Dopri5::new(2, 2);
+            let mut s = Dopri5::new(2);
             s.set_tolerances(tol, &[tol, tol]);
             let (mut t, mut x) = (0.0, [0.0, 1.0]);
             // x = sin(2t)/2; first downward zero at t = pi/2 (x from + to -).
-            let out = s.integrate(&sys, &mut t, &mut x, 1.0).unwrap();
+            let out = s.integrate(&sys, &mut t, &mut x, 1.0, &mut Workspace::<2, 2>::default()).unwrap();
             assert_eq!(out, Outcome::Reached);
             assert_eq!(t, 1.0);
             errs.push((x[0] - (2.0f64).sin() / 2.0).abs());
@@ -464,11 +479,12 @@ mod tests {
     #[test]
     fn event_located_to_1e_12() {
         let sys = Osc { w: 2.0 };
-        let mut s = Dopri5::new(2, 2);
+        let mut s = Dopri5::new(2);
         s.set_tolerances(1e-10, &[1e-12, 1e-12]);
         let (mut t, mut x) = (0.0, [0.0, 1.0]);
         // g0 = x starts at 0 (armed, >= 0) and rises: no event at t = 0.
-        let out = s.integrate(&sys, &mut t, &mut x, 3.0).unwrap();
+        let mut work = Workspace::<2, 2>::default();
+        let out = s.integrate(&sys, &mut t, &mut x, 3.0, &mut work).unwrap();
         match out {
             Outcome::Event { index, t: te } => {
                 assert_eq!(index, 0);
@@ -479,7 +495,7 @@ mod tests {
             o => panic!("no event: {o:?}"),
         }
         // Continue: x now < 0 (not armed), next downward crossing at 3 pi / 2 > 3: none.
-        let out = s.integrate(&sys, &mut t, &mut x, 3.0).unwrap();
+        let out = s.integrate(&sys, &mut t, &mut x, 3.0, &mut work).unwrap();
         assert_eq!(out, Outcome::Reached);
         let st = s.stats();
         assert!(st.accepted_steps > 10 && st.rhs_evaluations > 7 * st.accepted_steps / 2);
@@ -488,15 +504,17 @@ mod tests {
     #[test]
     fn serialized_state_continues_bit_identically() {
         let sys = Osc { w: 5.0 };
-        let mut a = Dopri5::new(2, 2);
+        let mut a = Dopri5::new(2);
         a.set_tolerances(1e-8, &[1e-10, 1e-10]);
         let (mut t, mut x) = (0.0, [1.0, 0.0]);
-        let _ = a.integrate(&sys, &mut t, &mut x, 0.3).unwrap();
+        let mut work = Workspace::<2, 2>::default();
+        let _ = a.integrate(&sys, &mut t, &mut x, 0.3, &mut work).unwrap();
         let bytes = postcard::to_allocvec(&a).unwrap();
         let mut b: Dopri5 = postcard::from_bytes(&bytes).unwrap();
         let (mut t2, mut x2) = (t, x);
-        let _ = a.integrate(&sys, &mut t, &mut x, 0.7).unwrap();
-        let _ = b.integrate(&sys, &mut t2, &mut x2, 0.7).unwrap();
+        let _ = a.integrate(&sys, &mut t, &mut x, 0.7, &mut work).unwrap();
+        // A fresh workspace: its contents carry nothing from call to call.
+        let _ = b.integrate(&sys, &mut t2, &mut x2, 0.7, &mut Workspace::<2, 2>::default()).unwrap();
         assert_eq!(t.to_bits(), t2.to_bits());
         assert_eq!(x[0].to_bits(), x2[0].to_bits());
         assert_eq!(a, b);

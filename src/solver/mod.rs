@@ -23,4 +23,10 @@ pub trait OdeSystem {
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]);
     /// Evaluate every event function at (t, x) into `g`.
     fn events(&self, t: f64, x: &[f64], g: &mut [f64]);
+    /// `rhs` and `events` at the same (t, x); a system whose event functions are by-products of
+    /// its right-hand side overrides it to evaluate the model once.
+    fn rhs_and_events(&self, t: f64, x: &[f64], dx: &mut [f64], g: &mut [f64]) {
+        self.rhs(t, x, dx);
+        self.events(t, x, g);
+    }
 }

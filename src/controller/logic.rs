@@ -3,7 +3,7 @@
 //! [`Controller::sample`] runs one sample at time t with the inputs of that sample and updates
 //! the held outputs; the caller (the FMU binding, or a test loop) decides the sample instants.
 
-use crate::clone_reuse::CapacityVec;
+use crate::clone_reuse::{CapacityVec, Shared};
 use serde::{Deserialize, Serialize};
 
 use super::params::{Actuation, ControllerParams, Strategy, TargetTorqueMode, TorquePhaseMode};
@@ -139,7 +139,8 @@ struct Warned {
 #[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
     params: ControllerParams,
-    map: EngineMap,
+    /// Never changed after construction: copies (the FMI layer's rollback copy) share it.
+    map: Shared<EngineMap>,
     gear: i32,
     phase: Phase,
     shift: Option<Shift>,
@@ -216,7 +217,7 @@ impl Controller {
         params.validate()?;
         let gear = params.initial_gear;
         let mut c = Controller {
-            map,
+            map: Shared::new(map),
             gear,
             phase: Phase::Steady,
             shift: None,
@@ -645,7 +646,7 @@ impl Controller {
     /// window, which drives the engine torque to the clutch torque before lock-up.
     fn speed_control(&mut self, u: &Inputs, slip: f64, ts: f64) -> f64 {
         let p = self.params.clone();
-        let map = &self.map;
+        let map: &EngineMap = &self.map;
         let s = self.shift.as_mut().unwrap();
         // Transmission acceleration: least-squares slope over the window (averages out the
         // 38 Hz transmission-vehicle ripple that a difference quotient would amplify).

@@ -170,14 +170,22 @@ fn locate(axis: &[f64], x: f64) -> (usize, f64) {
     (i, fraction(axis, i, x))
 }
 
-/// `locate(axis, x)`, trying interval `hint` first. `locate`'s index is the number of axis
-/// values `<= x` (NaN: none), clamped to 1..=n-1, minus 1; interval i < n - 1 is therefore the
-/// answer exactly when (i = 0 or axis[i] <= x) and (i = n - 2 or not axis[i + 1] <= x).
+/// `locate(axis, x)`, trying interval `hint` first, then the interval `x` would be in if the
+/// axis were uniform (the default map's speed axis is), then the binary search. `locate`'s
+/// index is the number of axis values `<= x` (NaN: none), clamped to 1..=n-1, minus 1;
+/// interval i < n - 1 is therefore the answer exactly when (i = 0 or axis[i] <= x) and
+/// (i = n - 2 or not axis[i + 1] <= x), which is what a guess is checked against.
 fn locate_from(axis: &[f64], x: f64, hint: usize) -> (usize, f64) {
     let last = axis.len() - 2;
-    let i = hint;
-    if i <= last && (i == 0 || axis[i] <= x) && (i == last || !(axis[i + 1] <= x)) {
-        return (i, fraction(axis, i, x));
+    let is_cell = |i: usize| i <= last && (i == 0 || axis[i] <= x) && (i == last || !(axis[i + 1] <= x));
+    if is_cell(hint) {
+        return (hint, fraction(axis, hint, x));
+    }
+    // `as usize` saturates: below the axis or NaN → 0, far above → usize::MAX.
+    let uniform = ((x - axis[0]) / (axis[last + 1] - axis[0]) * (last + 1) as f64) as usize;
+    let uniform = uniform.min(last);
+    if is_cell(uniform) {
+        return (uniform, fraction(axis, uniform, x));
     }
     locate(axis, x)
 }

@@ -733,7 +733,7 @@ impl<M: Model> FmuInstance for Instance<M> {
     }
 
     fn logs_calls(&self) -> bool {
-        self.logger.enabled(LOG_CALLS)
+        self.logger.logs_calls()
     }
 
     fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> fmi2Status {

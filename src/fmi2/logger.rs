@@ -35,6 +35,10 @@ pub struct Logger {
     instance_name: CString,
     /// Categories of the modelDescription and whether debug logging is on for each.
     categories: Vec<(&'static str, bool)>,
+    /// `enabled(LOG_EVENTS)` and `enabled(LOG_CALLS)`, kept with `categories`: asked in every
+    /// call (logCalls) and every step (logEvents), where the name comparisons showed.
+    events_on: bool,
+    calls_on: bool,
     /// Warnings logged since the last `take_warnings` (a call that logged one returns fmi2Warning).
     warnings: usize,
 }
@@ -52,13 +56,27 @@ impl Logger {
         categories: &[&'static str],
         logging_on: bool,
     ) -> Self {
-        Logger {
+        let mut logger = Logger {
             callback,
             environment: Environment(environment),
             instance_name: c_string(instance_name),
             categories: categories.iter().map(|c| (*c, logging_on)).collect(),
+            events_on: false,
+            calls_on: false,
             warnings: 0,
-        }
+        };
+        logger.refresh_flags();
+        logger
+    }
+
+    fn refresh_flags(&mut self) {
+        self.events_on = self.enabled(LOG_EVENTS);
+        self.calls_on = self.enabled(LOG_CALLS);
+    }
+
+    /// `enabled(LOG_CALLS)`.
+    pub fn logs_calls(&self) -> bool {
+        self.calls_on
     }
 
     /// A logger that drops everything.
@@ -87,6 +105,7 @@ impl Logger {
                 *on = logging_on;
             }
         }
+        self.refresh_flags();
         Ok(())
     }
 
@@ -146,7 +165,7 @@ impl ModelLog for Logger {
     }
     fn enabled(&self, category: LogCategory) -> bool {
         match category {
-            LogCategory::Events => Logger::enabled(self, LOG_EVENTS),
+            LogCategory::Events => self.events_on,
             // warnings are delivered whatever the debug-logging settings (and counted)
             LogCategory::Warning => true,
         }

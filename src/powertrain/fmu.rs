@@ -226,8 +226,8 @@ impl Model for PowertrainFmu {
     ) -> ModelResult {
         let PowertrainFmu { powertrain, report, .. } = self;
         let pt = powertrain.as_mut().ok_or_else(|| ModelError::Error("do_step before the powertrain was initialized".into()))?;
-        let u = read_inputs(values);
-        pt.step_into(&u, time, step, settings.tolerance, report).map_err(ModelError::Discard)?;
+        let held = pt.hold(&read_inputs(values));
+        pt.step_held(&held, time, step, settings.tolerance, report).map_err(ModelError::Discard)?;
         if log.enabled(LogCategory::Events) {
             for event in &report.events {
                 log.log(LogCategory::Events, &event.to_string());
@@ -235,7 +235,7 @@ impl Model for PowertrainFmu {
         }
         // Consumed: empty, the FMI layer's rollback copy of it (capacity 0) need not grow.
         report.events.clear();
-        write_outputs(values, &pt.outputs(&u));
+        write_outputs(values, &pt.outputs_held(&held));
         Ok(())
     }
 }

@@ -111,6 +111,13 @@ pub struct Powertrain {
 }
 crate::clone_reuse::clone_reusing_buffers!(Powertrain { params, map, x, modes, time, clutch_events, solver });
 
+/// Inputs held over a step with their [`Forcing`] ([`Powertrain::hold`]).
+#[derive(Debug, Clone)]
+pub struct HeldInputs {
+    u: Inputs,
+    forcing: Forcing,
+}
+
 /// The ODE system seen by the integrator: the model with fixed inputs and modes.
 struct Sys<'a> {
     p: &'a PowertrainParams,
@@ -262,6 +269,20 @@ impl Powertrain {
     /// [`Powertrain::step`] writing into `report` (cleared first): its buffer is reused, so a
     /// step with clutch events does not allocate once the buffer has the capacity.
     pub fn step_into(&mut self, u: &Inputs, t: f64, h: f64, tol: f64, report: &mut StepReport) -> Result<(), String> {
+        let held = self.hold(u);
+        self.step_held(&held, t, h, tol, report)
+    }
+
+    /// Inputs `u` with the terms of the equations that depend on them alone (for this
+    /// powertrain's parameters and map), for [`Powertrain::step_held`] and
+    /// [`Powertrain::outputs_held`]: a step and the outputs after it compute them once.
+    pub fn hold(&self, u: &Inputs) -> HeldInputs {
+        HeldInputs { u: *u, forcing: Forcing::new(&self.params, &self.map, u) }
+    }
+
+    /// [`Powertrain::step_into`] with inputs from [`Powertrain::hold`].
+    pub fn step_held(&mut self, held: &HeldInputs, t: f64, h: f64, tol: f64, report: &mut StepReport) -> Result<(), String> {
+        let (u, forcing) = (&held.u, &held.forcing);
         report.events.clear();
         if !(h > 0.0 && h.is_finite()) {
             return Err(format!("step size {h} must be positive and finite"));
@@ -271,7 +292,6 @@ impl Powertrain {
             *a *= tol;
         }
         let (p, map, solver) = (&self.params, &*self.map, &mut self.solver);
-        let forcing = Forcing::new(p, map, u);
         let mut work = Workspace::<N_STATES, 2>::default();
         let carried = solver.checkpoint();
         solver.set_tolerances(tol, &atol);
@@ -283,10 +303,10 @@ impl Powertrain {
         let mut push = |ev: ClutchEvent| report.events.push(ev);
 
         // Inputs may have jumped at t: re-check both clutches before integrating.
-        resolve(p, map, &forcing, tc, &mut x, &mut modes, None, None, &mut push);
+        resolve(p, map, forcing, tc, &mut x, &mut modes, None, None, &mut push);
         let mut n_events = 0;
         let result = loop {
-            let sys = Sys { p, map, u, forcing: &forcing, modes };
+            let sys = Sys { p, map, u, forcing, modes };
             match solver.integrate(&sys, &mut tc, &mut x, t_end, &mut work) {
                 Err(e) => break Err(e),
                 Ok(Outcome::Reached) => break Ok(()),
@@ -295,7 +315,7 @@ impl Powertrain {
                     if n_events > MAX_EVENTS_PER_STEP {
                         break Err(format!("more than {MAX_EVENTS_PER_STEP} clutch events in one step at t = {tc}"));
                     }
-                    resolve(p, map, &forcing, tc, &mut x, &mut modes, Some(index), None, &mut push);
+                    resolve(p, map, forcing, tc, &mut x, &mut modes, Some(index), None, &mut push);
                 }
             }
         };
@@ -318,15 +338,19 @@ impl Powertrain {
     /// with `u`, exactly as the next step will start. The accelerations see `u` only through
     /// the road grade (they do not depend on the clutch modes).
     pub fn outputs(&self, u: &Inputs) -> Outputs {
-        let p = &self.params;
+        self.outputs_held(&self.hold(u))
+    }
+
+    /// [`Powertrain::outputs`] with inputs from [`Powertrain::hold`].
+    pub fn outputs_held(&self, held: &HeldInputs) -> Outputs {
+        let (p, forcing) = (&self.params, &held.forcing);
         let x = &self.x;
-        let forcing = Forcing::new(p, &self.map, u);
-        let e0 = evaluate_with(p, &self.map, &forcing, self.modes, x);
+        let e0 = evaluate_with(p, &self.map, forcing, self.modes, x);
         let (mut xr, mut modes_r) = (self.x, self.modes);
         // The re-check starts from e0 (the same state, modes and inputs) and returns the
         // evaluation at the modes it settles on: no evaluation is made twice.
-        let e = resolve(p, &self.map, &forcing, self.time, &mut xr, &mut modes_r, None, Some(e0), &mut |_| {})
-            .unwrap_or_else(|| evaluate_with(p, &self.map, &forcing, modes_r, &xr));
+        let e = resolve(p, &self.map, forcing, self.time, &mut xr, &mut modes_r, None, Some(e0), &mut |_| {})
+            .unwrap_or_else(|| evaluate_with(p, &self.map, forcing, modes_r, &xr));
         let locked = [self.modes[0] == ClutchMode::Locked, self.modes[1] == ClutchMode::Locked];
         Outputs {
             engine_speed: x[X_W_E],

@@ -269,6 +269,19 @@ mod tests {
         assert!(d.abs() < 1e-9);
     }
 
+    /// The grade forces computed once per step give the formula's value to the bit.
+    #[test]
+    fn split_road_load_is_the_formula() {
+        let p = PowertrainParams::table1();
+        for (w, phi) in [(69.4, 0.0), (-12.5, 0.07), (250.0, -0.12), (0.0, 0.3)] {
+            let v: f64 = w * p.r_w;
+            let formula = (p.m_v * p.g * f64::sin(phi) + 0.5 * p.rho_air * p.a_v * p.c_x * v * v.abs()
+                + p.m_v * p.g * p.c_r * f64::cos(phi))
+                * p.r_w;
+            assert_eq!(road_load(&p, w, phi).to_bits(), formula.to_bits(), "{w} {phi}");
+        }
+    }
+
     #[test]
     fn locked_equations_match_open_equations_with_constraint_torque() {
         // With clutch 1 locked, the open equations driven by the constraint torque must give

@@ -362,6 +362,41 @@ mod tests {
         assert_eq!(v2, v);
     }
 
+    /// The FMI layer's rollback: a copy refreshed with `clone_from` before a step, copied back
+    /// after it. The model continues exactly as if the step had not been made (the engine map
+    /// is shared, the integrator's work vectors are no part of the model).
+    #[test]
+    fn rollback_copy_restores_exactly() {
+        let (mut m, mut v) = instance(None);
+        m.initialize(&mut v, 0.0, &mut Collect(vec![])).unwrap();
+        let s = StepSettings { tolerance: 1e-7 };
+        let h = 1e-3;
+        let mut backup = m.clone();
+        for i in 0..20 {
+            m.do_step(&mut v, i as f64 * h, h, &s, &mut Collect(vec![])).unwrap();
+        }
+        let t = 20.0 * h;
+        let reference: PowertrainFmu = postcard::from_bytes(&postcard::to_allocvec(&m).unwrap()).unwrap();
+        let v_before = v.clone();
+        backup.clone_from(&m);
+        // A step into a shift (clutch 1 released, clutch 2 clamped), then rolled back.
+        v.set_real(var::CLUTCH1_CLAMP_FORCE, 0.0);
+        v.set_real(var::CLUTCH2_CLAMP_FORCE, 8000.0);
+        m.do_step(&mut v, t, 5.0 * h, &s, &mut Collect(vec![])).unwrap();
+        assert_ne!(m.powertrain(), reference.powertrain());
+        m.clone_from(&backup);
+        assert_eq!(m.powertrain(), reference.powertrain());
+        let (mut a, mut b) = (m, reference);
+        let (mut va, mut vb) = (v_before.clone(), v_before);
+        for i in 0..30 {
+            let ti = t + i as f64 * h;
+            a.do_step(&mut va, ti, h, &s, &mut Collect(vec![])).unwrap();
+            b.do_step(&mut vb, ti, h, &s, &mut Collect(vec![])).unwrap();
+        }
+        assert_eq!(va, vb);
+        assert_eq!(a.powertrain(), b.powertrain());
+    }
+
     #[test]
     fn solver_failure_is_a_discard_that_keeps_the_state() {
         let (mut m, mut v) = instance(None);

@@ -303,10 +303,16 @@ impl Powertrain {
         let mut push = |ev: ClutchEvent| report.events.push(ev);
 
         // Inputs may have jumped at t: re-check both clutches before integrating.
-        resolve(p, map, forcing, tc, &mut x, &mut modes, None, None, &mut push);
+        let mut known = resolve(p, map, forcing, tc, &mut x, &mut modes, None, None, &mut push);
         let mut n_events = 0;
         let result = loop {
             let sys = Sys { p, map, u, forcing, modes };
+            // The state machine's evaluation at (x, modes) is the integrator's first one.
+            if let Some(e) = &known {
+                let mut g = [0.0; 2];
+                sys.event_values(e, &mut g);
+                work.set_start(&e.dx, &g);
+            }
             match solver.integrate(&sys, &mut tc, &mut x, t_end, &mut work) {
                 Err(e) => break Err(e),
                 Ok(Outcome::Reached) => break Ok(()),
@@ -315,7 +321,7 @@ impl Powertrain {
                     if n_events > MAX_EVENTS_PER_STEP {
                         break Err(format!("more than {MAX_EVENTS_PER_STEP} clutch events in one step at t = {tc}"));
                     }
-                    resolve(p, map, forcing, tc, &mut x, &mut modes, Some(index), None, &mut push);
+                    known = resolve(p, map, forcing, tc, &mut x, &mut modes, Some(index), None, &mut push);
                 }
             }
         };

@@ -128,6 +128,8 @@ pub struct Workspace<const N: usize, const M: usize> {
     g_old: [f64; M],
     g_new: [f64; M],
     g_tmp: [f64; M],
+    /// `k[0]` and `g_old` hold f and g at the start of the next call ([`Workspace::set_start`]).
+    start_known: bool,
 }
 
 impl<const N: usize, const M: usize> Default for Workspace<N, M> {
@@ -140,11 +142,21 @@ impl<const N: usize, const M: usize> Default for Workspace<N, M> {
             g_old: [0.0; M],
             g_new: [0.0; M],
             g_tmp: [0.0; M],
+            start_known: false,
         }
     }
 }
 
 impl<const N: usize, const M: usize> Workspace<N, M> {
+    /// f(t, x) and the event functions g(t, x) at the (t, x) the next [`Dopri5::integrate`]
+    /// starts from, when the caller has just evaluated the model there: that call uses them
+    /// instead of evaluating the system again (they count as its first evaluation).
+    pub fn set_start(&mut self, dx: &[f64; N], g: &[f64; M]) {
+        self.k[0] = *dx;
+        self.g_old = *g;
+        self.start_known = true;
+    }
+
     /// Dense output at `t` inside the last accepted step [t_old, t_old + h] into `out`.
     fn dense(&self, t_old: f64, h: f64, t: f64, out: &mut [f64; N]) {
         dense(&self.rcont, t_old, h, t, out);
@@ -245,10 +257,14 @@ impl Dopri5 {
     ) -> Result<Outcome, String> {
         assert_eq!(self.atol.len(), N, "state dimension");
         if t_end <= *t {
+            work.start_known = false;
             return Ok(Outcome::Reached);
         }
-        // k1 is recomputed at every call: the inputs may have changed since the last one.
-        sys.rhs_and_events(*t, x, &mut work.k[0], &mut work.g_old);
+        // k1 is recomputed at every call (the inputs may have changed since the last one),
+        // unless the caller gave it.
+        if !std::mem::take(&mut work.start_known) {
+            sys.rhs_and_events(*t, x, &mut work.k[0], &mut work.g_old);
+        }
         self.stats.rhs_evaluations += 1;
         self.stats.event_evaluations += 1;
         if work.k[0].iter().any(|v| !v.is_finite()) {
@@ -499,6 +515,27 @@ mod tests {
         assert_eq!(out, Outcome::Reached);
         let st = s.stats();
         assert!(st.accepted_steps > 10 && st.rhs_evaluations > 7 * st.accepted_steps / 2);
+    }
+
+    /// A start the caller evaluated (`set_start`) gives the same integration, bit for bit, and is
+    /// used once.
+    #[test]
+    fn a_given_start_is_the_computed_one() {
+        let sys = Osc { w: 3.0 };
+        let (mut a, mut b) = (Dopri5::new(2), Dopri5::new(2));
+        let (mut wa, mut wb) = (Workspace::<2, 2>::default(), Workspace::<2, 2>::default());
+        let (mut ta, mut xa, mut tb, mut xb) = (0.0, [1.0, 0.5], 0.0, [1.0, 0.5]);
+        for end in [0.1, 0.2, 0.3] {
+            let (mut dx, mut g) = ([0.0; 2], [0.0; 2]);
+            sys.rhs(tb, &xb, &mut dx);
+            sys.events(tb, &xb, &mut g);
+            wb.set_start(&dx, &g);
+            a.integrate(&sys, &mut ta, &mut xa, end, &mut wa).unwrap();
+            b.integrate(&sys, &mut tb, &mut xb, end, &mut wb).unwrap();
+            assert!(!wb.start_known);
+            assert_eq!((ta.to_bits(), xa.map(f64::to_bits)), (tb.to_bits(), xb.map(f64::to_bits)));
+        }
+        assert_eq!(a, b);
     }
 
     #[test]

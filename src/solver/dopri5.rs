@@ -306,7 +306,8 @@ impl Dopri5 {
             self.stats.rhs_evaluations += 6;
             self.stats.event_evaluations += 1;
             // Error estimate.
-            let Workspace { k, y1, ytmp, rcont, .. } = &mut *work;
+            let Workspace { k, y1, ytmp, rcont, g_old, g_new, .. } = &mut *work;
+            let (g_old, g_new) = (*g_old, *g_new);
             for i in 0..N {
                 ytmp[i] = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
             }
@@ -329,22 +330,25 @@ impl Dopri5 {
                 // proposal unless the new one is larger.
                 let proposal = if clipped { h_new.max(self.h) } else { h_new };
 
-                // Dense output coefficients.
-                for i in 0..N {
-                    let ydiff = y1[i] - x[i];
-                    let bspl = h * k[0][i] - ydiff;
-                    rcont[0][i] = x[i];
-                    rcont[1][i] = ydiff;
-                    rcont[2][i] = bspl;
-                    rcont[3][i] = ydiff - h * k[6][i] - bspl;
-                    rcont[4][i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
+                // Dense output coefficients, needed only to locate an event (and place the
+                // state there): computed when an event function changed sign.
+                let crossed = |i: usize| g_old[i] >= 0.0 && g_new[i] < 0.0;
+                if (0..M).any(crossed) {
+                    for i in 0..N {
+                        let ydiff = y1[i] - x[i];
+                        let bspl = h * k[0][i] - ydiff;
+                        rcont[0][i] = x[i];
+                        rcont[1][i] = ydiff;
+                        rcont[2][i] = bspl;
+                        rcont[3][i] = ydiff - h * k[6][i] - bspl;
+                        rcont[4][i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
+                    }
                 }
 
                 // Earliest armed event function that went negative.
                 let mut first: Option<(usize, f64)> = None;
-                let (g_old, g_new) = (work.g_old, work.g_new);
                 for i in 0..M {
-                    if g_old[i] >= 0.0 && g_new[i] < 0.0 {
+                    if crossed(i) {
                         let (ga, gb) = (g_old[i], g_new[i]);
                         let te = Self::locate(&mut self.stats, sys, i, *t, ga, t_new, gb, h, x, work);
                         if first.is_none_or(|(_, tf)| te < tf) {

@@ -137,10 +137,13 @@ impl EngineMap {
     }
 
     /// Bilinear interpolation in the cell (i, j) at the fractions (u, v).
+    #[inline]
     fn blend(&self, (i, u): (usize, f64), (j, v): (usize, f64)) -> f64 {
         let m = self.speed.len();
-        let t = |a: usize, b: usize| self.torque[a * m + b];
-        (1.0 - u) * ((1.0 - v) * t(i, j) + v * t(i, j + 1)) + u * ((1.0 - v) * t(i + 1, j) + v * t(i + 1, j + 1))
+        // The 2 × 2 corners: rows i and i + 1, columns j and j + 1.
+        let corners = |row: usize| -> [f64; 2] { self.torque[row * m + j..][..2].try_into().expect("2 values") };
+        let ([t00, t01], [t10, t11]) = (corners(i), corners(i + 1));
+        (1.0 - u) * ((1.0 - v) * t00 + v * t01) + u * ((1.0 - v) * t10 + v * t11)
     }
 
     /// Throttle axis (fraction 0..1).

@@ -24,24 +24,51 @@ the graph is acyclic through states), exitInitializationMode, and the outputs on
 inputs before the first step. The hydraulics start at the steady state of the currents the
 controller outputs at initialization (their `initial_state = steady`).
 
-Per-step loop: all value references and buffers are precomputed; every instance has one ctypes
-call per type for its inputs and outputs and one fmi2DoStep. All Real outputs of all instances
-live in one contiguous buffer (the "bus"), all Integer/Boolean outputs in another; each fmi2Get*
-writes straight into its slice, inputs are gathered with one numpy fancy index, and a result row
-is one copy of the bus. Any FMU status above fmi2Warning stops the run with a SimulationError
-naming the instance, the call, the time and the FMU's last log messages.
+Multi-rate (`rates`, Runner.step_rates): an instance may take communication steps of m base steps
+(m >= 1, an integer). It is stepped only at the base steps k = 0, m, 2m, ... from t_k over m h (the
+last one shorter when m does not divide the number of steps), in its Gauss-Seidel turn of step k:
+its inputs are set from the bus as it is then, and its outputs, read after its fmi2DoStep, stay on
+the bus for the m base steps. In the other base steps it is neither set, stepped nor read; the
+other instances' turns are unchanged. For our ShiftController this is the plain runner bit for bit
+whenever m h divides its sample_period: it samples at t0 + j sample_period only, with the inputs
+set for the step that contains the sample, and holds every output in between
+(src/controller/fmu.rs do_step). Each sample then lies at the start of a rate step, i.e. in the
+base step whose inputs it was given in the plain runner too, and its outputs, which the plain
+runner re-read unchanged in every base step, are the same on the bus. So it is the **default for
+our own controller** (m = sample_period / h when that is a whole number, else 1). Rates that break
+this are refused (a continuous model of ours, a rate whose m h does not divide the controller's
+sample period); an external or Python controller is stepped at its own rate only when asked
+(`rates={"controller": m}`, checked against its sample_period when it has one): the runner cannot
+know that a foreign FMU samples the same way. tests/python/test_runner_fast_path.py checks the
+bit-identity, and that a misaligned rate does differ.
+
+Skipped sets (`skip_unchanged`, default on): an fmi2Set* is left out when every value it would set
+is bitwise the value last set on that instance for those references (Reals compared as their bit
+patterns, so -0.0 and NaN payloads count as changes). Exact for any FMI-conforming FMU: an input
+keeps its value until it is set (FMI 2.0 section 4.2.4). The hydraulics' only input, the solenoid
+current, changes only when the controller takes a sample.
+
+Per-step loop: all value references, buffers and bound functions are precomputed into one flat
+tuple per instance (FmuInstance.step_plan); Runner.run steps them in one loop without method
+calls. All Real outputs of all instances live in one contiguous buffer (the "bus"), all
+Integer/Boolean outputs in another; each fmi2Get* writes straight into its slice, a single input is
+passed to its fmi2Set* as a pointer into the bus, several are gathered into a small buffer, and a
+result row is one numpy copy of each bus. Any FMU status above fmi2Warning stops the run with a
+SimulationError naming the instance, the call, the time and the FMU's last log messages.
 """
 
 from __future__ import annotations
 
 import ctypes
+import functools
 import logging
 import math
 import pathlib
 import shutil
 import tempfile
 import time as _time
-from ctypes import POINTER, c_double, c_int, c_size_t, c_uint, c_void_p
+from ctypes import POINTER, c_double, c_int, c_int64, c_size_t, c_uint, c_void_p
+from operator import itemgetter
 
 import numpy as np
 from fmpy import extract, read_model_description
@@ -289,10 +316,50 @@ class FmuInstance:
             if st > 1:
                 self.fail("fmi2GetBoolean (outputs)", st, t)
 
-    def do_step(self, t, h):
-        st = self._f_do_step(self.c, c_double(t), c_double(h), self.c_true)
-        if st > 1:
-            self.fail(f"fmi2DoStep({t:.6g}, {h:g})", st, t)
+    def step_plan(self, rate, step):
+        """The flat tuple Runner.run's step loop executes for this instance (stepped every `rate`
+        base steps of `step` s): (instance, component, input groups, fmi2DoStep, its step size,
+        output groups, None). An input group is (fmi2Set*, value references, count, values,
+        gather, bus, store, last, what): gather(bus) reads the inputs' current values (Reals as
+        int64 bit patterns), store writes them into `values` (None: `values` points into the bus),
+        last = [values last set, fmi2Set* calls made]."""
+        rbits = (c_int64 * len(self.rbus)).from_buffer(self.rbus)
+        sets = []
+        for kind, f, n, vr, buf, pairs, bus in (
+                ("Real", self._f_set_real, self.n_ir, self.vr_ir, self.buf_ir, self.pairs_ir, rbits),
+                ("Integer", self._f_set_int, self.n_ii, self.vr_ii, self.buf_ii, self.pairs_ii, self.ibus),
+                ("Boolean", self._f_set_bool, self.n_ib, self.vr_ib, self.buf_ib, self.pairs_ib, self.ibus)):
+            if not n:
+                continue
+            sources = [s for _, s in pairs]
+            gather = itemgetter(*sources)   # one source: the value itself, else a tuple
+            if kind == "Boolean":
+                store = _boolean_store(buf, n)
+            elif n == 1:
+                bus_array, size, ctype = (self.rbus, 8, c_double) if kind == "Real" else (self.ibus, 4, c_int)
+                buf = ctypes.cast(ctypes.byref(bus_array, size * sources[0]), POINTER(ctype))
+                store = None
+            else:
+                view = (c_int64 * n).from_buffer(buf) if kind == "Real" else buf
+                store = functools.partial(view.__setitem__, slice(0, n))
+            sets.append((f, vr, c_size_t(n), buf, gather, bus, store, [None, 0], f"fmi2Set{kind} (inputs)"))
+        gets = tuple((f, vr, n, p, f"fmi2Get{kind} (outputs)") for kind, f, n, vr, p in (
+            ("Real", self._f_get_real, self.cn_or, self.vr_or, self.p_or),
+            ("Integer", self._f_get_int, self.cn_oi, self.vr_oi, self.p_oi),
+            ("Boolean", self._f_get_bool, self.cn_ob, self.vr_ob, self.p_ob)) if n.value)
+        return (self, self.c, tuple(sets), self._f_do_step, c_double(rate * step), gets, None)
+
+
+def _boolean_store(buf, n):
+    """Writes gathered Boolean bus values as fmi2True/fmi2False into buf."""
+    if n == 1:
+        def store(value):
+            buf[0] = 1 if value else 0
+    else:
+        def store(values):
+            for j, v in enumerate(values):
+                buf[j] = 1 if v else 0
+    return store
 
 
 _OWN_ENUMS = {}
@@ -441,11 +508,82 @@ class Runner:
             raise
         return out
 
-    def run(self, parameters=None, stop_time=3.0, step=1e-4, start_time=0.0, progress=False):
+    def _sample_period(self, inst, parameters):
+        """The sample_period of an FMU instance (the case's value or the modelDescription's start
+        value), None when it has no such parameter (or is a Python stand-in)."""
+        if inst in self.components:
+            return None
+        v = self.models[self._model_key[inst]].variables.get("sample_period")
+        if v is None or v.causality != "parameter" or v.type != "Real":
+            return None
+        value = parameters.get(f"{inst}.sample_period", v.start)
+        return float(value) if value is not None else None
+
+    def step_rates(self, parameters, step, n_steps, rates=None):
+        """{instance: m}: every instance's communication step as a multiple m of the base step
+        (module docstring, "Multi-rate"). rates=None: our own ShiftController at its sample period
+        when that is a whole number of steps, everything else at 1; a dict: the rates given (an
+        int >= 1 or "auto" = sample_period / step), everything else at 1. Raises ValueError for a
+        rate that would change the results of one of our own FMUs, or that the instance cannot
+        take (an m h that does not divide its sample_period, a shorter last step for an FMU with
+        canHandleVariableCommunicationStepSize=false)."""
+        out = {inst: 1 for inst in self.system.instances}
+
+        def own(inst):
+            return inst not in self.components and inst not in self.external
+
+        def whole(x):  # x is a whole number >= 1 up to round-off
+            return x >= 1 - 1e-9 and abs(x - round(x)) <= 1e-9 * x
+
+        if rates is None:
+            for inst, model in self.system.instances.items():
+                ts = self._sample_period(inst, parameters) if model == "ShiftController" and own(inst) else None
+                if ts is not None and whole(ts / step):
+                    out[inst] = int(round(ts / step))
+            return out
+        for inst, m in rates.items():
+            if inst not in out:
+                raise ValueError(f"rates: no instance '{inst}' in {self.system.name} (instances: {', '.join(out)})")
+            ts = self._sample_period(inst, parameters)
+            if m == "auto":
+                if ts is None or not whole(ts / step):
+                    raise ValueError(f"rates: {inst} has no sample_period that is a whole number of steps {step:g} s "
+                                     f"(sample_period {ts}); give its rate as an integer")
+                m = int(round(ts / step))
+            if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
+                raise ValueError(f"rates: the rate of {inst} must be an integer >= 1 (a multiple of the base step) "
+                                 f"or 'auto', not {m!r}")
+            m = int(m)
+            if m > 1 and own(inst) and self.system.instances[inst] != "ShiftController":
+                raise ValueError(f"rates: {inst} ({self.system.instances[inst]}) is a continuous-time model; stepping it "
+                                 f"every {m} steps would change its results. Only a sampled instance (the controller) "
+                                 f"may take a rate > 1")
+            if m > 1 and ts is not None and not whole(ts / (m * step)):
+                raise ValueError(f"rates: {inst} at rate {m} takes steps of {m * step:g} s, which do not divide its "
+                                 f"sample_period {ts:g} s: a sample inside a step would see inputs up to {m - 1} base "
+                                 f"steps old. Use a rate that divides sample_period / step = {ts / step:g}")
+            if m > 1 and ts is None:
+                log.info("%s: stepped every %d base steps at the user's request (no sample_period to check it against)",
+                         inst, m)
+            if m > 1 and n_steps % m and inst not in self.components:
+                md = self.models[self._model_key[inst]].md
+                if not md.coSimulation.canHandleVariableCommunicationStepSize:
+                    raise ValueError(f"rates: {n_steps} steps are not a multiple of {inst}'s rate {m}, and its FMU cannot "
+                                     f"take the shorter last step (canHandleVariableCommunicationStepSize=false)")
+            out[inst] = m
+        return out
+
+    def run(self, parameters=None, stop_time=3.0, step=1e-4, start_time=0.0, progress=False, rates=None,
+            skip_unchanged=True):
+        """Simulates from start_time to stop_time at the base communication step `step`.
+        rates: {instance: m} (step_rates; None = the default: our own controller at its sample
+        period); skip_unchanged: leave out fmi2Set* calls that would set the values already set
+        (module docstring). Both leave the results bit-identical to rates={}, skip_unchanged=False."""
         parameters = dict(parameters or {})
         n_steps = int(round((stop_time - start_time) / step))
         if n_steps < 1 or not math.isclose(n_steps * step, stop_time - start_time, rel_tol=1e-9, abs_tol=1e-12):
             raise ValueError(f"the stop time {stop_time} is not a whole number of steps {step} from {start_time}")
+        rates = self.step_rates(parameters, step, n_steps, rates)
         insts = self._instances()
         order = list(insts.values())
         try:
@@ -527,22 +665,59 @@ class Runner:
             for inst in order:
                 inst.get_outputs(start_time)
 
-            # --- the step loop
+            # --- the step loop (one flat tuple per instance: FmuInstance.step_plan)
             data = np.empty((n_steps + 1, nr + ni + 1))
-            data[0, 0] = start_time
-            data[0, 1:nr + 1] = rnp[:nr]
-            data[0, nr + 1:] = inp[:ni]
+            data[:, 0] = start_time + np.arange(n_steps + 1) * step   # start_time + k * step, as t below
+            rec_r, rec_i = data[:, 1:nr + 1], data[:, nr + 1:]
+            bus_r, bus_i = rnp[:nr], inp[:ni]
+            rec_r[0], rec_i[0] = bus_r, bus_i
+            plans = {inst.name: inst.step_plan(rates[inst.name], step) if inst.kind == "fmu"
+                     else (inst, None, (), None, c_double(rates[inst.name] * step), (), inst) for inst in order}
+            period = math.lcm(*rates.values())
+            schedule = [tuple(plans[i.name] for i in order if phase % rates[i.name] == 0) for phase in range(period)]
+            # The last step of an instance whose rate does not divide n_steps is shorter: its step
+            # size changes at k_last (the loop runs in segments between such changes).
+            changes = sorted((n_steps - n_steps % m, name, (n_steps % m) * step)
+                             for name, m in rates.items() if n_steps % m)
+            bounds = [k for k, _, _ in changes] + [n_steps]
+            tc, c_true = c_double(), c_int(1)
+            skip = bool(skip_unchanged)
             wall = _time.perf_counter()
-            for k in range(n_steps):
-                t = start_time + k * step
-                for inst in order:
-                    inst.set_inputs(rnp, inp, t)
-                    inst.do_step(t, step)
-                    inst.get_outputs(t + step)
-                row = data[k + 1]
-                row[0] = start_time + (k + 1) * step
-                row[1:nr + 1] = rnp[:nr]
-                row[nr + 1:] = inp[:ni]
+            k0 = 0
+            for k1 in bounds:
+                for k in range(k0, k1):
+                    t = start_time + k * step
+                    tc.value = t
+                    for inst, c, sets, do_step, hc, gets, py in schedule[k % period]:
+                        if py is not None:   # a Python stand-in: its own methods
+                            py.set_inputs(rnp, inp, t)
+                            py.do_step(t, hc.value)
+                            py.get_outputs(t + hc.value)
+                            continue
+                        for f, vr, n, buf, gather, bus, store, last, what in sets:
+                            value = gather(bus)
+                            if skip and value == last[0]:
+                                continue
+                            last[0] = value
+                            last[1] += 1
+                            if store is not None:
+                                store(value)
+                            st = f(c, vr, n, buf)
+                            if st > 1:
+                                inst.fail(what, st, t)
+                        st = do_step(c, tc, hc, c_true)
+                        if st > 1:
+                            inst.fail(f"fmi2DoStep({t:.6g}, {hc.value:g})", st, t)
+                        for f, vr, n, p, what in gets:
+                            st = f(c, vr, n, p)
+                            if st > 1:
+                                inst.fail(what, st, t + hc.value)
+                    rec_r[k + 1] = bus_r
+                    rec_i[k + 1] = bus_i
+                for k, name, h_last in changes:
+                    if k == k1:
+                        plans[name][4].value = h_last
+                k0 = k1
             wall = _time.perf_counter() - wall
             params = {}
             for inst in order:
@@ -550,7 +725,9 @@ class Runner:
                     for v in inst.model.md.modelVariables:
                         if v.causality in ("parameter", "calculatedParameter") and v.type != "String":
                             params[f"{inst.name}.{v.name}"] = inst.get_value(v.name)
+            set_calls = {inst: sum(group[7][1] for group in plans[inst][2]) for inst in plans}
             info = dict(system=self.system.name, actuation=self.system.actuation, step=step,
+                        rates=rates, skip_unchanged=skip, set_calls=set_calls,
                         start_time=start_time, stop_time=stop_time, wall_time=wall,
                         real_time_factor=(stop_time - start_time) / wall if wall > 0 else math.inf,
                         parameters=params, overrides=parameters, skipped_parameters=skipped,

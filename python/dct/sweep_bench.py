@@ -78,7 +78,7 @@ def _timed_fmi_calls(acc):
         return wrapper
 
     fmi1._FMU._call = timed(originals["call"])
-    for name in ("get_outputs", "set_inputs", "do_step"):
+    for name in ("get_outputs", "set_inputs"):
         originals[name] = getattr(FmuInstance, name)
         setattr(FmuInstance, name, timed(originals[name]))
     try:

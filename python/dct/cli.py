@@ -1,5 +1,5 @@
 """Command line: python -m dct simulate [CASE|all] [--step 1e-4] [--stop 3] [--set inst.param=value ...]
-[--out results/] [--controller other.fmu]; python -m dct sweep CASE --param inst.param=SPEC ... (sweep.py);
+[--out results/] [--controller other.fmu] [--rate inst=M ...] [--plain]; python -m dct sweep CASE --param inst.param=SPEC ... (sweep.py);
 python -m dct study gain|hydraulics (studies.py).
 
 Writes <out>/<case>.csv (time and every output of every instance, columns `instance.variable`),
@@ -31,6 +31,13 @@ def main(argv=None):
     sim.add_argument("--controller", default=None, metavar="FMU",
                      help="an external controller FMU replacing fmus/ShiftController.fmu (docs/CONTROLLER_CONTRACT.md; "
                           "check it first: python -m dct.check_controller FMU --actuation ...)")
+    sim.add_argument("--rate", action="append", default=[], metavar="INST=M",
+                     help="step INST every M base steps (an integer, or auto = its sample_period / step), repeatable; "
+                          "instances not named take every step. Default: our own controller at its sample period "
+                          "(bit-identical to every step); an external controller only when asked (runner.py docstring)")
+    sim.add_argument("--plain", action="store_true",
+                     help="the reference scheme: every instance every step, every input set every step "
+                          "(same results, slower)")
     sim.add_argument("--no-plot", action="store_true")
     sim.add_argument("--verbose", "-v", action="store_true", help="show the FMUs' log messages")
     from . import studies, sweep
@@ -46,12 +53,17 @@ def main(argv=None):
         return studies.main(args)
 
     from .metrics import markdown_table, shift_metrics
-    from .runner import Runner, SimulationError, parse_set, simulate_case
+    from .runner import Runner, SimulationError, parse_rates, parse_set, simulate_case
 
     try:
         overrides = parse_set(args.set)
+        rates = parse_rates(args.rate)
     except ValueError as e:
         parser.error(str(e))
+    if args.plain and rates is not None:
+        parser.error("--plain and --rate exclude each other")
+    if args.plain:
+        rates = {}
     cases = list(CASES) if args.case == "all" else [args.case]
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -69,8 +81,10 @@ def main(argv=None):
             # an override for an instance this system lacks (e.g. hydraulics in the ideal case) is skipped
             inst = set(runners[case.system].system.instances)
             ov = {k: v for k, v in overrides.items() if k.partition(".")[0] in inst}
+            case_rates = None if rates is None else {k: m for k, m in rates.items() if k in inst}
             try:
-                res = simulate_case(case, ov, stop_time=args.stop, step=args.step, runner=runners[case.system])
+                res = simulate_case(case, ov, stop_time=args.stop, step=args.step, runner=runners[case.system],
+                                    rates=case_rates, skip_unchanged=not args.plain)
             except (SimulationError, KeyError, ValueError) as e:
                 print(f"dct: case {name} failed: {e}", file=sys.stderr)
                 return 1

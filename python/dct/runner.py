@@ -413,6 +413,21 @@ def parse_bool(value):
     return bool(value)
 
 
+def parse_rates(items):
+    """['inst=M', ...] (M an integer >= 1 or 'auto') -> {'inst': M}; None when no item is given
+    (the runner's default rates)."""
+    if not items:
+        return None
+    out = {}
+    for item in items:
+        inst, eq, m = item.partition("=")
+        m = m.strip()
+        if not eq or not inst.strip() or not (m == "auto" or m.isdigit()):
+            raise ValueError(f"--rate expects instance=M (M an integer >= 1 or auto), got {item!r}")
+        out[inst.strip()] = m if m == "auto" else int(m)
+    return out
+
+
 def parse_set(items):
     """['inst.var=value', ...] -> {'inst.var': 'value'}."""
     out = {}
@@ -741,9 +756,10 @@ class Runner:
 
 
 def simulate_case(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, fmu_dir=None, components=None,
-                  runner=None, controller=None):
+                  runner=None, controller=None, rates=None, skip_unchanged=True):
     """Runs a case of system.CASES; overrides ({'inst.var': value}) win over the case's parameters.
-    controller: path of an external controller FMU replacing ShiftController.fmu (Runner)."""
+    controller: path of an external controller FMU replacing ShiftController.fmu (Runner);
+    rates, skip_unchanged: Runner.run."""
     case = CASES[case] if isinstance(case, str) else case
     params = case_parameters(case)
     params.update(overrides or {})
@@ -753,7 +769,7 @@ def simulate_case(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, fm
     own = runner is None
     runner = runner or Runner(case.system, fmu_dir=fmu_dir, components=components, controller=controller)
     try:
-        res = runner.run(params, stop_time=stop_time, step=step)
+        res = runner.run(params, stop_time=stop_time, step=step, rates=rates, skip_unchanged=skip_unchanged)
     finally:
         if own:
             runner.close()

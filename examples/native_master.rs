@@ -12,7 +12,15 @@
 //! param <instance index> r|i|b <value reference> <value>      (set in instantiated mode)
 //! out <instance index> r|i|b <value reference> <bus index>    (r: real bus; i, b: integer bus)
 //! in <instance index> r|i|b <value reference> <bus index>
+//! rate <instance index> <m>           (optional, default 1: stepped every m base steps)
+//! skip 0|1                             (optional, default 0: 1 = leave out unchanged fmi2Set*)
 //! ```
+//!
+//! `rate` and `skip` are runner.py's multi-rate steps and skipped sets (its module docstring):
+//! an instance with rate m is set, stepped over m h (the last step shorter when m does not divide
+//! the number of steps) and read only at the base steps k = 0, m, 2m, ...; with skip, an fmi2Set*
+//! whose values (Reals compared bitwise, Booleans as the raw bus integers) all equal those of the
+//! instance's last call of that kind is left out. So the master makes the runner's calls exactly.
 //!
 //! Usage: `native_master PLAN [--linked] [--result FILE] [--latency FILE] [--repeat N]`
 //! * default: every instance's shared library (binaries/linux64/<Model>.so of the extracted FMU)
@@ -28,7 +36,8 @@
 //! * `--repeat N`: the whole run N times (new instances each time), the best wall time reported.
 //!
 //! Prints one line of `key=value` figures (wall time of the step loop, real-time factor,
-//! allocations inside fmi2DoStep) for python/dct/native.py.
+//! allocations inside fmi2DoStep, fmi2Set* calls of the step loop per instance) for
+//! python/dct/native.py.
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::ffi::CString;
 use std::io::Write;
@@ -162,6 +171,8 @@ struct InstancePlan {
     params: Vec<(Kind, fmi2ValueReference, String)>,
     outputs: [Group; 3],
     inputs: [Group; 3],
+    /// Communication step in base steps (runner.py `rates`).
+    rate: usize,
 }
 
 struct Plan {
@@ -171,10 +182,12 @@ struct Plan {
     instances: Vec<InstancePlan>,
     n_real: usize,
     n_int: usize,
+    /// Leave out an fmi2Set* whose values were all set already (runner.py `skip_unchanged`).
+    skip_unchanged: bool,
 }
 
 fn parse_plan(text: &str) -> Result<Plan, String> {
-    let mut plan = Plan { start: 0.0, stop: 0.0, step: 0.0, instances: Vec::new(), n_real: 0, n_int: 0 };
+    let mut plan = Plan { start: 0.0, stop: 0.0, step: 0.0, instances: Vec::new(), n_real: 0, n_int: 0, skip_unchanged: false };
     for (n, line) in text.lines().enumerate() {
         let f: Vec<&str> = line.split('\t').collect();
         let bad = |what: &str| format!("plan line {}: {what}: {line:?}", n + 1);
@@ -190,8 +203,17 @@ fn parse_plan(text: &str) -> Result<Plan, String> {
                 library: library.to_string(),
                 guid: guid.to_string(),
                 resources: resources.to_string(),
+                rate: 1,
                 ..Default::default()
             }),
+            ["rate", inst, m] => {
+                let m = index(m)?;
+                if m < 1 {
+                    return Err(bad("a rate is an integer >= 1"));
+                }
+                plan.instances.get_mut(index(inst)?).ok_or_else(|| bad("no such instance"))?.rate = m;
+            }
+            ["skip", flag @ ("0" | "1")] => plan.skip_unchanged = *flag == "1",
             [what @ ("param" | "out" | "in"), inst, k, vr, rest] => {
                 let i = index(inst)?;
                 let k = kind(k).map_err(|e| bad(&e))?;
@@ -240,6 +262,11 @@ struct Instance {
     real_in: Vec<f64>,
     int_in: Vec<i32>,
     bool_in: Vec<i32>,
+    /// Per kind (Real, Integer, Boolean): the values of the last fmi2Set* of the inputs (Reals as
+    /// bit patterns, Booleans as the raw bus integers, as runner.py compares them), None before it.
+    last_set: [Option<Vec<u64>>; 3],
+    /// fmi2Set* calls of the inputs made in the step loop (runner.py Result.info["set_calls"]).
+    set_calls: u64,
 }
 
 fn check(status: fmi2Status, inst: &str, what: &str, t: f64) -> Result<(), String> {
@@ -272,6 +299,8 @@ impl Instance {
             real_in: vec![0.0; n(Kind::Real)],
             int_in: vec![0; n(Kind::Integer)],
             bool_in: vec![0; n(Kind::Boolean)],
+            last_set: [None, None, None],
+            set_calls: 0,
         })
     }
 
@@ -299,27 +328,50 @@ impl Instance {
         Ok(())
     }
 
-    /// Inputs gathered from the buses, one fmi2Set* per kind (runner.py FmuInstance.set_inputs).
+    /// Inputs gathered from the buses, one fmi2Set* per kind (runner.py's step loop); with
+    /// `skip`, a kind whose gathered values equal those of its last fmi2Set* is not set.
     #[inline]
-    fn set_inputs(&mut self, rbus: &[f64], ibus: &[i32], t: f64) -> Result<(), String> {
+    fn set_inputs(&mut self, rbus: &[f64], ibus: &[i32], t: f64, skip: bool) -> Result<(), String> {
         let [r, i, b] = &self.plan.inputs;
+        let unchanged = |last: &mut Option<Vec<u64>>, now: &mut dyn Iterator<Item = u64>| -> bool {
+            if !skip {
+                return false;
+            }
+            match last {
+                Some(v) => {
+                    let mut same = true;
+                    for (old, new) in v.iter_mut().zip(now) {
+                        same &= *old == new;
+                        *old = new;
+                    }
+                    same
+                }
+                _ => {
+                    *last = Some(now.collect());
+                    false
+                }
+            }
+        };
         unsafe {
-            if !r.vr.is_empty() {
+            if !r.vr.is_empty() && !unchanged(&mut self.last_set[0], &mut r.bus.iter().map(|&s| rbus[s].to_bits())) {
                 for (dst, &src) in self.real_in.iter_mut().zip(&r.bus) {
                     *dst = rbus[src];
                 }
+                self.set_calls += 1;
                 check((self.api.set_real)(self.c, r.vr.as_ptr(), r.vr.len(), self.real_in.as_ptr()), &self.name, "fmi2SetReal", t)?;
             }
-            if !i.vr.is_empty() {
+            if !i.vr.is_empty() && !unchanged(&mut self.last_set[1], &mut i.bus.iter().map(|&s| ibus[s] as u32 as u64)) {
                 for (dst, &src) in self.int_in.iter_mut().zip(&i.bus) {
                     *dst = ibus[src];
                 }
+                self.set_calls += 1;
                 check((self.api.set_integer)(self.c, i.vr.as_ptr(), i.vr.len(), self.int_in.as_ptr()), &self.name, "fmi2SetInteger", t)?;
             }
-            if !b.vr.is_empty() {
+            if !b.vr.is_empty() && !unchanged(&mut self.last_set[2], &mut b.bus.iter().map(|&s| ibus[s] as u32 as u64)) {
                 for (dst, &src) in self.bool_in.iter_mut().zip(&b.bus) {
                     *dst = (ibus[src] != 0) as i32;
                 }
+                self.set_calls += 1;
                 check((self.api.set_boolean)(self.c, b.vr.as_ptr(), b.vr.len(), self.bool_in.as_ptr()), &self.name, "fmi2SetBoolean", t)?;
             }
         }
@@ -356,6 +408,7 @@ struct Outcome {
     rows: Vec<f64>,
     latency: Vec<f64>,
     step_allocations: Vec<u64>,
+    set_calls: Vec<u64>,
     /// Per instance: the fmi2DoStep calls that allocated, and the first few of their times.
     allocating_steps: Vec<(u64, Vec<f64>)>,
 }
@@ -386,7 +439,7 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
     let mut converged = false;
     for _ in 0..10 {
         for inst in &mut insts {
-            inst.set_inputs(&rbus, &ibus, t0)?;
+            inst.set_inputs(&rbus, &ibus, t0, false)?;
             inst.get_outputs(&mut rbus, &mut ibus, t0)?;
         }
         // runner.py compares with np.array_equal(equal_nan=True): NaN equals NaN
@@ -407,6 +460,9 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
     }
     for inst in &mut insts {
         inst.get_outputs(&mut rbus, &mut ibus, t0)?;
+        // runner.py's step loop starts with no last set: the first step sets every input
+        inst.last_set = [None, None, None];
+        inst.set_calls = 0;
     }
 
     let width = 1 + plan.n_real + plan.n_int;
@@ -419,15 +475,21 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
         }
     };
     record(&mut rows[..width], t0, &rbus, &ibus);
-    // per step and instance: (wall time, CPU time of this thread)
-    let mut latency = if record_latency { vec![0.0; 2 * n_steps * insts.len()] } else { Vec::new() };
+    // per step and instance: (wall time, CPU time of this thread); NaN where it is not stepped
+    let mut latency = if record_latency { vec![f64::NAN; 2 * n_steps * insts.len()] } else { Vec::new() };
     let mut step_allocations = vec![0u64; insts.len()];
     let mut allocating_steps = vec![(0u64, Vec::with_capacity(5)); insts.len()];
     let wall = Instant::now();
     for k in 0..n_steps {
         let t = t0 + k as f64 * h;
         for (j, inst) in insts.iter_mut().enumerate() {
-            inst.set_inputs(&rbus, &ibus, t)?;
+            let m = inst.plan.rate;
+            if k % m != 0 {
+                continue; // a multi-rate instance between its steps: outputs held on the bus
+            }
+            // m h, or what is left of the run for the last step (runner.py: (n_steps % m) * step)
+            let h = if k + m > n_steps { (n_steps % m) as f64 * h } else { m as f64 * h };
+            inst.set_inputs(&rbus, &ibus, t, plan.skip_unchanged)?;
             let before = allocations();
             let status = if record_latency {
                 let cpu = thread_cpu_time();
@@ -459,7 +521,8 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
     for inst in &insts {
         check(unsafe { (inst.api.terminate)(inst.c) }, &inst.name, "fmi2Terminate", plan.stop)?;
     }
-    Ok(Outcome { wall, rows, latency, step_allocations, allocating_steps })
+    let set_calls = insts.iter().map(|inst| inst.set_calls).collect();
+    Ok(Outcome { wall, rows, latency, step_allocations, set_calls, allocating_steps })
 }
 
 /// CPU time of the calling thread (s): unlike the wall time it does not count the time the thread
@@ -531,11 +594,13 @@ fn main_inner() -> Result<(), String> {
             format!("{}:{n}:{calls}:{}", p.name, times.join("/"))
         })
         .collect();
+    let set_calls: Vec<String> = plan.instances.iter().zip(&best.set_calls).map(|(p, n)| format!("{}:{n}", p.name)).collect();
     println!(
-        "wall={:.6e} real_time_factor={:.6e} linked={linked} do_step_allocations={}",
+        "wall={:.6e} real_time_factor={:.6e} linked={linked} do_step_allocations={} set_calls={}",
         best.wall,
         (plan.stop - plan.start) / best.wall,
-        if linked { allocs.join(",") } else { "unknown".into() }
+        if linked { allocs.join(",") } else { "unknown".into() },
+        set_calls.join(",")
     );
     Ok(())
 }

@@ -5,7 +5,7 @@ parameters, the output and input value references and their places on the bus: t
 runner.Runner.run builds), runs the compiled master on it and reads its recorded rows back as a
 runner.Result with the same column names. The system definition stays in system.py alone.
 
-    python -m dct.native balanced --step 1e-4 [--linked] [--latency FILE] [--repeat 3]
+    python -m dct.native balanced --step 1e-4 [--linked] [--repeat 3] [--rate INST=M ...] [--plain]
 
 Build the master first: cargo build --release --example native_master (cargo test --release
 builds it too).
@@ -20,7 +20,7 @@ import tempfile
 
 import numpy as np
 
-from .runner import Result, Runner, enum_value, output_variables, parse_bool
+from .runner import Result, Runner, enum_value, output_variables, parse_bool, parse_rates
 from .system import CASES, REPO, Case, case_parameters
 
 MASTER = REPO / "target" / "release" / "examples" / "native_master"
@@ -36,21 +36,25 @@ def _value(variable, value):
     raise ValueError(f"{variable.name}: the native master sets no {variable.type} parameters")
 
 
-def plan(runner: Runner, parameters, stop_time, step, start_time=0.0):
+def plan(runner: Runner, parameters, stop_time, step, start_time=0.0, rates=None, skip_unchanged=True):
     """(plan text, result column names) for runner's system and FMUs (no external FMUs, no
-    Python stand-ins: the native master calls compiled FMUs only)."""
+    Python stand-ins: the native master calls compiled FMUs only). rates, skip_unchanged: as
+    Runner.run (the rates resolved by Runner.step_rates, so both masters make the same calls)."""
     if runner.components or runner.external:
         raise ValueError("the native master runs the packaged FMUs only (no stand-ins, no external FMUs)")
     system = runner.system
     insts = list(system.instances)
     models = {inst: runner.models[runner._model_key[inst]] for inst in insts}
     outputs = {inst: output_variables(models[inst].md) for inst in insts}
-    lines = [f"time\t{start_time!r}\t{stop_time!r}\t{step!r}"]
+    n_steps = int(round((stop_time - start_time) / step))
+    rates = runner.step_rates(parameters, step, n_steps, rates)
+    lines = [f"time\t{start_time!r}\t{stop_time!r}\t{step!r}", f"skip\t{int(bool(skip_unchanged))}"]
     for inst in insts:
         m = models[inst]
         library = pathlib.Path(m.unzipdir, "binaries", "linux64", f"{m.identifier}.so")
         resources = pathlib.Path(m.unzipdir, "resources").as_uri()
         lines.append(f"instance\t{inst}\t{library}\t{m.md.guid}\t{resources}")
+        lines.append(f"rate\t{insts.index(inst)}\t{rates[inst]}")
     for key, value in parameters.items():
         inst, _, var = key.partition(".")
         if inst not in models:
@@ -88,18 +92,19 @@ def plan(runner: Runner, parameters, stop_time, step, start_time=0.0):
 
 
 def simulate_native(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, runner=None, linked=False,
-                    latency=None, repeat=1, master=MASTER):
+                    latency=None, repeat=1, master=MASTER, rates=None, skip_unchanged=True):
     """Runs a case with the native master; returns a runner.Result (info: wall_time,
     real_time_factor, do_step_allocations when linked) and, with latency=True, the wall time and
-    the thread CPU time of every fmi2DoStep call as arrays (steps x instances, s) in
-    info["latency"] and info["cpu_latency"]."""
+    the thread CPU time of every fmi2DoStep call as arrays (steps x instances, s; NaN for a
+    multi-rate instance between its steps) in info["latency"] and info["cpu_latency"].
+    rates, skip_unchanged: as runner.Runner.run (the same default)."""
     case = CASES[case] if isinstance(case, str) else case
     params = case_parameters(case)
     params.update(overrides or {})
     own = runner is None
     runner = runner or Runner(case.system)
     try:
-        text, names = plan(runner, params, stop_time, step)
+        text, names = plan(runner, params, stop_time, step, rates=rates, skip_unchanged=skip_unchanged)
         with tempfile.TemporaryDirectory(prefix="dct_native_") as tmp:
             tmp = pathlib.Path(tmp)
             (tmp / "plan.tsv").write_text(text)
@@ -116,6 +121,7 @@ def simulate_native(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, 
                 k, _, v = item.partition("=")
                 info[k] = v
             info["wall_time"] = float(info.pop("wall"))
+            info["set_calls"] = {f[0]: int(f[1]) for f in (p.split(":") for p in info["set_calls"].split(","))}
             info["real_time_factor"] = float(info["real_time_factor"])
             if linked:
                 # instance:allocations:calls that allocated:first times
@@ -141,8 +147,12 @@ def main(argv=None):
     p.add_argument("--stop", type=float, default=3.0)
     p.add_argument("--linked", action="store_true", help="FMUs linked into the master (counts allocations)")
     p.add_argument("--repeat", type=int, default=1)
+    p.add_argument("--rate", action="append", default=[], metavar="INST=M", help="as python -m dct simulate --rate")
+    p.add_argument("--plain", action="store_true", help="as python -m dct simulate --plain")
     a = p.parse_args(argv)
-    r = simulate_native(a.case, stop_time=a.stop, step=a.step, linked=a.linked, repeat=a.repeat)
+    rates = {} if a.plain else parse_rates(a.rate)
+    r = simulate_native(a.case, stop_time=a.stop, step=a.step, linked=a.linked, repeat=a.repeat, rates=rates,
+                        skip_unchanged=not a.plain)
     print(f"{a.case} step {a.step:g}: wall {r.info['wall_time']:.4f} s, {r.info['real_time_factor']:.1f}x real time"
           + (f", allocations in fmi2DoStep {r.info['do_step_allocations']}" if a.linked else ""))
 

@@ -36,6 +36,12 @@ def machine():
     return f"{model}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, load average {load:.2f}"
 
 
+# The runner's schemes (runner.py docstring): the plain Gauss-Seidel reference, skipped sets only,
+# and the default (controller at its sample period + skipped sets); all bit-identical.
+PLAIN = dict(rates={}, skip_unchanged=False)
+SCHEMES = {"plain": PLAIN, "skip unchanged sets": dict(rates={}), "default: multi-rate controller + skip": {}}
+
+
 def best(n, fn):
     results = [fn() for _ in range(n)]
     return min(results, key=lambda r: r.info["wall_time"])
@@ -88,7 +94,7 @@ def latency_comparison(a, n, system, step=1e-3):
     with Runner(system, fmu_dir=a.baseline_fmus) as old, Runner(system) as new:
         for _ in range(n):
             for label, runner in (("baseline", old), ("current", new)):
-                r = simulate_native(a.case, step=step, runner=runner, latency=True)
+                r = simulate_native(a.case, step=step, runner=runner, latency=True, **PLAIN)
                 t = r.data[:-1, 0]
                 shift = (t >= SHIFT_START) & (t < SHIFT_END)
                 samples[label].append((r.info["latency"][shift] * 1e6, r.info["cpu_latency"][shift] * 1e6))
@@ -112,7 +118,7 @@ def tolerance_table(case, n, runner, tolerances=(1e-6, 1e-5, 1e-4)):
     print("|---|---|---|---|---|---|")
     for tol in tolerances:
         ov = {"clutch1_hydraulics.solver_tolerance": tol, "clutch2_hydraulics.solver_tolerance": tol}
-        runs = [simulate_native(case, overrides=ov, step=1e-3, runner=runner, latency=True) for _ in range(n)]
+        runs = [simulate_native(case, overrides=ov, step=1e-3, runner=runner, latency=True, **PLAIN) for _ in range(n)]
         cpu = np.vstack([r.info["cpu_latency"] for r in runs]) * 1e6
         inst = runs[0].info["instances"]
         cells = [f"{cpu[:, inst.index(i)].max():.0f} / {np.percentile(cpu[:, inst.index(i)], 99):.1f}"
@@ -133,27 +139,37 @@ def main(argv=None):
     print(f"machine: {machine()}\n")
     if a.baseline_fmus:
         compare(a, n)
-    print(f"## System: `{a.case}`, 3 s (best of {n})\n")
-    print("| master | comm. step | wall [s] | real-time factor | FMU share of the fmpy wall time |")
-    print("|---|---|---|---|---|")
+    print(f"## System: `{a.case}`, 3 s (best of {n}, the schemes alternating)\n")
+    print("Python side = fmpy wall minus native wall of the same scheme (the same FMU calls), per "
+          "communication step.\n")
+    print("| master | scheme | comm. step | wall [s] | real-time factor | Python side [us/step] | "
+          "results bit-identical to plain fmpy |")
+    print("|---|---|---|---|---|---|---|")
     with Runner(CASES[a.case].system) as runner:
         for step in (1e-4, 1e-3):
-            fm = best(n, lambda: simulate_case(a.case, step=step, runner=runner))
-            nat = best(n, lambda: simulate_native(a.case, step=step, runner=runner))
-            same = np.array_equal(fm.data, nat.data, equal_nan=True)
-            share = nat.info["wall_time"] / fm.info["wall_time"]
-            print(f"| fmpy runner | {step:g} | {fm.info['wall_time']:.3f} | {fm.info['real_time_factor']:.1f} | "
-                  f"{100 * share:.0f} % (native wall / fmpy wall) |")
-            print(f"| native master (dlopen) | {step:g} | {nat.info['wall_time']:.3f} | "
-                  f"{nat.info['real_time_factor']:.1f} | results bit-identical to fmpy: {same} |")
-        print(f"\n## fmi2DoStep latency per call [us] (native master, dlopen, {n} whole 3 s runs, "
+            runs = {name: [] for name in SCHEMES}
+            for _ in range(n):
+                for name, kw in SCHEMES.items():
+                    runs[name].append((simulate_case(a.case, step=step, runner=runner, **kw),
+                                       simulate_native(a.case, step=step, runner=runner, **kw)))
+            reference = runs["plain"][0][0].data
+            n_steps = reference.shape[0] - 1
+            for name, pairs in runs.items():
+                fm = min((r[0] for r in pairs), key=lambda r: r.info["wall_time"])
+                nat = min((r[1] for r in pairs), key=lambda r: r.info["wall_time"])
+                python_side = (fm.info["wall_time"] - nat.info["wall_time"]) / n_steps * 1e6
+                for label, r in (("fmpy runner", fm), ("native master (dlopen)", nat)):
+                    same = np.array_equal(r.data, reference, equal_nan=True)
+                    print(f"| {label} | {name} | {step:g} | {r.info['wall_time']:.3f} | "
+                          f"{r.info['real_time_factor']:.1f} | {python_side:.2f} | {same} |")
+        print(f"\n## fmi2DoStep latency per call [us] (native master, dlopen, plain scheme, {n} whole 3 s runs, "
               f"steady: t < {SHIFT_START} s, shift: {SHIFT_START} <= t < {SHIFT_END} s; wall clock and "
               "CPU time of the thread, which leaves out the time the thread was preempted)\n")
         print("| instance | comm. step | phase | calls | wall median | wall p99 | wall max | CPU median | CPU p99 | CPU max |")
         print("|---|---|---|---|---|---|---|---|---|---|")
         for step in (1e-3, 1e-4):
             # every call of all n runs (more samples for the tail)
-            runs = [simulate_native(a.case, step=step, runner=runner, latency=True) for _ in range(n)]
+            runs = [simulate_native(a.case, step=step, runner=runner, latency=True, **PLAIN) for _ in range(n)]
             r = runs[0]
             r.info["latency"] = np.vstack([x.info["latency"] for x in runs])
             r.info["cpu_latency"] = np.vstack([x.info["cpu_latency"] for x in runs])

@@ -3,7 +3,8 @@ and the allocation count of fmi2DoStep.
 
 * Both masters make the same FMI calls with the same values in the same order (Gauss-Seidel,
   runner.py), so the recorded outputs must be bit-identical, whether the master dlopens the
-  packaged FMU binaries or links the same code.
+  packaged FMU binaries or links the same code; in the plain scheme and in the runner's default
+  (controller at its sample period, unchanged inputs not set: the same fmi2Set* counts).
 * Linked, the master's counting global allocator sees every heap allocation of the FMUs: none in
   the steady phase; during the shift none in the ClutchHydraulics and the Powertrain (event
   messages are formatted only when logged, the Powertrain's event list is a reused buffer), and
@@ -39,9 +40,18 @@ def runner():
         yield r
 
 
+SCHEMES = {"default": {}, "plain": dict(rates={}, skip_unchanged=False)}
+
+
 @pytest.fixture(scope="module")
-def fmpy_result(runner):
-    return simulate_case("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner)
+def fmpy_results(runner):
+    return {name: simulate_case("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner, **kw)
+            for name, kw in SCHEMES.items()}
+
+
+@pytest.fixture(scope="module")
+def fmpy_result(fmpy_results):
+    return fmpy_results["default"]
 
 
 def _identical(a, b):
@@ -60,11 +70,13 @@ def test_the_shift_happens_in_the_window(fmpy_result):
     assert fmpy_result["controller.current_gear"][-1] == 4, "the shift must complete within the window"
 
 
+@pytest.mark.parametrize("scheme", list(SCHEMES))
 @pytest.mark.parametrize("linked", [False, True], ids=["dlopen", "linked"])
-def test_native_master_is_bit_identical_to_fmpy(runner, fmpy_result, linked):
+def test_native_master_is_bit_identical_to_fmpy(runner, fmpy_results, linked, scheme):
     native = simulate_native("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner,
-                             linked=linked)
-    _identical(fmpy_result, native)
+                             linked=linked, **SCHEMES[scheme])
+    _identical(fmpy_results[scheme], native)
+    assert native.info["set_calls"] == fmpy_results[scheme].info["set_calls"]
 
 
 def test_do_step_allocates_only_on_event_steps(runner):

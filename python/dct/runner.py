@@ -60,7 +60,6 @@ SimulationError naming the instance, the call, the time and the FMU's last log m
 from __future__ import annotations
 
 import ctypes
-import functools
 import logging
 import math
 import pathlib
@@ -68,13 +67,13 @@ import shutil
 import tempfile
 import time as _time
 from ctypes import POINTER, c_double, c_int, c_int64, c_size_t, c_uint, c_void_p
-from operator import itemgetter
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from .fmilog import Callbacks
+from .steploop import InputGroup, Stepped, compile_loop
 from .system import CASES, REPO, SYSTEMS, Case, SystemDef, case_parameters, fmu_path
 
 log = logging.getLogger("dct")
@@ -317,49 +316,29 @@ class FmuInstance:
                 self.fail("fmi2GetBoolean (outputs)", st, t)
 
     def step_plan(self, rate, step):
-        """The flat tuple Runner.run's step loop executes for this instance (stepped every `rate`
-        base steps of `step` s): (instance, component, input groups, fmi2DoStep, its step size,
-        output groups, None). An input group is (fmi2Set*, value references, count, values,
-        gather, bus, store, last, what): gather(bus) reads the inputs' current values (Reals as
-        int64 bit patterns), store writes them into `values` (None: `values` points into the bus),
-        last = [values last set, fmi2Set* calls made]."""
-        rbits = (c_int64 * len(self.rbus)).from_buffer(self.rbus)
+        """This instance in the generated step loop (steploop.Stepped), stepped every `rate`
+        base steps of `step` s. A single Real or Integer input is passed to its fmi2Set* as a
+        pointer into the bus; several are gathered into the set buffer."""
         sets = []
-        for kind, f, n, vr, buf, pairs, bus in (
-                ("Real", self._f_set_real, self.n_ir, self.vr_ir, self.buf_ir, self.pairs_ir, rbits),
-                ("Integer", self._f_set_int, self.n_ii, self.vr_ii, self.buf_ii, self.pairs_ii, self.ibus),
-                ("Boolean", self._f_set_bool, self.n_ib, self.vr_ib, self.buf_ib, self.pairs_ib, self.ibus)):
+        for kind, f, n, vr, buf, pairs in (
+                ("Real", self._f_set_real, self.n_ir, self.vr_ir, self.buf_ir, self.pairs_ir),
+                ("Integer", self._f_set_int, self.n_ii, self.vr_ii, self.buf_ii, self.pairs_ii),
+                ("Boolean", self._f_set_bool, self.n_ib, self.vr_ib, self.buf_ib, self.pairs_ib)):
             if not n:
                 continue
             sources = [s for _, s in pairs]
-            gather = itemgetter(*sources)   # one source: the value itself, else a tuple
-            if kind == "Boolean":
-                store = _boolean_store(buf, n)
-            elif n == 1:
-                bus_array, size, ctype = (self.rbus, 8, c_double) if kind == "Real" else (self.ibus, 4, c_int)
-                buf = ctypes.cast(ctypes.byref(bus_array, size * sources[0]), POINTER(ctype))
-                store = None
-            else:
-                view = (c_int64 * n).from_buffer(buf) if kind == "Real" else buf
-                store = functools.partial(view.__setitem__, slice(0, n))
-            sets.append((f, vr, c_size_t(n), buf, gather, bus, store, [None, 0], f"fmi2Set{kind} (inputs)"))
-        gets = tuple((f, vr, n, p, f"fmi2Get{kind} (outputs)") for kind, f, n, vr, p in (
+            view = buf   # Integer/Boolean values are stored as they are (Booleans as 0/1)
+            if kind != "Boolean" and n == 1:
+                bus, size, ctype = (self.rbus, 8, c_double) if kind == "Real" else (self.ibus, 4, c_int)
+                buf, view = ctypes.cast(ctypes.byref(bus, size * sources[0]), POINTER(ctype)), None
+            elif kind == "Real":
+                view = (c_int64 * n).from_buffer(buf)   # the gathered bit patterns
+            sets.append(InputGroup(kind, f, vr, c_size_t(n), buf, sources, view))
+        gets = [(kind, f, vr, n, p) for kind, f, n, vr, p in (
             ("Real", self._f_get_real, self.cn_or, self.vr_or, self.p_or),
             ("Integer", self._f_get_int, self.cn_oi, self.vr_oi, self.p_oi),
-            ("Boolean", self._f_get_bool, self.cn_ob, self.vr_ob, self.p_ob)) if n.value)
-        return (self, self.c, tuple(sets), self._f_do_step, c_double(rate * step), gets, None)
-
-
-def _boolean_store(buf, n):
-    """Writes gathered Boolean bus values as fmi2True/fmi2False into buf."""
-    if n == 1:
-        def store(value):
-            buf[0] = 1 if value else 0
-    else:
-        def store(values):
-            for j, v in enumerate(values):
-                buf[j] = 1 if v else 0
-    return store
+            ("Boolean", self._f_get_bool, self.cn_ob, self.vr_ob, self.p_ob)) if n.value]
+        return Stepped(self, rate, c_double(rate * step), self.c, self._f_do_step, sets, gets)
 
 
 _OWN_ENUMS = {}
@@ -686,53 +665,23 @@ class Runner:
             rec_r, rec_i = data[:, 1:nr + 1], data[:, nr + 1:]
             bus_r, bus_i = rnp[:nr], inp[:ni]
             rec_r[0], rec_i[0] = bus_r, bus_i
-            plans = {inst.name: inst.step_plan(rates[inst.name], step) if inst.kind == "fmu"
-                     else (inst, None, (), None, c_double(rates[inst.name] * step), (), inst) for inst in order}
+            stepped = [inst.step_plan(rates[inst.name], step) if inst.kind == "fmu"
+                       else Stepped(inst, rates[inst.name], c_double(rates[inst.name] * step)) for inst in order]
             period = math.lcm(*rates.values())
-            schedule = [tuple(plans[i.name] for i in order if phase % rates[i.name] == 0) for phase in range(period)]
             # The last step of an instance whose rate does not divide n_steps is shorter: its step
-            # size changes at k_last (the loop runs in segments between such changes).
-            changes = sorted((n_steps - n_steps % m, name, (n_steps % m) * step)
-                             for name, m in rates.items() if n_steps % m)
-            bounds = [k for k, _, _ in changes] + [n_steps]
-            tc, c_true = c_double(), c_int(1)
+            # size changes at k_last (run_steps runs in segments between such changes).
+            changes = {}
+            for s in stepped:
+                if n_steps % s.rate:
+                    changes.setdefault(n_steps - n_steps % s.rate, []).append((s.h, (n_steps % s.rate) * step))
+            segments = sorted(changes.items()) + [(n_steps, [])]
             skip = bool(skip_unchanged)
+            run_steps = compile_loop(stepped, skip, period, dict(
+                start_time=start_time, step=step, tc=c_double(), c_true=c_int(1),
+                rbits=(c_int64 * len(rbus)).from_buffer(rbus), ibus=ibus, rnp=rnp, inp=inp,
+                rec_r=rec_r, rec_i=rec_i, bus_r=bus_r, bus_i=bus_i))
             wall = _time.perf_counter()
-            k0 = 0
-            for k1 in bounds:
-                for k in range(k0, k1):
-                    t = start_time + k * step
-                    tc.value = t
-                    for inst, c, sets, do_step, hc, gets, py in schedule[k % period]:
-                        if py is not None:   # a Python stand-in: its own methods
-                            py.set_inputs(rnp, inp, t)
-                            py.do_step(t, hc.value)
-                            py.get_outputs(t + hc.value)
-                            continue
-                        for f, vr, n, buf, gather, bus, store, last, what in sets:
-                            value = gather(bus)
-                            if skip and value == last[0]:
-                                continue
-                            last[0] = value
-                            last[1] += 1
-                            if store is not None:
-                                store(value)
-                            st = f(c, vr, n, buf)
-                            if st > 1:
-                                inst.fail(what, st, t)
-                        st = do_step(c, tc, hc, c_true)
-                        if st > 1:
-                            inst.fail(f"fmi2DoStep({t:.6g}, {hc.value:g})", st, t)
-                        for f, vr, n, p, what in gets:
-                            st = f(c, vr, n, p)
-                            if st > 1:
-                                inst.fail(what, st, t + hc.value)
-                    rec_r[k + 1] = bus_r
-                    rec_i[k + 1] = bus_i
-                for k, name, h_last in changes:
-                    if k == k1:
-                        plans[name][4].value = h_last
-                k0 = k1
+            set_calls = run_steps(segments)
             wall = _time.perf_counter() - wall
             params = {}
             for inst in order:
@@ -740,7 +689,7 @@ class Runner:
                     for v in inst.model.md.modelVariables:
                         if v.causality in ("parameter", "calculatedParameter") and v.type != "String":
                             params[f"{inst.name}.{v.name}"] = inst.get_value(v.name)
-            set_calls = {inst: sum(group[7][1] for group in plans[inst][2]) for inst in plans}
+            set_calls = {inst.name: set_calls.get(inst.name, 0) for inst in order}
             info = dict(system=self.system.name, actuation=self.system.actuation, step=step,
                         rates=rates, skip_unchanged=skip, set_calls=set_calls,
                         start_time=start_time, stop_time=stop_time, wall_time=wall,

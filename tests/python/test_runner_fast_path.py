@@ -7,11 +7,13 @@ Gauss-Seidel scheme (every instance stepped, every input set, every step).
   whose step does not divide the sample period is refused, and forced past the check it does
   change the results (so the identity is not true of any rate).
 * Skipped sets: bit-identical, and they do leave out calls (the set-call counts); a master that
-  skipped a changed input (a stale solenoid current) would differ.
+  passed a stale solenoid current would differ.
 * Bad rate options are refused with a clear message; an external controller is not stepped at a
   rate unless asked.
 """
 
+import ctypes
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -22,7 +24,8 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
 
 from dct import runner as runner_module  # noqa: E402
-from dct.runner import Runner, parse_rates, simulate_case  # noqa: E402
+from dct.runner import Runner, SimulationError, parse_rates, simulate_case  # noqa: E402
+from dct.standin import StandInController  # noqa: E402
 from dct.system import FMU_DIR  # noqa: E402
 
 # The shift early (as test_native_master.py): the window holds a steady phase, the fill, torque
@@ -105,21 +108,23 @@ def test_a_rate_that_does_not_divide_the_sample_period_differs(runner, plain, mo
     assert _first_difference(plain, forced) is not None, "a misaligned controller rate must change the results"
 
 
-def test_skipping_a_changed_input_would_differ(runner, plain, monkeypatch):
-    """The skip is exact only because it compares the values: a master that set the hydraulics'
-    solenoid current once and then never again (a stale input) gives other results."""
+def test_a_stale_input_would_differ(runner, plain, monkeypatch):
+    """The bit-identity above can fail: the hydraulics' solenoid current does change, so a master
+    that skipped a changed input (here: one that passes the value of the first step in every
+    later fmi2SetReal) gives other results."""
     original = runner_module.FmuInstance.step_plan
 
     def stale_hydraulics(self, rate, step):
-        plan = original(self, rate, step)
+        stepped = original(self, rate, step)
         if self.name.endswith("_hydraulics"):
-            sets = tuple((f, vr, n, buf, lambda bus: 0, bus, store, last, what)
-                         for f, vr, n, buf, gather, bus, store, last, what in plan[2])
-            plan = plan[:2] + (sets,) + plan[3:]
-        return plan
+            (group,) = stepped.inputs
+            frozen = (ctypes.c_double * 1)(self.rbus[group.sources[0]])
+            stepped.inputs = [dataclasses.replace(group, values=frozen)]
+        return stepped
 
     monkeypatch.setattr(runner_module.FmuInstance, "step_plan", stale_hydraulics)
     stale = _run(runner, rates={})
+    assert stale.info["set_calls"]["clutch1_hydraulics"] > 1, "the current changes during the shift"
     assert _first_difference(plain, stale) is not None
 
 
@@ -170,3 +175,33 @@ def test_parse_rates():
     for bad in ("controller", "controller=", "=3", "controller=1.5", "controller=-2"):
         with pytest.raises(ValueError, match="--rate expects"):
             parse_rates([bad])
+
+
+def test_an_fmu_error_in_the_loop_names_instance_call_and_time(runner, monkeypatch):
+    """The generated loop checks every status: a refused fmi2DoStep (a negative step size forced
+    onto the powertrain) stops the run with a SimulationError that names it."""
+    original = runner_module.FmuInstance.step_plan
+
+    def negative_step(self, rate, step):
+        stepped = original(self, rate, step)
+        if self.name == "powertrain":
+            stepped.h = ctypes.c_double(-step)
+        return stepped
+
+    monkeypatch.setattr(runner_module.FmuInstance, "step_plan", negative_step)
+    with pytest.raises(SimulationError, match=r"powertrain at t = 0 s: fmi2DoStep\(0, -0.0001\) returned error"):
+        _run(runner)
+
+
+def test_a_python_stand_in_controller_runs_in_the_loop_at_every_step():
+    """A Python stand-in (components=) is never given a rate by default; the FMUs around it
+    still skip unchanged sets, with the same results as the plain scheme."""
+    stand_in = {"controller": StandInController(t_shift=0.01)}
+    with Runner("hydraulic", components=stand_in) as r:
+        assert r.step_rates({}, 1e-4, 100)["controller"] == 1
+        fast = simulate_case("hydraulic", stop_time=0.05, runner=r, components=stand_in)
+        plain = simulate_case("hydraulic", stop_time=0.05, runner=r, components=stand_in, rates={},
+                              skip_unchanged=False)
+    assert fast.info["set_calls"]["clutch2_hydraulics"] < 50 < plain.info["set_calls"]["clutch2_hydraulics"]
+    assert fast["clutch2_hydraulics.clutch_pressure"].max() > 1e5, "the stand-in's fill current must act"
+    assert _first_difference(plain, fast) is None

@@ -48,13 +48,14 @@ patterns, so -0.0 and NaN payloads count as changes). Exact for any FMI-conformi
 keeps its value until it is set (FMI 2.0 section 4.2.4). The hydraulics' only input, the solenoid
 current, changes only when the controller takes a sample.
 
-Per-step loop: all value references, buffers and bound functions are precomputed into one flat
-tuple per instance (FmuInstance.step_plan); Runner.run steps them in one loop without method
-calls. All Real outputs of all instances live in one contiguous buffer (the "bus"), all
-Integer/Boolean outputs in another; each fmi2Get* writes straight into its slice, a single input is
-passed to its fmi2Set* as a pointer into the bus, several are gathered into a small buffer, and a
-result row is one numpy copy of each bus. Any FMU status above fmi2Warning stops the run with a
-SimulationError naming the instance, the call, the time and the FMU's last log messages.
+Per-step loop: all value references, buffers and bound functions are precomputed per instance
+(FmuInstance.step_plan) and the loop is generated for the run as straight-line code, one local
+variable per buffer and function (steploop.py, why: its docstring). All Real outputs of all
+instances live in one contiguous buffer (the "bus"), all Integer/Boolean outputs in another, both
+in one allocation; each fmi2Get* writes straight into its slice, a single input is passed to its
+fmi2Set* as a pointer into the bus, several are gathered into a small buffer, and a result row is
+one copy of the allocation holding both buses. Any FMU status above fmi2Warning stops the run with
+a SimulationError naming the instance, the call, the time and the FMU's last log messages.
 """
 
 from __future__ import annotations
@@ -590,8 +591,11 @@ class Runner:
             for inst in order:
                 i_off[inst.name] = ni
                 ni += len(inst.out_int) + len(inst.out_bool)
-            rbus = (c_double * max(nr, 1))()
-            ibus = (c_int * max(ni, 1))()
+            # Both buses in one buffer, so that one copy records a step (steploop).
+            n_r, n_i = max(nr, 1), max(ni, 1)
+            buses = (ctypes.c_char * (8 * n_r + 4 * n_i))()
+            rbus = (c_double * n_r).from_buffer(buses)
+            ibus = (c_int * n_i).from_buffer(buses, 8 * n_r)
             rnp = np.ctypeslib.as_array(rbus)
             inp = np.ctypeslib.as_array(ibus)
             where = {}
@@ -660,11 +664,8 @@ class Runner:
                 inst.get_outputs(start_time)
 
             # --- the step loop (one flat tuple per instance: FmuInstance.step_plan)
-            data = np.empty((n_steps + 1, nr + ni + 1))
-            data[:, 0] = start_time + np.arange(n_steps + 1) * step   # start_time + k * step, as t below
-            rec_r, rec_i = data[:, 1:nr + 1], data[:, nr + 1:]
-            bus_r, bus_i = rnp[:nr], inp[:ni]
-            rec_r[0], rec_i[0] = bus_r, bus_i
+            records = (type(buses) * (n_steps + 1))()   # row k: the buses after step k
+            records[0] = buses
             stepped = [inst.step_plan(rates[inst.name], step) if inst.kind == "fmu"
                        else Stepped(inst, rates[inst.name], c_double(rates[inst.name] * step)) for inst in order]
             period = math.lcm(*rates.values())
@@ -679,10 +680,16 @@ class Runner:
             run_steps = compile_loop(stepped, skip, period, dict(
                 start_time=start_time, step=step, tc=c_double(), c_true=c_int(1),
                 rbits=(c_int64 * len(rbus)).from_buffer(rbus), ibus=ibus, rnp=rnp, inp=inp,
-                rec_r=rec_r, rec_i=rec_i, bus_r=bus_r, bus_i=bus_i))
+                records=records, buses=buses))
             wall = _time.perf_counter()
             set_calls = run_steps(segments)
             wall = _time.perf_counter() - wall
+            rows = np.frombuffer(records, np.dtype([("r", np.float64, (n_r,)), ("i", np.int32, (n_i,))]))
+            data = np.empty((n_steps + 1, nr + ni + 1))
+            data[:, 0] = start_time + np.arange(n_steps + 1) * step   # start_time + k * step, as t in the loop
+            data[:, 1:nr + 1] = rows["r"][:, :nr]
+            data[:, nr + 1:] = rows["i"][:, :ni]
+            del rows, records
             params = {}
             for inst in order:
                 if inst.kind == "fmu":

@@ -13,7 +13,7 @@ What it does, per base step k (runner.py docstring: Gauss-Seidel order, multi-ra
         for each input kind: gather the values from the bus; unless skipped as unchanged,
                              store them in the set buffer and fmi2Set* them
         fmi2DoStep(t, rate * step); for each output kind: fmi2Get* into the bus
-    record the buses as row k + 1
+    records[k + 1] = buses (one copy of the buffer that holds both buses)
 """
 
 from __future__ import annotations
@@ -105,7 +105,7 @@ def generate(stepped, skip_unchanged, period):
             body += [f"{ind}st = {f}({c}, {vr}, {n}, {p})",
                      f"{ind}if st > 1:",
                      f"{ind}    {fail}('fmi2Get{kind} (outputs)', st, t + {h}.value)"]
-    common = ["start_time", "step", "tc", "c_true", "rbits", "ibus", "rnp", "inp", "rec_r", "rec_i", "bus_r", "bus_i"]
+    common = ["start_time", "step", "tc", "c_true", "rbits", "ibus", "rnp", "inp", "records", "buses"]
     lines = ["def run_steps(NS, segments):"]
     lines += [f"    {name} = NS[{name!r}]" for name in common] + bind
     lines += [f"    last{name} = None" for name, _ in groups] + [f"    calls{name} = 0" for name, _ in groups]
@@ -117,8 +117,7 @@ def generate(stepped, skip_unchanged, period):
     if period > 1:
         lines.append(f"            phase = k % {period}")
     lines += body
-    lines += ["            rec_r[k + 1] = bus_r",
-              "            rec_i[k + 1] = bus_i",
+    lines += ["            records[k + 1] = buses",
               "        for hc, value in changes:",
               "            hc.value = value",
               "        k0 = k1",
@@ -130,7 +129,8 @@ def generate(stepped, skip_unchanged, period):
 
 def compile_loop(stepped, skip_unchanged, period, common):
     """The generated run_steps bound to its namespace (plus `common`: start_time, step, tc,
-    c_true, the buses and their views, the record arrays), and its source."""
+    c_true, the buses and their views, `records`: a ctypes array of copies of `buses`, the one
+    buffer holding both), and its source."""
     source, ns = generate(stepped, skip_unchanged, period)
     ns.update(common)
     filename = f"<dct.steploop run_steps {id(ns):x}>"

@@ -663,7 +663,7 @@ class Runner:
             for inst in order:
                 inst.get_outputs(start_time)
 
-            # --- the step loop (one flat tuple per instance: FmuInstance.step_plan)
+            # --- the step loop (generated: steploop.py; each instance from FmuInstance.step_plan)
             records = (type(buses) * (n_steps + 1))()   # row k: the buses after step k
             records[0] = buses
             stepped = [inst.step_plan(rates[inst.name], step) if inst.kind == "fmu"

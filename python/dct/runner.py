@@ -573,7 +573,9 @@ class Runner:
         """Simulates from start_time to stop_time at the base communication step `step`.
         rates: {instance: m} (step_rates; None = the default: our own controller at its sample
         period); skip_unchanged: leave out fmi2Set* calls that would set the values already set
-        (module docstring). Both leave the results bit-identical to rates={}, skip_unchanged=False."""
+        (module docstring). Both leave the results bit-identical to rates={}, skip_unchanged=False.
+        Result.info gets the rates used, skip_unchanged and set_calls (fmi2Set* calls of the step
+        loop per instance)."""
         parameters = dict(parameters or {})
         n_steps = int(round((stop_time - start_time) / step))
         if n_steps < 1 or not math.isclose(n_steps * step, stop_time - start_time, rel_tol=1e-9, abs_tol=1e-12):

@@ -98,3 +98,12 @@ def test_steady_do_step_never_allocates(runner):
     native = simulate_native("balanced", stop_time=0.2, step=1e-3, runner=runner, linked=True)
     assert native.info["do_step_allocations"] == {
         "controller": 0, "clutch1_hydraulics": 0, "clutch2_hydraulics": 0, "powertrain": 0}
+
+
+def test_native_master_takes_the_same_short_last_controller_step(runner):
+    """1235 steps: the controller (every 10th step) ends with a 5-step step in both masters."""
+    fmpy = simulate_case("balanced", overrides=OVERRIDES, stop_time=0.1235, step=1e-4, runner=runner)
+    assert fmpy.info["rates"]["controller"] == 10
+    native = simulate_native("balanced", overrides=OVERRIDES, stop_time=0.1235, step=1e-4, runner=runner)
+    _identical(fmpy, native)
+    assert native.info["set_calls"] == fmpy.info["set_calls"]

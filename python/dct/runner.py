@@ -316,10 +316,11 @@ class FmuInstance:
             if st > 1:
                 self.fail("fmi2GetBoolean (outputs)", st, t)
 
-    def step_plan(self, rate, step):
+    def step_plan(self, rate, step, output_kinds=("Real", "Integer", "Boolean")):
         """This instance in the generated step loop (steploop.Stepped), stepped every `rate`
-        base steps of `step` s. A single Real or Integer input is passed to its fmi2Set* as a
-        pointer into the bus; several are gathered into the set buffer."""
+        base steps of `step` s, reading the outputs of `output_kinds` after each step. A single
+        Real or Integer input is passed to its fmi2Set* as a pointer into the bus; several are
+        gathered into the set buffer."""
         sets = []
         for kind, f, n, vr, buf, pairs in (
                 ("Real", self._f_set_real, self.n_ir, self.vr_ir, self.buf_ir, self.pairs_ir),
@@ -338,7 +339,7 @@ class FmuInstance:
         gets = [(kind, f, vr, n, p) for kind, f, n, vr, p in (
             ("Real", self._f_get_real, self.cn_or, self.vr_or, self.p_or),
             ("Integer", self._f_get_int, self.cn_oi, self.vr_oi, self.p_oi),
-            ("Boolean", self._f_get_bool, self.cn_ob, self.vr_ob, self.p_ob)) if n.value]
+            ("Boolean", self._f_get_bool, self.cn_ob, self.vr_ob, self.p_ob)) if n.value and kind in output_kinds]
         return Stepped(self, rate, c_double(rate * step), self.c, self._f_do_step, sets, gets)
 
 
@@ -568,14 +569,37 @@ class Runner:
             out[inst] = m
         return out
 
+    def _recorded(self, order, names, outputs):
+        """(result columns or None for all, {instance: output kinds the step loop reads}) for
+        Runner.run's `outputs`: a kind is read when one of its outputs is recorded or connected."""
+        kinds = {}
+        for inst in order:
+            for kind, group in (("Real", inst.out_real), ("Integer", inst.out_int), ("Boolean", inst.out_bool)):
+                for v in group:
+                    kinds[f"{inst.name}.{v.name}"] = kind
+        if outputs is None:
+            return None, {inst.name: ("Real", "Integer", "Boolean") for inst in order}
+        outputs = list(outputs)
+        unknown = [n for n in outputs if n not in kinds]
+        if unknown:
+            raise ValueError(f"outputs: no output {', '.join(unknown)} in {self.system.name} "
+                             "(names are instance.variable, as the Result's columns)")
+        needed = set(outputs) | {f"{src}.{sv}" for src, sv, _, _ in self.system.connections}
+        read = {inst.name: tuple({kinds[n] for n in needed if n in kinds and n.partition(".")[0] == inst.name})
+                for inst in order}
+        return [0] + [j for j, n in enumerate(names) if n in set(outputs)], read
+
     def run(self, parameters=None, stop_time=3.0, step=1e-4, start_time=0.0, progress=False, rates=None,
-            skip_unchanged=True):
+            skip_unchanged=True, outputs=None):
         """Simulates from start_time to stop_time at the base communication step `step`.
         rates: {instance: m} (step_rates; None = the default: our own controller at its sample
         period); skip_unchanged: leave out fmi2Set* calls that would set the values already set
         (module docstring). Both leave the results bit-identical to rates={}, skip_unchanged=False.
         Result.info gets the rates used, skip_unchanged and set_calls (fmi2Set* calls of the step
-        loop per instance)."""
+        loop per instance). outputs: the `instance.variable` columns to record (None: every output);
+        an instance's outputs of one kind (Real, Integer, Boolean) that are neither recorded nor
+        connected are then not read in the step loop (one fmi2Get* fewer per step), which changes
+        no recorded value."""
         parameters = dict(parameters or {})
         n_steps = int(round((stop_time - start_time) / step))
         if n_steps < 1 or not math.isclose(n_steps * step, stop_time - start_time, rel_tol=1e-9, abs_tol=1e-12):
@@ -619,6 +643,7 @@ class Runner:
                 inst.bind(rbus, ibus, r_off[inst.name], i_off[inst.name], inputs[inst.name])
             names = ["time"] + [f"{i.name}.{v.name}" for i in order for v in i.out_real] \
                 + [f"{i.name}.{v.name}" for i in order for v in i.out_int + i.out_bool]
+            columns, output_kinds = self._recorded(order, names, outputs)
 
             # --- parameters by instance
             per_inst = {inst.name: {} for inst in order}
@@ -668,7 +693,7 @@ class Runner:
             # --- the step loop (generated: steploop.py; each instance from FmuInstance.step_plan)
             records = (type(buses) * (n_steps + 1))()   # row k: the buses after step k
             records[0] = buses
-            stepped = [inst.step_plan(rates[inst.name], step) if inst.kind == "fmu"
+            stepped = [inst.step_plan(rates[inst.name], step, output_kinds[inst.name]) if inst.kind == "fmu"
                        else Stepped(inst, rates[inst.name], c_double(rates[inst.name] * step)) for inst in order]
             period = math.lcm(*rates.values())
             # The last step of an instance whose rate does not divide n_steps is shorter: its step
@@ -692,6 +717,8 @@ class Runner:
             data[:, 1:nr + 1] = rows["r"][:, :nr]
             data[:, nr + 1:] = rows["i"][:, :ni]
             del rows, records
+            if columns is not None:
+                data, names = data[:, columns], [names[j] for j in columns]
             params = {}
             for inst in order:
                 if inst.kind == "fmu":
@@ -714,10 +741,10 @@ class Runner:
 
 
 def simulate_case(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, fmu_dir=None, components=None,
-                  runner=None, controller=None, rates=None, skip_unchanged=True):
+                  runner=None, controller=None, rates=None, skip_unchanged=True, outputs=None):
     """Runs a case of system.CASES; overrides ({'inst.var': value}) win over the case's parameters.
     controller: path of an external controller FMU replacing ShiftController.fmu (Runner);
-    rates, skip_unchanged: Runner.run."""
+    rates, skip_unchanged, outputs: Runner.run."""
     case = CASES[case] if isinstance(case, str) else case
     params = case_parameters(case)
     params.update(overrides or {})
@@ -727,7 +754,8 @@ def simulate_case(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, fm
     own = runner is None
     runner = runner or Runner(case.system, fmu_dir=fmu_dir, components=components, controller=controller)
     try:
-        res = runner.run(params, stop_time=stop_time, step=step, rates=rates, skip_unchanged=skip_unchanged)
+        res = runner.run(params, stop_time=stop_time, step=step, rates=rates, skip_unchanged=skip_unchanged,
+                         outputs=outputs)
     finally:
         if own:
             runner.close()

@@ -205,3 +205,18 @@ def test_a_python_stand_in_controller_runs_in_the_loop_at_every_step():
     assert fast.info["set_calls"]["clutch2_hydraulics"] < 50 < plain.info["set_calls"]["clutch2_hydraulics"]
     assert fast["clutch2_hydraulics.clutch_pressure"].max() > 1e5, "the stand-in's fill current must act"
     assert _first_difference(plain, fast) is None
+
+
+def test_recording_a_subset_of_outputs_changes_no_value(runner, plain):
+    """outputs=: only those columns are recorded, and the step loop leaves out the fmi2Get* of
+    an instance's kind nobody records or reads (here the hydraulics' Integer and Boolean outputs
+    and the Powertrain's Integer ones); the recorded values are those of the full plain run."""
+    wanted = ["powertrain.engine_speed", "controller.shift_phase", "clutch2_hydraulics.clutch_pressure",
+              "powertrain.clutch2_locked"]
+    sub = _run(runner, outputs=wanted)
+    assert sub.names == ["time", "clutch2_hydraulics.clutch_pressure", "powertrain.engine_speed",
+                         "controller.shift_phase", "powertrain.clutch2_locked"]
+    for name in sub.names:
+        assert np.array_equal(sub[name], plain[name]), name
+    with pytest.raises(ValueError, match="no output powertrain.nothing"):
+        _run(runner, outputs=["powertrain.nothing"])

@@ -114,8 +114,8 @@ def test_a_stale_input_would_differ(runner, plain, monkeypatch):
     later fmi2SetReal) gives other results."""
     original = runner_module.FmuInstance.step_plan
 
-    def stale_hydraulics(self, rate, step):
-        stepped = original(self, rate, step)
+    def stale_hydraulics(self, *args):
+        stepped = original(self, *args)
         if self.name.endswith("_hydraulics"):
             (group,) = stepped.inputs
             frozen = (ctypes.c_double * 1)(self.rbus[group.sources[0]])
@@ -182,10 +182,10 @@ def test_an_fmu_error_in_the_loop_names_instance_call_and_time(runner, monkeypat
     onto the powertrain) stops the run with a SimulationError that names it."""
     original = runner_module.FmuInstance.step_plan
 
-    def negative_step(self, rate, step):
-        stepped = original(self, rate, step)
+    def negative_step(self, *args):
+        stepped = original(self, *args)
         if self.name == "powertrain":
-            stepped.h = ctypes.c_double(-step)
+            stepped.h = ctypes.c_double(-1e-4)
         return stepped
 
     monkeypatch.setattr(runner_module.FmuInstance, "step_plan", negative_step)

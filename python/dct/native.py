@@ -39,7 +39,9 @@ def _value(variable, value):
 def plan(runner: Runner, parameters, stop_time, step, start_time=0.0, rates=None, skip_unchanged=True):
     """(plan text, result column names) for runner's system and FMUs (no external FMUs, no
     Python stand-ins: the native master calls compiled FMUs only). rates, skip_unchanged: as
-    Runner.run (the rates resolved by Runner.step_rates, so both masters make the same calls)."""
+    Runner.run (the rates resolved by Runner.step_rates, so both masters make the same calls).
+    The native master always reads and records every output (Runner.run's `outputs` subset, which
+    leaves out fmi2Get* calls, has no counterpart here)."""
     if runner.components or runner.external:
         raise ValueError("the native master runs the packaged FMUs only (no stand-ins, no external FMUs)")
     system = runner.system

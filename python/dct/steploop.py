@@ -1,10 +1,15 @@
 """The runner's step loop, generated for one run as straight-line Python (runner.Runner.run).
 
-Why generated: at 1e-4 s the loop runs 30 000 times with ~14 ctypes calls each, and the FMUs take
-only a few microseconds per step, so every attribute lookup, tuple unpacking and inner loop of a
-generic loop costs measurably (docs/PERFORMANCE.md). The generated function has each instance's
-calls written out with its buffers as local variables, the same way `collections.namedtuple` and
-`dataclasses` generate their methods. Its text is kept (`source`) and is what a traceback shows.
+Why generated: at 1e-4 s the loop runs 30 000 times, and around its ~14 ctypes calls per step
+every attribute lookup, tuple unpacking and inner loop of a generic loop costs. The generated
+function has each instance's calls written out with its buffers as local variables, the way
+`collections.namedtuple` and `dataclasses` generate their methods; its text is kept (`source`)
+and registered with linecache, so a traceback shows it. Measured (callgrind, instructions per
+step of the whole process, FMUs included, `balanced` steady phase): in the plain scheme 164k
+against 183k for the same loop written generically over per-instance tuples; in the default
+scheme (multi-rate controller, skipped sets) both ≈ 118k–120k, within the run-to-run scatter,
+because there the ctypes calls themselves dominate (≈ 5k instructions each: libffi and argument
+conversion, whatever the loop around them).
 
 What it does, per base step k (runner.py docstring: Gauss-Seidel order, multi-rate, skipped sets):
 

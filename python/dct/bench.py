@@ -177,8 +177,8 @@ def main(argv=None):
             for row in latency_table(r, step):
                 print(row)
         tolerance_table(a.case, n, runner)
-        alloc = simulate_native(a.case, step=1e-4, runner=runner, linked=True)
-        print("\n## Heap allocations inside fmi2DoStep (native master, FMUs linked, counting allocator, 1e-4 s)\n")
+        alloc = simulate_native(a.case, step=1e-4, runner=runner, linked=True, **PLAIN)   # every call
+        print("\n## Heap allocations inside fmi2DoStep (native master, FMUs linked, counting allocator, 1e-4 s, plain scheme)\n")
         for inst, k in alloc.info["do_step_allocations"].items():
             print(f"- {inst}: {k} allocations in {alloc.info['allocating_do_steps'][inst]} of "
                   f"{alloc.data.shape[0] - 1} calls (first at t = {alloc.info['first_allocating_times'][inst]})")

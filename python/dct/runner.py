@@ -24,12 +24,38 @@ the graph is acyclic through states), exitInitializationMode, and the outputs on
 inputs before the first step. The hydraulics start at the steady state of the currents the
 controller outputs at initialization (their `initial_state = steady`).
 
-Per-step loop: all value references and buffers are precomputed; every instance has one ctypes
-call per type for its inputs and outputs and one fmi2DoStep. All Real outputs of all instances
-live in one contiguous buffer (the "bus"), all Integer/Boolean outputs in another; each fmi2Get*
-writes straight into its slice, inputs are gathered with one numpy fancy index, and a result row
-is one copy of the bus. Any FMU status above fmi2Warning stops the run with a SimulationError
-naming the instance, the call, the time and the FMU's last log messages.
+Multi-rate (`rates`, Runner.step_rates): an instance may take communication steps of m base steps
+(m >= 1, an integer). It is stepped only at the base steps k = 0, m, 2m, ... from t_k over m h (the
+last one shorter when m does not divide the number of steps), in its Gauss-Seidel turn of step k:
+its inputs are set from the bus as it is then, and its outputs, read after its fmi2DoStep, stay on
+the bus for the m base steps. In the other base steps it is neither set, stepped nor read; the
+other instances' turns are unchanged. For our ShiftController this is the plain runner bit for bit
+whenever m h divides its sample_period: it samples at t0 + j sample_period only, with the inputs
+set for the step that contains the sample, and holds every output in between
+(src/controller/fmu.rs do_step). Each sample then lies at the start of a rate step, i.e. in the
+base step whose inputs it was given in the plain runner too, and its outputs, which the plain
+runner re-read unchanged in every base step, are the same on the bus. So it is the **default for
+our own controller** (m = sample_period / h when that is a whole number, else 1). Rates that break
+this are refused (a continuous model of ours, a rate whose m h does not divide the controller's
+sample period); an external or Python controller is stepped at its own rate only when asked
+(`rates={"controller": m}`, checked against its sample_period when it has one): the runner cannot
+know that a foreign FMU samples the same way. tests/python/test_runner_fast_path.py checks the
+bit-identity, and that a misaligned rate does differ.
+
+Skipped sets (`skip_unchanged`, default on): an fmi2Set* is left out when every value it would set
+is bitwise the value last set on that instance for those references (Reals compared as their bit
+patterns, so -0.0 and NaN payloads count as changes). Exact for any FMI-conforming FMU: an input
+keeps its value until it is set (FMI 2.0 section 4.2.4). The hydraulics' only input, the solenoid
+current, changes only when the controller takes a sample.
+
+Per-step loop: all value references, buffers and bound functions are precomputed per instance
+(FmuInstance.step_plan) and the loop is generated for the run as straight-line code, one local
+variable per buffer and function (steploop.py, why: its docstring). All Real outputs of all
+instances live in one contiguous buffer (the "bus"), all Integer/Boolean outputs in another, both
+in one allocation; each fmi2Get* writes straight into its slice, a single input is passed to its
+fmi2Set* as a pointer into the bus, several are gathered into a small buffer, and a result row is
+one copy of the allocation holding both buses. Any FMU status above fmi2Warning stops the run with
+a SimulationError naming the instance, the call, the time and the FMU's last log messages.
 """
 
 from __future__ import annotations
@@ -41,13 +67,14 @@ import pathlib
 import shutil
 import tempfile
 import time as _time
-from ctypes import POINTER, c_double, c_int, c_size_t, c_uint, c_void_p
+from ctypes import POINTER, c_double, c_int, c_int64, c_size_t, c_uint, c_void_p
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from .fmilog import Callbacks
+from .steploop import InputGroup, Stepped, compile_loop
 from .system import CASES, REPO, SYSTEMS, Case, SystemDef, case_parameters, fmu_path
 
 log = logging.getLogger("dct")
@@ -289,10 +316,31 @@ class FmuInstance:
             if st > 1:
                 self.fail("fmi2GetBoolean (outputs)", st, t)
 
-    def do_step(self, t, h):
-        st = self._f_do_step(self.c, c_double(t), c_double(h), self.c_true)
-        if st > 1:
-            self.fail(f"fmi2DoStep({t:.6g}, {h:g})", st, t)
+    def step_plan(self, rate, step, output_kinds=("Real", "Integer", "Boolean")):
+        """This instance in the generated step loop (steploop.Stepped), stepped every `rate`
+        base steps of `step` s, reading the outputs of `output_kinds` after each step. A single
+        Real or Integer input is passed to its fmi2Set* as a pointer into the bus; several are
+        gathered into the set buffer."""
+        sets = []
+        for kind, f, n, vr, buf, pairs in (
+                ("Real", self._f_set_real, self.n_ir, self.vr_ir, self.buf_ir, self.pairs_ir),
+                ("Integer", self._f_set_int, self.n_ii, self.vr_ii, self.buf_ii, self.pairs_ii),
+                ("Boolean", self._f_set_bool, self.n_ib, self.vr_ib, self.buf_ib, self.pairs_ib)):
+            if not n:
+                continue
+            sources = [s for _, s in pairs]
+            view = buf   # Integer/Boolean values are stored as they are (Booleans as 0/1)
+            if kind != "Boolean" and n == 1:
+                bus, size, ctype = (self.rbus, 8, c_double) if kind == "Real" else (self.ibus, 4, c_int)
+                buf, view = ctypes.cast(ctypes.byref(bus, size * sources[0]), POINTER(ctype)), None
+            elif kind == "Real":
+                view = (c_int64 * n).from_buffer(buf)   # the gathered bit patterns
+            sets.append(InputGroup(kind, f, vr, c_size_t(n), buf, sources, view))
+        gets = [(kind, f, vr, n, p) for kind, f, n, vr, p in (
+            ("Real", self._f_get_real, self.cn_or, self.vr_or, self.p_or),
+            ("Integer", self._f_get_int, self.cn_oi, self.vr_oi, self.p_oi),
+            ("Boolean", self._f_get_bool, self.cn_ob, self.vr_ob, self.p_ob)) if n.value and kind in output_kinds]
+        return Stepped(self, rate, c_double(rate * step), self.c, self._f_do_step, sets, gets)
 
 
 _OWN_ENUMS = {}
@@ -344,6 +392,21 @@ def parse_bool(value):
             return False
         raise ValueError(f"not a Boolean: {value!r}")
     return bool(value)
+
+
+def parse_rates(items):
+    """['inst=M', ...] (M an integer >= 1 or 'auto') -> {'inst': M}; None when no item is given
+    (the runner's default rates)."""
+    if not items:
+        return None
+    out = {}
+    for item in items:
+        inst, eq, m = item.partition("=")
+        m = m.strip()
+        if not eq or not inst.strip() or not (m == "auto" or m.isdigit()):
+            raise ValueError(f"--rate expects instance=M (M an integer >= 1 or auto), got {item!r}")
+        out[inst.strip()] = m if m == "auto" else int(m)
+    return out
 
 
 def parse_set(items):
@@ -441,11 +504,107 @@ class Runner:
             raise
         return out
 
-    def run(self, parameters=None, stop_time=3.0, step=1e-4, start_time=0.0, progress=False):
+    def _sample_period(self, inst, parameters):
+        """The sample_period of an FMU instance (the case's value or the modelDescription's start
+        value), None when it has no such parameter (or is a Python stand-in)."""
+        if inst in self.components:
+            return None
+        v = self.models[self._model_key[inst]].variables.get("sample_period")
+        if v is None or v.causality != "parameter" or v.type != "Real":
+            return None
+        value = parameters.get(f"{inst}.sample_period", v.start)
+        return float(value) if value is not None else None
+
+    def step_rates(self, parameters, step, n_steps, rates=None):
+        """{instance: m}: every instance's communication step as a multiple m of the base step
+        (module docstring, "Multi-rate"). rates=None: our own ShiftController at its sample period
+        when that is a whole number of steps, everything else at 1; a dict: the rates given (an
+        int >= 1 or "auto" = sample_period / step), everything else at 1. Raises ValueError for a
+        rate that would change the results of one of our own FMUs, or that the instance cannot
+        take (an m h that does not divide its sample_period, a shorter last step for an FMU with
+        canHandleVariableCommunicationStepSize=false)."""
+        out = {inst: 1 for inst in self.system.instances}
+
+        def own(inst):
+            return inst not in self.components and inst not in self.external
+
+        def whole(x):  # x is a whole number >= 1 up to round-off
+            return x >= 1 - 1e-9 and abs(x - round(x)) <= 1e-9 * x
+
+        if rates is None:
+            for inst, model in self.system.instances.items():
+                ts = self._sample_period(inst, parameters) if model == "ShiftController" and own(inst) else None
+                if ts is not None and whole(ts / step):
+                    out[inst] = int(round(ts / step))
+            return out
+        for inst, m in rates.items():
+            if inst not in out:
+                raise ValueError(f"rates: no instance '{inst}' in {self.system.name} (instances: {', '.join(out)})")
+            ts = self._sample_period(inst, parameters)
+            if m == "auto":
+                if ts is None or not whole(ts / step):
+                    raise ValueError(f"rates: {inst} has no sample_period that is a whole number of steps {step:g} s "
+                                     f"(sample_period {ts}); give its rate as an integer")
+                m = int(round(ts / step))
+            if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
+                raise ValueError(f"rates: the rate of {inst} must be an integer >= 1 (a multiple of the base step) "
+                                 f"or 'auto', not {m!r}")
+            m = int(m)
+            if m > 1 and own(inst) and self.system.instances[inst] != "ShiftController":
+                raise ValueError(f"rates: {inst} ({self.system.instances[inst]}) is a continuous-time model; stepping it "
+                                 f"every {m} steps would change its results. Only a sampled instance (the controller) "
+                                 f"may take a rate > 1")
+            if m > 1 and ts is not None and not whole(ts / (m * step)):
+                raise ValueError(f"rates: {inst} at rate {m} takes steps of {m * step:g} s, which do not divide its "
+                                 f"sample_period {ts:g} s: a sample inside a step would see inputs up to {m - 1} base "
+                                 f"steps old. Use a rate that divides sample_period / step = {ts / step:g}")
+            if m > 1 and ts is None:
+                log.info("%s: stepped every %d base steps at the user's request (no sample_period to check it against)",
+                         inst, m)
+            if m > 1 and n_steps % m and inst not in self.components:
+                md = self.models[self._model_key[inst]].md
+                if not md.coSimulation.canHandleVariableCommunicationStepSize:
+                    raise ValueError(f"rates: {n_steps} steps are not a multiple of {inst}'s rate {m}, and its FMU cannot "
+                                     f"take the shorter last step (canHandleVariableCommunicationStepSize=false)")
+            out[inst] = m
+        return out
+
+    def _recorded(self, order, names, outputs):
+        """(result columns or None for all, {instance: output kinds the step loop reads}) for
+        Runner.run's `outputs`: a kind is read when one of its outputs is recorded or connected."""
+        kinds = {}
+        for inst in order:
+            for kind, group in (("Real", inst.out_real), ("Integer", inst.out_int), ("Boolean", inst.out_bool)):
+                for v in group:
+                    kinds[f"{inst.name}.{v.name}"] = kind
+        if outputs is None:
+            return None, {inst.name: ("Real", "Integer", "Boolean") for inst in order}
+        outputs = list(outputs)
+        unknown = [n for n in outputs if n not in kinds]
+        if unknown:
+            raise ValueError(f"outputs: no output {', '.join(unknown)} in {self.system.name} "
+                             "(names are instance.variable, as the Result's columns)")
+        needed = set(outputs) | {f"{src}.{sv}" for src, sv, _, _ in self.system.connections}
+        read = {inst.name: tuple({kinds[n] for n in needed if n in kinds and n.partition(".")[0] == inst.name})
+                for inst in order}
+        return [0] + [j for j, n in enumerate(names) if n in set(outputs)], read
+
+    def run(self, parameters=None, stop_time=3.0, step=1e-4, start_time=0.0, progress=False, rates=None,
+            skip_unchanged=True, outputs=None):
+        """Simulates from start_time to stop_time at the base communication step `step`.
+        rates: {instance: m} (step_rates; None = the default: our own controller at its sample
+        period); skip_unchanged: leave out fmi2Set* calls that would set the values already set
+        (module docstring). Both leave the results bit-identical to rates={}, skip_unchanged=False.
+        Result.info gets the rates used, skip_unchanged and set_calls (fmi2Set* calls of the step
+        loop per instance). outputs: the `instance.variable` columns to record (None: every output);
+        an instance's outputs of one kind (Real, Integer, Boolean) that are neither recorded nor
+        connected are then not read in the step loop (one fmi2Get* fewer per step), which changes
+        no recorded value."""
         parameters = dict(parameters or {})
         n_steps = int(round((stop_time - start_time) / step))
         if n_steps < 1 or not math.isclose(n_steps * step, stop_time - start_time, rel_tol=1e-9, abs_tol=1e-12):
             raise ValueError(f"the stop time {stop_time} is not a whole number of steps {step} from {start_time}")
+        rates = self.step_rates(parameters, step, n_steps, rates)
         insts = self._instances()
         order = list(insts.values())
         try:
@@ -458,8 +617,11 @@ class Runner:
             for inst in order:
                 i_off[inst.name] = ni
                 ni += len(inst.out_int) + len(inst.out_bool)
-            rbus = (c_double * max(nr, 1))()
-            ibus = (c_int * max(ni, 1))()
+            # Both buses in one buffer, so that one copy records a step (steploop).
+            n_r, n_i = max(nr, 1), max(ni, 1)
+            buses = (ctypes.c_char * (8 * n_r + 4 * n_i))()
+            rbus = (c_double * n_r).from_buffer(buses)
+            ibus = (c_int * n_i).from_buffer(buses, 8 * n_r)
             rnp = np.ctypeslib.as_array(rbus)
             inp = np.ctypeslib.as_array(ibus)
             where = {}
@@ -481,6 +643,7 @@ class Runner:
                 inst.bind(rbus, ibus, r_off[inst.name], i_off[inst.name], inputs[inst.name])
             names = ["time"] + [f"{i.name}.{v.name}" for i in order for v in i.out_real] \
                 + [f"{i.name}.{v.name}" for i in order for v in i.out_int + i.out_bool]
+            columns, output_kinds = self._recorded(order, names, outputs)
 
             # --- parameters by instance
             per_inst = {inst.name: {} for inst in order}
@@ -527,30 +690,44 @@ class Runner:
             for inst in order:
                 inst.get_outputs(start_time)
 
-            # --- the step loop
-            data = np.empty((n_steps + 1, nr + ni + 1))
-            data[0, 0] = start_time
-            data[0, 1:nr + 1] = rnp[:nr]
-            data[0, nr + 1:] = inp[:ni]
+            # --- the step loop (generated: steploop.py; each instance from FmuInstance.step_plan)
+            records = (type(buses) * (n_steps + 1))()   # row k: the buses after step k
+            records[0] = buses
+            stepped = [inst.step_plan(rates[inst.name], step, output_kinds[inst.name]) if inst.kind == "fmu"
+                       else Stepped(inst, rates[inst.name], c_double(rates[inst.name] * step)) for inst in order]
+            period = math.lcm(*rates.values())
+            # The last step of an instance whose rate does not divide n_steps is shorter: its step
+            # size changes at k_last (run_steps runs in segments between such changes).
+            changes = {}
+            for s in stepped:
+                if n_steps % s.rate:
+                    changes.setdefault(n_steps - n_steps % s.rate, []).append((s.h, (n_steps % s.rate) * step))
+            segments = sorted(changes.items()) + [(n_steps, [])]
+            skip = bool(skip_unchanged)
+            run_steps = compile_loop(stepped, skip, period, dict(
+                start_time=start_time, step=step, tc=c_double(), c_true=c_int(1),
+                rbits=(c_int64 * len(rbus)).from_buffer(rbus), ibus=ibus, rnp=rnp, inp=inp,
+                records=records, buses=buses))
             wall = _time.perf_counter()
-            for k in range(n_steps):
-                t = start_time + k * step
-                for inst in order:
-                    inst.set_inputs(rnp, inp, t)
-                    inst.do_step(t, step)
-                    inst.get_outputs(t + step)
-                row = data[k + 1]
-                row[0] = start_time + (k + 1) * step
-                row[1:nr + 1] = rnp[:nr]
-                row[nr + 1:] = inp[:ni]
+            set_calls = run_steps(segments)
             wall = _time.perf_counter() - wall
+            rows = np.frombuffer(records, np.dtype([("r", np.float64, (n_r,)), ("i", np.int32, (n_i,))]))
+            data = np.empty((n_steps + 1, nr + ni + 1))
+            data[:, 0] = start_time + np.arange(n_steps + 1) * step   # start_time + k * step, as t in the loop
+            data[:, 1:nr + 1] = rows["r"][:, :nr]
+            data[:, nr + 1:] = rows["i"][:, :ni]
+            del rows, records
+            if columns is not None:
+                data, names = data[:, columns], [names[j] for j in columns]
             params = {}
             for inst in order:
                 if inst.kind == "fmu":
                     for v in inst.model.md.modelVariables:
                         if v.causality in ("parameter", "calculatedParameter") and v.type != "String":
                             params[f"{inst.name}.{v.name}"] = inst.get_value(v.name)
+            set_calls = {inst.name: set_calls.get(inst.name, 0) for inst in order}
             info = dict(system=self.system.name, actuation=self.system.actuation, step=step,
+                        rates=rates, skip_unchanged=skip, set_calls=set_calls,
                         start_time=start_time, stop_time=stop_time, wall_time=wall,
                         real_time_factor=(stop_time - start_time) / wall if wall > 0 else math.inf,
                         parameters=params, overrides=parameters, skipped_parameters=skipped,
@@ -564,9 +741,10 @@ class Runner:
 
 
 def simulate_case(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, fmu_dir=None, components=None,
-                  runner=None, controller=None):
+                  runner=None, controller=None, rates=None, skip_unchanged=True, outputs=None):
     """Runs a case of system.CASES; overrides ({'inst.var': value}) win over the case's parameters.
-    controller: path of an external controller FMU replacing ShiftController.fmu (Runner)."""
+    controller: path of an external controller FMU replacing ShiftController.fmu (Runner);
+    rates, skip_unchanged, outputs: Runner.run."""
     case = CASES[case] if isinstance(case, str) else case
     params = case_parameters(case)
     params.update(overrides or {})
@@ -576,7 +754,8 @@ def simulate_case(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, fm
     own = runner is None
     runner = runner or Runner(case.system, fmu_dir=fmu_dir, components=components, controller=controller)
     try:
-        res = runner.run(params, stop_time=stop_time, step=step)
+        res = runner.run(params, stop_time=stop_time, step=step, rates=rates, skip_unchanged=skip_unchanged,
+                         outputs=outputs)
     finally:
         if own:
             runner.close()

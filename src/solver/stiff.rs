@@ -206,6 +206,7 @@ const A_U: [[f64; 4]; 4] = stage_a();
 const C_U: [[f64; 4]; 4] = stage_c();
 const M_U: [f64; 4] = weights(B);
 const M_HAT_U: [f64; 4] = weights(B_HAT);
+const ERR_U: [f64; 4] = [M_U[0] - M_HAT_U[0], M_U[1] - M_HAT_U[1], M_U[2] - M_HAT_U[2], M_U[3] - M_HAT_U[3]];
 
 /// Dense LU factorisation with partial pivoting of a small fixed-size matrix (no allocation;
 /// nalgebra's own `lu()` needs type-level dimension bounds that a const-generic N cannot give).
@@ -225,6 +226,24 @@ impl<const N: usize> Lu<N> {
                 *v = a[(r, c)];
             }
         }
+        Self::factorise(m)
+    }
+
+    /// Factorise the iteration matrix `d·I − jac`, built directly in the factor's row-major
+    /// storage (the same values as `SMatrix::identity() * d - jac`, without the two temporaries).
+    pub fn iteration(d: f64, jac: &SMatrix<f64, N, N>) -> Option<Self> {
+        let mut m = [[0.0f64; N]; N];
+        // Column-major slice, not nalgebra's generic iterators (≈ 40 instructions per element).
+        for (c, column) in jac.as_slice().chunks_exact(N).enumerate() {
+            for (r, j) in column.iter().enumerate() {
+                m[r][c] = if r == c { d } else { 0.0 } - j;
+            }
+        }
+        Self::factorise(m)
+    }
+
+    /// In-place LU with partial pivoting of the row-major `m`.
+    fn factorise(mut m: [[f64; N]; N]) -> Option<Self> {
         let mut perm = [0usize; N];
         for (i, p) in perm.iter_mut().enumerate() {
             *p = i;
@@ -264,7 +283,14 @@ impl<const N: usize> Lu<N> {
 
     /// Solve A x = b.
     pub fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
-        let mut x = [0.0f64; N];
+        let mut x = SVector::zeros();
+        self.solve_into(b, &mut x);
+        x
+    }
+
+    /// Solve A x = b into `x` (no temporary).
+    pub fn solve_into(&self, b: &SVector<f64, N>, x: &mut SVector<f64, N>) {
+        let x = x.as_mut_slice();
         for i in 0..N {
             let row = &self.lu[i];
             let s: f64 = row[..i].iter().zip(&x[..i]).map(|(l, v)| l * v).sum();
@@ -275,7 +301,6 @@ impl<const N: usize> Lu<N> {
             let s: f64 = row[i + 1..].iter().zip(&x[i + 1..]).map(|(u, v)| u * v).sum();
             x[i] = (x[i] - s) / row[i];
         }
-        SVector::from(x)
     }
 }
 
@@ -346,6 +371,7 @@ where
     // Hairer–Nørsett–Wanner I, II.4: no step increase right after a rejection.
     let mut after_rejection = false;
     let mut k: [SVector<f64, N>; 4] = [SVector::zeros(); 4];
+    let mut y1 = SVector::<f64, N>::zeros();
     let mut f1 = SVector::<f64, N>::zeros();
     let mut fi = SVector::<f64, N>::zeros();
     let mut g1 = SVector::<f64, M>::zeros();
@@ -373,58 +399,16 @@ where
             jac_reused = false;
         }
         if lu.is_none() || hs != lu_h {
-            let iteration = SMatrix::<f64, N, N>::identity() * (1.0 / (hs * GAMMA)) - jac;
             stats.lu_decompositions += 1;
-            lu = Lu::new(iteration);
+            lu = Lu::iteration(1.0 / (hs * GAMMA), &jac);
             lu_h = hs;
         }
-        let mut ok = lu.is_some();
-        if ok {
-            for i in 0..4 {
-                let mut yi = *y;
-                let mut coupling = SVector::<f64, N>::zeros();
-                for j in 0..i {
-                    if A_U[i][j] != 0.0 {
-                        yi += k[j] * A_U[i][j];
-                    }
-                    coupling += k[j] * (C_U[i][j] / hs);
-                }
-                let fstage = if i == 0 {
-                    &f0
-                } else {
-                    system.rhs(&yi, &mut fi);
-                    stats.rhs_evaluations += 1;
-                    &fi
-                };
-                let rhs = fstage + coupling;
-                match lu.as_ref().map(|lu| lu.solve(&rhs)) {
-                    Some(sol) if sol.iter().all(|v| v.is_finite()) => k[i] = sol,
-                    _ => {
-                        ok = false;
-                        break;
-                    }
-                }
-            }
-        }
-        let mut err_norm = f64::INFINITY;
-        let mut y1 = *y;
-        if ok {
-            let mut err = SVector::<f64, N>::zeros();
-            for i in 0..4 {
-                y1 += k[i] * M_U[i];
-                err += k[i] * (M_U[i] - M_HAT_U[i]);
-            }
-            let mut sum = 0.0;
-            for i in 0..N {
-                let sc = atol[i] + settings.rtol * y[i].abs().max(y1[i].abs());
-                let e = err[i] / sc;
-                sum += e * e;
-            }
-            err_norm = (sum / N as f64).sqrt();
-            if !err_norm.is_finite() {
-                ok = false;
-            }
-        }
+        let ok = match &lu {
+            Some(lu) => stages(system, lu, hs, y, &f0, &mut k, &mut fi, stats),
+            None => false,
+        };
+        let err_norm = if ok { advance_and_error(y, &k, &atol, settings.rtol, &mut y1) } else { f64::INFINITY };
+        let ok = ok && err_norm.is_finite();
         if !ok || err_norm > 1.0 {
             stats.rejected_steps += 1;
             let factor = if ok { (0.9 * err_norm.powf(-1.0 / 3.0)).clamp(0.2, 0.9) } else { 0.25 };
@@ -473,9 +457,10 @@ where
             return Ok(Outcome::Event { index, time: *t });
         }
         *t = if hs == remaining { t_end } else { *t + hs };
-        *y = y1;
-        f0 = f1;
-        g0 = g1;
+        // The accepted values become the start of the next step (y1, f1, g1 are overwritten).
+        std::mem::swap(y, &mut y1);
+        std::mem::swap(&mut f0, &mut f1);
+        std::mem::swap(&mut g0, &mut g1);
         jac_valid = keep;
         jac_reused = keep;
         if !keep {
@@ -484,6 +469,92 @@ where
         // Keep the hint unclipped when the step was cut to hit t_end.
         *h = if hs < proposed { h_next.max(proposed) } else { h_next };
     }
+}
+
+/// The four stages k_i (in the variables u_i) of one attempted step of size `hs` from `y`, with
+/// `f0` = f(y); `fi` is scratch. False if a stage is not finite.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn stages<S, const N: usize, const M: usize>(
+    system: &S,
+    lu: &Lu<N>,
+    hs: f64,
+    y: &SVector<f64, N>,
+    f0: &SVector<f64, N>,
+    k: &mut [SVector<f64, N>; 4],
+    fi: &mut SVector<f64, N>,
+    stats: &mut SolverStats,
+) -> bool
+where
+    S: StiffSystem<N, M>,
+{
+    let mut rhs = SVector::<f64, N>::zeros();
+    for i in 0..4 {
+        let fstage = if i == 0 {
+            f0
+        } else {
+            // y_i = y + Σ_{j<i} a_ij u_j (the same operation order as the vector expression).
+            let mut yi = *y;
+            for j in 0..i {
+                if A_U[i][j] != 0.0 {
+                    axpy(&mut yi, A_U[i][j], &k[j]);
+                }
+            }
+            system.rhs(&yi, fi);
+            stats.rhs_evaluations += 1;
+            &*fi
+        };
+        // f(y_i) + Σ_{j<i} (c_ij/h) u_j, the sum started from 0 as before (signed zeros alike).
+        let mut coupling = SVector::<f64, N>::zeros();
+        for j in 0..i {
+            axpy(&mut coupling, C_U[i][j] / hs, &k[j]);
+        }
+        for ((r, f), c) in rhs.as_mut_slice().iter_mut().zip(fstage.as_slice()).zip(coupling.as_slice()) {
+            *r = f + c;
+        }
+        lu.solve_into(&rhs, &mut k[i]);
+        if !k[i].as_slice().iter().all(|v| v.is_finite()) {
+            return false;
+        }
+    }
+    true
+}
+
+/// y += a·x, element by element (what `y += x * a` computes, without the temporary).
+#[inline(always)]
+fn axpy<const N: usize>(y: &mut SVector<f64, N>, a: f64, x: &SVector<f64, N>) {
+    // Slices, not nalgebra's generic element iterators (≈ 40 instructions per element).
+    for (v, xv) in y.as_mut_slice().iter_mut().zip(x.as_slice()) {
+        *v += xv * a;
+    }
+}
+
+/// y₁ = y + Σ m_i u_i into `y1` and the weighted RMS norm of the error estimate Σ (m_i − m̂_i) u_i,
+/// in one pass (the same operation order as the separate vector sums).
+#[inline]
+fn advance_and_error<const N: usize>(
+    y: &SVector<f64, N>,
+    k: &[SVector<f64, N>; 4],
+    atol: &SVector<f64, N>,
+    rtol: f64,
+    y1: &mut SVector<f64, N>,
+) -> f64 {
+    let (y, atol, y1) = (y.as_slice(), atol.as_slice(), y1.as_mut_slice());
+    let k: [&[f64]; 4] = [k[0].as_slice(), k[1].as_slice(), k[2].as_slice(), k[3].as_slice()];
+    let mut sum = 0.0;
+    for n in 0..N {
+        let mut yn = y[n];
+        let mut en = 0.0;
+        for i in 0..4 {
+            yn += k[i][n] * M_U[i];
+            en += k[i][n] * ERR_U[i];
+        }
+        y1[n] = yn;
+        let sc = atol[n] + rtol * y[n].abs().max(yn.abs());
+        let e = en / sc;
+        sum += e * e;
+    }
+    (sum / N as f64).sqrt()
 }
 
 /// Locate the root of event `idx` on the Hermite interpolant between θ = 0 (g0 ≤ 0) and

@@ -376,3 +376,58 @@ fn steady_state_exists_for_every_current_and_low_line_pressure() {
         }
     }
 }
+
+/// The static-order sparse factorisation of the iteration matrix (src/solver/lu.rs) on the
+/// circuit's own matrices: along the fast fill, in every mode (the pattern must cover each),
+/// with and without the coil lag, for step sizes from 1e-9 s to 1e-2 s it must be accepted (no
+/// fallback to the dense LU) and solve like the dense partial-pivoting LU.
+#[test]
+fn sparse_iteration_matrix_factorisation_covers_every_mode_and_matches_the_dense_lu() {
+    use dct_fmu::hydraulics::circuit::JACOBIAN_STRUCTURE;
+    use dct_fmu::hydraulics::{PistonMode, SpoolMode};
+    use dct_fmu::solver::stiff::{Factor, Lu};
+    let (mut checked, mut worst) = (0, 0.0f64);
+    for coil_time_constant in [0.0, 2e-3] {
+        let circuit = Circuit::new(Params { coil_time_constant, ..Params::default() }).unwrap();
+        let nominal = circuit.nominal();
+        let inputs0 = Inputs { current: 0.0, supply_pressure: 2.5e6 };
+        let (y0, mode0) = circuit.steady_state(&inputs0).unwrap();
+        let mut sim = Simulator::new(y0, mode0);
+        let mut t = 0.0;
+        for step in 1..=40 {
+            let t_next = step as f64 * 0.005;
+            let inputs = Inputs { current: fast_fill(t), supply_pressure: 2.5e6 };
+            sim.advance(&circuit, &inputs, t, t_next, 1e-6, &mut |_, _| {}).unwrap();
+            t = t_next;
+            let mut f = State::zeros();
+            circuit.rhs(&sim.y, &inputs, &sim.mode, &mut f);
+            for spool in [SpoolMode::Free, SpoolMode::AtExhaustStop, SpoolMode::AtSupplyStop] {
+                for piston in [PistonMode::Free, PistonMode::AtStop] {
+                    for contact in [false, true] {
+                        let mode = Mode { spool, piston, contact };
+                        let mut jac = SMatrix::<f64, N, N>::zeros();
+                        circuit.jacobian(&sim.y, &inputs, &mode, &mut jac);
+                        assert!(JACOBIAN_STRUCTURE.covers(&jac), "t = {t}, {mode:?}: a Jacobian entry outside the pattern");
+                        if mode != sim.mode {
+                            continue;
+                        }
+                        for h in [1e-9, 1e-7, 1e-5, 1e-3, 1e-2] {
+                            let d = 1.0 / h;
+                            let sparse = Factor::iteration(d, &jac, Some(&JACOBIAN_STRUCTURE)).unwrap();
+                            assert!(sparse.is_sparse(), "t = {t}, h = {h}, {mode:?}: fell back to the dense LU");
+                            let (mut xs, mut xd) = (State::zeros(), State::zeros());
+                            sparse.solve_into(Some(&JACOBIAN_STRUCTURE), &f, &mut xs);
+                            Lu::iteration(d, &jac).unwrap().solve_into(&f, &mut xd);
+                            // Each component on its own nominal scale.
+                            let scaled = |x: &State| x.component_div(&nominal).abs().max();
+                            worst = worst.max(scaled(&(xs - xd)) / scaled(&xd).max(1e-300));
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    println!("{checked} factorisations; largest scaled difference sparse vs dense {worst:e}");
+    assert!(worst < 1e-10, "sparse and dense solutions differ by {worst:e}");
+}

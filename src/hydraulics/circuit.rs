@@ -665,7 +665,47 @@ impl StiffSystem<N, NE> for ModeSystem<'_> {
     fn project(&self, y: &mut State) {
         self.circuit.project(y);
     }
+    fn structure(&self) -> Option<&'static stiff::Structure<N>> {
+        Some(&JACOBIAN_STRUCTURE)
+    }
 }
+
+/// Which states each row of [`Circuit::jacobian`] may depend on, in any mode.
+const fn jacobian_pattern() -> [u64; N] {
+    const fn row(cols: &[usize]) -> u64 {
+        let mut bits = 0u64;
+        let mut i = 0;
+        while i < cols.len() {
+            bits |= 1 << cols[i];
+            i += 1;
+        }
+        bits
+    }
+    let mut p = [0u64; N];
+    p[PS] = row(&[PS, PC, X]);
+    p[PC] = row(&[PS, PC, PE, PF1, PF2, PO, X]);
+    p[PE] = row(&[PC, PE, X]);
+    p[PF1] = row(&[PC, PF1, X, V]);
+    p[PF2] = row(&[PC, PF2, X, V]);
+    p[PO] = row(&[PC, PO, PK]);
+    p[PK] = row(&[PO, PK, XP, VP]);
+    p[X] = row(&[V]);
+    p[V] = row(&[X, V, PF1, PF2, I]);
+    p[XP] = row(&[VP]);
+    p[VP] = row(&[PK, XP, VP]);
+    p[I] = row(&[I]);
+    p[VIN] = row(&[PO, PK]);
+    p
+}
+
+/// The pattern with its elimination order for the sparse factorisation of the iteration matrix
+/// (src/solver/lu.rs): a minimum-fill (Markowitz-type) order that eliminates the coil current,
+/// the inflow volume and the piston first and the control gallery and the spool velocity last:
+/// 22 multiply–adds and 17 divisions per factorisation (natural order: 85 and 28; dense: ≈ 650).
+/// The static order was accepted (no partial pivoting needed) at every factorisation of every
+/// case measured, largest row growth 5e2 (tests/hydraulics.rs checks it along the fast fill).
+pub static JACOBIAN_STRUCTURE: stiff::Structure<N> =
+    stiff::Structure::new([I, VIN, XP, VP, PK, PO, PS, PE, X, PF1, PF2, PC, V], jacobian_pattern());
 
 /// A discrete event of the circuit ([`Circuit::apply_event`]); Display gives the log message.
 #[derive(Debug, Clone, Copy, PartialEq)]

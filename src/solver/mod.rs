@@ -6,6 +6,7 @@
 //!   output and located events, for the stiff clutch hydraulics.
 
 pub mod dopri5;
+pub mod lu;
 pub mod roots;
 pub mod stiff;
 

@@ -26,6 +26,17 @@
 //! factorisation are never kept across calls. Dense output: cubic Hermite from (y₀, f₀, y₁, f₁),
 //! where f₁ is reused as the next step's f₀ (first-same-as-last), used to locate events.
 //!
+//! Linear algebra ([`super::lu`]): a system that declares the sparsity pattern of its Jacobian
+//! with an elimination order ([`StiffSystem::structure`], a `static` analysed at compile time)
+//! gets a static-order sparse factorisation of I/(hγ) − J, built directly from the Jacobian in
+//! the factor's storage, with an a-posteriori growth check and the dense partial-pivoting LU as
+//! the fallback; the triangular solves touch the structural non-zeros only. Because the
+//! structure's operation lists are constants where this function is compiled, the loops over
+//! them unroll into straight-line code (the clutch hydraulics: one solve ≈ 140 instructions
+//! instead of ≈ 550, one factorisation ≈ 600 instead of ≈ 4 500). Results change by round-off
+//! only. The step loop writes the stages, y₁ and the error estimate in place (no temporaries,
+//! y₁ and the error norm in one pass, slices instead of nalgebra's generic element iterators).
+//!
 //! Events: the system returns event functions g_k(y) whose *rise above 0* is an event (the
 //! system makes them mode dependent, e.g. x − x_max while free, the pulling force while stuck).
 //! After each accepted step every g_k is checked; the earliest root on the Hermite interpolant is
@@ -36,6 +47,8 @@
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
+
+pub use super::lu::{Factor, Lu, Structure};
 
 /// A stiff system for [`integrate`].
 pub trait StiffSystem<const N: usize, const M: usize> {
@@ -49,6 +62,11 @@ pub trait StiffSystem<const N: usize, const M: usize> {
     fn nominal(&self) -> SVector<f64, N>;
     /// Projection applied after every accepted step (e.g. inequality clamps); default none.
     fn project(&self, _y: &mut SVector<f64, N>) {}
+    /// Sparsity pattern of ∂f/∂y (a superset over every mode) with an elimination order, for the
+    /// sparse factorisation of the iteration matrix ([`Factor`]); default none (dense LU).
+    fn structure(&self) -> Option<&'static Structure<N>> {
+        None
+    }
 }
 
 /// Counters since the start of a simulation (they are part of the FMU state).
@@ -208,102 +226,6 @@ const M_U: [f64; 4] = weights(B);
 const M_HAT_U: [f64; 4] = weights(B_HAT);
 const ERR_U: [f64; 4] = [M_U[0] - M_HAT_U[0], M_U[1] - M_HAT_U[1], M_U[2] - M_HAT_U[2], M_U[3] - M_HAT_U[3]];
 
-/// Dense LU factorisation with partial pivoting of a small fixed-size matrix (no allocation;
-/// nalgebra's own `lu()` needs type-level dimension bounds that a const-generic N cannot give).
-/// Row-major plain arrays so that the inner loops are bounds-check free slice operations.
-#[derive(Debug, Clone)]
-pub struct Lu<const N: usize> {
-    lu: [[f64; N]; N],
-    perm: [usize; N],
-}
-
-impl<const N: usize> Lu<N> {
-    /// Factorise `a`; `None` if a pivot is zero or not finite.
-    pub fn new(a: SMatrix<f64, N, N>) -> Option<Self> {
-        let mut m = [[0.0f64; N]; N];
-        for (r, row) in m.iter_mut().enumerate() {
-            for (c, v) in row.iter_mut().enumerate() {
-                *v = a[(r, c)];
-            }
-        }
-        Self::factorise(m)
-    }
-
-    /// Factorise the iteration matrix `d·I − jac`, built directly in the factor's row-major
-    /// storage (the same values as `SMatrix::identity() * d - jac`, without the two temporaries).
-    pub fn iteration(d: f64, jac: &SMatrix<f64, N, N>) -> Option<Self> {
-        let mut m = [[0.0f64; N]; N];
-        // Column-major slice, not nalgebra's generic iterators (≈ 40 instructions per element).
-        for (c, column) in jac.as_slice().chunks_exact(N).enumerate() {
-            for (r, j) in column.iter().enumerate() {
-                m[r][c] = if r == c { d } else { 0.0 } - j;
-            }
-        }
-        Self::factorise(m)
-    }
-
-    /// In-place LU with partial pivoting of the row-major `m`.
-    fn factorise(mut m: [[f64; N]; N]) -> Option<Self> {
-        let mut perm = [0usize; N];
-        for (i, p) in perm.iter_mut().enumerate() {
-            *p = i;
-        }
-        for k in 0..N {
-            let mut piv = k;
-            let mut best = m[k][k].abs();
-            for (r, row) in m.iter().enumerate().skip(k + 1) {
-                let v = row[k].abs();
-                if v > best {
-                    best = v;
-                    piv = r;
-                }
-            }
-            if !(best > 0.0 && best.is_finite()) {
-                return None;
-            }
-            if piv != k {
-                m.swap(piv, k);
-                perm.swap(piv, k);
-            }
-            let (upper, lower) = m.split_at_mut(k + 1);
-            let pivot_row = &upper[k];
-            let d = pivot_row[k];
-            for row in lower.iter_mut() {
-                let f = row[k] / d;
-                row[k] = f;
-                if f != 0.0 {
-                    for (x, p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
-                        *x -= f * p;
-                    }
-                }
-            }
-        }
-        Some(Lu { lu: m, perm })
-    }
-
-    /// Solve A x = b.
-    pub fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
-        let mut x = SVector::zeros();
-        self.solve_into(b, &mut x);
-        x
-    }
-
-    /// Solve A x = b into `x` (no temporary).
-    pub fn solve_into(&self, b: &SVector<f64, N>, x: &mut SVector<f64, N>) {
-        let x = x.as_mut_slice();
-        for i in 0..N {
-            let row = &self.lu[i];
-            let s: f64 = row[..i].iter().zip(&x[..i]).map(|(l, v)| l * v).sum();
-            x[i] = b[self.perm[i]] - s;
-        }
-        for i in (0..N).rev() {
-            let row = &self.lu[i];
-            let s: f64 = row[i + 1..].iter().zip(&x[i + 1..]).map(|(u, v)| u * v).sum();
-            x[i] = (x[i] - s) / row[i];
-        }
-    }
-}
-
 /// Cubic Hermite interpolation on [0, 1] (θ), given end values and h·derivatives.
 #[inline]
 fn hermite<const N: usize>(
@@ -364,7 +286,8 @@ where
     let mut jac_valid = false;
     // The factorised iteration matrix and the step it was made for: kept while the step and the
     // Jacobian are kept (a W-method keeps its order with an outdated Jacobian).
-    let mut lu: Option<Lu<N>> = None;
+    let mut lu: Option<Factor<N>> = None;
+    let structure = system.structure();
     let mut lu_h = f64::NAN;
     let mut jac_reused = false;
     let mut attempts = 0u64;
@@ -400,11 +323,11 @@ where
         }
         if lu.is_none() || hs != lu_h {
             stats.lu_decompositions += 1;
-            lu = Lu::iteration(1.0 / (hs * GAMMA), &jac);
+            lu = Factor::iteration(1.0 / (hs * GAMMA), &jac, structure);
             lu_h = hs;
         }
         let ok = match &lu {
-            Some(lu) => stages(system, lu, hs, y, &f0, &mut k, &mut fi, stats),
+            Some(lu) => stages(system, lu, structure, hs, y, &f0, &mut k, &mut fi, stats),
             None => false,
         };
         let err_norm = if ok { advance_and_error(y, &k, &atol, settings.rtol, &mut y1) } else { f64::INFINITY };
@@ -477,7 +400,8 @@ where
 #[inline]
 fn stages<S, const N: usize, const M: usize>(
     system: &S,
-    lu: &Lu<N>,
+    lu: &Factor<N>,
+    structure: Option<&Structure<N>>,
     hs: f64,
     y: &SVector<f64, N>,
     f0: &SVector<f64, N>,
@@ -512,7 +436,7 @@ where
         for ((r, f), c) in rhs.as_mut_slice().iter_mut().zip(fstage.as_slice()).zip(coupling.as_slice()) {
             *r = f + c;
         }
-        lu.solve_into(&rhs, &mut k[i]);
+        lu.solve_into(structure, &rhs, &mut k[i]);
         if !k[i].as_slice().iter().all(|v| v.is_finite()) {
             return false;
         }

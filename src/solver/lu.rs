@@ -175,8 +175,11 @@ impl<T: Copy> Ops<T> {
 pub struct Structure<const N: usize> {
     /// order[i]: the state eliminated i-th (a symmetric permutation: the diagonal stays diagonal).
     order: [usize; N],
-    /// Off-diagonal non-zeros of the permuted A = d·I − J.
-    a: Ops<Entry>,
+    /// Off-diagonal non-zeros of the permuted A = d·I − J: (index into the factor's row-major
+    /// storage, index into J's column-major storage, row).
+    a: Ops<(u16, u16, u8)>,
+    /// The fill-in positions (zero before the elimination), as indices into the storage.
+    fill_in: Ops<u16>,
     /// The factorisation, pivot by pivot.
     elimination: Ops<Elimination>,
     /// The strictly lower non-zeros of L, row by row ascending (forward substitution).
@@ -198,7 +201,7 @@ impl<const N: usize> Structure<N> {
             i += 1;
         }
         let entry = Entry { row: 0, col: 0 };
-        let mut a_ops = Ops { ops: [entry; MAX_OPS], len: 0 };
+        let mut a_ops = Ops { ops: [(0u16, 0u16, 0u8); MAX_OPS], len: 0 };
         let mut full = [0u64; N];
         let mut i = 0;
         while i < N {
@@ -213,12 +216,13 @@ impl<const N: usize> Structure<N> {
             let mut j = 0;
             while j < N {
                 if full[i] & (1 << j) != 0 {
-                    a_ops = a_ops.push(Entry { row: i as u8, col: j as u8 });
+                    a_ops = a_ops.push(((i * N + j) as u16, (order[j] * N + order[i]) as u16, i as u8));
                 }
                 j += 1;
             }
             i += 1;
         }
+        let original = full;
         // Symbolic and numeric elimination order at once: row r takes on the upper pattern of
         // every pivot row k it meets (the fill-in).
         let mut elimination = Ops { ops: [Elimination { row: 0, pivot: 0, col: 0 }; MAX_OPS], len: 0 };
@@ -242,6 +246,19 @@ impl<const N: usize> Structure<N> {
             }
             k += 1;
         }
+        let mut fill_in = Ops { ops: [0u16; MAX_OPS], len: 0 };
+        let mut i = 0;
+        while i < N {
+            let mut c = 0;
+            while c < N {
+                // (the diagonal, set from J, is never fill-in)
+                if c != i && (full[i] & !original[i]) & (1 << c) != 0 {
+                    fill_in = fill_in.push((i * N + c) as u16);
+                }
+                c += 1;
+            }
+            i += 1;
+        }
         let (mut lower, mut upper) = (Ops { ops: [entry; MAX_OPS], len: 0 }, Ops { ops: [entry; MAX_OPS], len: 0 });
         let mut i = 0;
         while i < N {
@@ -262,7 +279,7 @@ impl<const N: usize> Structure<N> {
             }
             i += 1;
         }
-        Structure { order, a: a_ops, elimination, lower, upper }
+        Structure { order, a: a_ops, fill_in, elimination, lower, upper }
     }
 
     /// Multiply–adds of one numeric factorisation.
@@ -275,7 +292,7 @@ impl<const N: usize> Structure<N> {
         (0..N).all(|i| {
             (0..N).all(|j| {
                 i == j
-                    || self.a.as_slice().contains(&Entry { row: i as u8, col: j as u8 })
+                    || self.a.as_slice().iter().any(|&(m, _, _)| m as usize == i * N + j)
                     || jac[(self.order[i], self.order[j])] == 0.0
             })
         })
@@ -293,14 +310,41 @@ pub enum Factor<const N: usize> {
     Dense(Lu<N>),
 }
 
+impl<const N: usize> Default for Factor<N> {
+    /// Storage for a sparse factor (not yet a factorisation).
+    fn default() -> Self {
+        Factor::Sparse([[0.0; N]; N])
+    }
+}
+
 impl<const N: usize> Factor<N> {
     /// Factorise `d·I − jac`; `None` if it is singular or not finite.
-    #[inline(always)]
     pub fn iteration(d: f64, jac: &SMatrix<f64, N, N>, structure: Option<&Structure<N>>) -> Option<Self> {
-        if let Some(lu) = structure.and_then(|s| sparse_iteration(d, jac, s)) {
-            return Some(Factor::Sparse(lu));
+        let mut f = Factor::default();
+        f.refactor(d, jac, structure).then_some(f)
+    }
+
+    /// Factorise `d·I − jac` into this factor's storage (reused when it is sparse already);
+    /// false if the matrix is singular or not finite (the factor is then unusable).
+    #[inline(always)]
+    pub fn refactor(&mut self, d: f64, jac: &SMatrix<f64, N, N>, structure: Option<&Structure<N>>) -> bool {
+        if let Some(s) = structure {
+            if !matches!(self, Factor::Sparse(_)) {
+                *self = Factor::default();
+            }
+            if let Factor::Sparse(m) = self {
+                if sparse_iteration(d, jac, s, m) {
+                    return true;
+                }
+            }
         }
-        Lu::iteration(d, jac).map(Factor::Dense)
+        match Lu::iteration(d, jac) {
+            Some(lu) => {
+                *self = Factor::Dense(lu);
+                true
+            }
+            None => false,
+        }
     }
 
     /// True if the static-order sparse factorisation was accepted.
@@ -348,24 +392,30 @@ fn sparse_solve<const N: usize>(lu: &[[f64; N]; N], s: &Structure<N>, b: &SVecto
     }
 }
 
-/// The static-order factorisation of `d·I − jac` (permuted, row-major: L strictly below the
-/// diagonal with unit diagonal implied; U = D·Ũ as Ũ strictly above the diagonal, unit diagonal
-/// implied, and 1/D on the diagonal), or `None` at a zero or non-finite pivot
-/// or a row-wise growth above [`GROWTH_LIMIT`].
+/// The static-order factorisation of `d·I − jac` into `m` (permuted, row-major: L strictly below
+/// the diagonal with unit diagonal implied; U = D·Ũ as Ũ strictly above the diagonal, unit
+/// diagonal implied, and 1/D on the diagonal; entries outside the structure are left as they
+/// are and never read); false at a zero or non-finite pivot or a row-wise growth above
+/// [`GROWTH_LIMIT`].
 #[inline(always)]
-fn sparse_iteration<const N: usize>(d: f64, jac: &SMatrix<f64, N, N>, s: &Structure<N>) -> Option<[[f64; N]; N]> {
-    let mut m = [[0.0f64; N]; N];
+fn sparse_iteration<const N: usize>(d: f64, jac: &SMatrix<f64, N, N>, s: &Structure<N>, m: &mut [[f64; N]; N]) -> bool {
+    let jac = jac.as_slice(); // column-major
     let mut row_max = [0.0f64; N];
     for i in 0..N {
         let oi = s.order[i];
-        m[i][i] = d - jac[(oi, oi)];
+        m[i][i] = d - jac[oi * N + oi];
         row_max[i] = m[i][i].abs();
     }
-    for &Entry { row, col } in s.a.as_slice() {
-        let (i, j) = (row as usize, col as usize);
-        let v = 0.0 - jac[(s.order[i], s.order[j])];
-        m[i][j] = v;
-        row_max[i] = row_max[i].max(v.abs());
+    {
+        let flat = m.as_flattened_mut();
+        for &(at, from, row) in s.a.as_slice() {
+            let v = 0.0 - jac[from as usize];
+            flat[at as usize] = v;
+            row_max[row as usize] = row_max[row as usize].max(v.abs());
+        }
+        for &at in s.fill_in.as_slice() {
+            flat[at as usize] = 0.0;
+        }
     }
     for &Elimination { row, pivot, col } in s.elimination.as_slice() {
         let (r, k, c) = (row as usize, pivot as usize, col as usize);
@@ -376,33 +426,32 @@ fn sparse_iteration<const N: usize>(d: f64, jac: &SMatrix<f64, N, N>, s: &Struct
             m[r][c] -= m[r][k] * u;
         }
     }
-    // Row-wise growth: row i of |L||U| is at most Σ_k |l_ik| max_j |u_kj| (l_ii = 1).
+    // Row-wise growth: row i of |L||U| is at most Σ_k |l_ik| max_j |u_kj| (l_ii = 1); with it,
+    // U's rows are scaled to unit diagonal (the solve multiplies by the stored reciprocals).
     let mut u_max = [0.0f64; N];
+    let mut pivots_ok = true;
     for i in 0..N {
-        u_max[i] = m[i][i].abs();
+        let pivot = m[i][i];
+        pivots_ok &= pivot != 0.0 && pivot.is_finite();
+        u_max[i] = pivot.abs();
+        m[i][i] = 1.0 / pivot;
     }
     for &Entry { row, col } in s.upper.as_slice() {
         let (i, c) = (row as usize, col as usize);
         u_max[i] = u_max[i].max(m[i][c].abs());
+        m[i][c] *= m[i][i];
     }
     let mut bound = u_max;
     for &Entry { row, col } in s.lower.as_slice() {
         let (i, k) = (row as usize, col as usize);
         bound[i] += m[i][k].abs() * u_max[k];
     }
+    let mut growth_ok = true;
     for i in 0..N {
-        let pivot = m[i][i];
-        if !(pivot != 0.0 && pivot.is_finite() && bound[i] <= GROWTH_LIMIT * row_max[i]) {
-            return None;
-        }
-        m[i][i] = 1.0 / pivot;
+        // (`!(a <= b)` is true for NaN as well)
+        growth_ok &= bound[i] <= GROWTH_LIMIT * row_max[i];
     }
-    // Scale U's rows to unit diagonal (the solve multiplies by the stored reciprocals).
-    for &Entry { row, col } in s.upper.as_slice() {
-        let (i, c) = (row as usize, col as usize);
-        m[i][c] *= m[i][i];
-    }
-    Some(m)
+    pivots_ok && growth_ok
 }
 
 #[cfg(test)]

@@ -286,7 +286,8 @@ where
     let mut jac_valid = false;
     // The factorised iteration matrix and the step it was made for: kept while the step and the
     // Jacobian are kept (a W-method keeps its order with an outdated Jacobian).
-    let mut lu: Option<Factor<N>> = None;
+    let mut lu = Factor::<N>::default();
+    let mut lu_valid = false;
     let structure = system.structure();
     let mut lu_h = f64::NAN;
     let mut jac_reused = false;
@@ -321,15 +322,13 @@ where
             jac_valid = true;
             jac_reused = false;
         }
-        if lu.is_none() || hs != lu_h {
+        if !lu_valid || hs != lu_h {
             stats.lu_decompositions += 1;
-            lu = Factor::iteration(1.0 / (hs * GAMMA), &jac, structure);
+            // In place: the factor's storage is reused from step to step.
+            lu_valid = lu.refactor(1.0 / (hs * GAMMA), &jac, structure);
             lu_h = hs;
         }
-        let ok = match &lu {
-            Some(lu) => stages(system, lu, structure, hs, y, &f0, &mut k, &mut fi, stats),
-            None => false,
-        };
+        let ok = lu_valid && stages(system, &lu, structure, hs, y, &f0, &mut k, &mut fi, stats);
         let err_norm = if ok { advance_and_error(y, &k, &atol, settings.rtol, &mut y1) } else { f64::INFINITY };
         let ok = ok && err_norm.is_finite();
         if !ok || err_norm > 1.0 {
@@ -340,7 +339,7 @@ where
             if jac_reused {
                 // Rejected with an outdated Jacobian: evaluate it anew.
                 jac_valid = false;
-                lu = None;
+                lu_valid = false;
             }
             if !h.is_finite() {
                 return Err(SolverError::NonFinite { time: *t });
@@ -387,7 +386,7 @@ where
         jac_valid = keep;
         jac_reused = keep;
         if !keep {
-            lu = None;
+            lu_valid = false;
         }
         // Keep the hint unclipped when the step was cut to hit t_end.
         *h = if hs < proposed { h_next.max(proposed) } else { h_next };

@@ -32,10 +32,14 @@
 //! the factor's storage, with an a-posteriori growth check and the dense partial-pivoting LU as
 //! the fallback; the triangular solves touch the structural non-zeros only. Because the
 //! structure's operation lists are constants where this function is compiled, the loops over
-//! them unroll into straight-line code (the clutch hydraulics: one solve ≈ 140 instructions
-//! instead of ≈ 550, one factorisation ≈ 600 instead of ≈ 4 500). Results change by round-off
-//! only. The step loop writes the stages, y₁ and the error estimate in place (no temporaries,
-//! y₁ and the error norm in one pass, slices instead of nalgebra's generic element iterators).
+//! them (mostly) unroll into straight-line code; the factor's storage is reused in place. The
+//! clutch hydraulics (callgrind): one solve ≈ 145 instructions instead of ≈ 565, one
+//! factorisation with its check ≈ 1 600 instead of ≈ 4 770. Results change by round-off only.
+//! The step loop writes the stages, y₁ and the error estimate in place (no temporaries, y₁ and
+//! the error norm in one pass, slices instead of nalgebra's generic element iterators). f(y) is
+//! evaluated anew at the start of every call: handing the previous call's f₁ over (bitwise-same
+//! y, inputs and mode, kept in the FMU state) was measured to save only ≈ 70 of ≈ 9 200
+//! instructions per steady hydraulics step and was not kept.
 //!
 //! Events: the system returns event functions g_k(y) whose *rise above 0* is an event (the
 //! system makes them mode dependent, e.g. x − x_max while free, the pulling force while stuck).

@@ -26,6 +26,21 @@
 //! factorisation are never kept across calls. Dense output: cubic Hermite from (y₀, f₀, y₁, f₁),
 //! where f₁ is reused as the next step's f₀ (first-same-as-last), used to locate events.
 //!
+//! Linear algebra ([`super::lu`]): a system that declares the sparsity pattern of its Jacobian
+//! with an elimination order ([`StiffSystem::structure`], a `static` analysed at compile time)
+//! gets a static-order sparse factorisation of I/(hγ) − J, built directly from the Jacobian in
+//! the factor's storage, with an a-posteriori growth check and the dense partial-pivoting LU as
+//! the fallback; the triangular solves touch the structural non-zeros only. Because the
+//! structure's operation lists are constants where this function is compiled, the loops over
+//! them (mostly) unroll into straight-line code; the factor's storage is reused in place. The
+//! clutch hydraulics (callgrind): one solve ≈ 145 instructions instead of ≈ 565, one
+//! factorisation with its check ≈ 1 600 instead of ≈ 4 770. Results change by round-off only.
+//! The step loop writes the stages, y₁ and the error estimate in place (no temporaries, y₁ and
+//! the error norm in one pass, slices instead of nalgebra's generic element iterators). f(y) is
+//! evaluated anew at the start of every call: handing the previous call's f₁ over (bitwise-same
+//! y, inputs and mode, kept in the FMU state) was measured to save only ≈ 70 of ≈ 9 200
+//! instructions per steady hydraulics step and was not kept.
+//!
 //! Events: the system returns event functions g_k(y) whose *rise above 0* is an event (the
 //! system makes them mode dependent, e.g. x − x_max while free, the pulling force while stuck).
 //! After each accepted step every g_k is checked; the earliest root on the Hermite interpolant is
@@ -36,6 +51,8 @@
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
+
+pub use super::lu::{Factor, Lu, Structure};
 
 /// A stiff system for [`integrate`].
 pub trait StiffSystem<const N: usize, const M: usize> {
@@ -49,6 +66,11 @@ pub trait StiffSystem<const N: usize, const M: usize> {
     fn nominal(&self) -> SVector<f64, N>;
     /// Projection applied after every accepted step (e.g. inequality clamps); default none.
     fn project(&self, _y: &mut SVector<f64, N>) {}
+    /// Sparsity pattern of ∂f/∂y (a superset over every mode) with an elimination order, for the
+    /// sparse factorisation of the iteration matrix ([`Factor`]); default none (dense LU).
+    fn structure(&self) -> Option<&'static Structure<N>> {
+        None
+    }
 }
 
 /// Counters since the start of a simulation (they are part of the FMU state).
@@ -206,78 +228,7 @@ const A_U: [[f64; 4]; 4] = stage_a();
 const C_U: [[f64; 4]; 4] = stage_c();
 const M_U: [f64; 4] = weights(B);
 const M_HAT_U: [f64; 4] = weights(B_HAT);
-
-/// Dense LU factorisation with partial pivoting of a small fixed-size matrix (no allocation;
-/// nalgebra's own `lu()` needs type-level dimension bounds that a const-generic N cannot give).
-/// Row-major plain arrays so that the inner loops are bounds-check free slice operations.
-#[derive(Debug, Clone)]
-pub struct Lu<const N: usize> {
-    lu: [[f64; N]; N],
-    perm: [usize; N],
-}
-
-impl<const N: usize> Lu<N> {
-    /// Factorise `a`; `None` if a pivot is zero or not finite.
-    pub fn new(a: SMatrix<f64, N, N>) -> Option<Self> {
-        let mut m = [[0.0f64; N]; N];
-        for (r, row) in m.iter_mut().enumerate() {
-            for (c, v) in row.iter_mut().enumerate() {
-                *v = a[(r, c)];
-            }
-        }
-        let mut perm = [0usize; N];
-        for (i, p) in perm.iter_mut().enumerate() {
-            *p = i;
-        }
-        for k in 0..N {
-            let mut piv = k;
-            let mut best = m[k][k].abs();
-            for (r, row) in m.iter().enumerate().skip(k + 1) {
-                let v = row[k].abs();
-                if v > best {
-                    best = v;
-                    piv = r;
-                }
-            }
-            if !(best > 0.0 && best.is_finite()) {
-                return None;
-            }
-            if piv != k {
-                m.swap(piv, k);
-                perm.swap(piv, k);
-            }
-            let (upper, lower) = m.split_at_mut(k + 1);
-            let pivot_row = &upper[k];
-            let d = pivot_row[k];
-            for row in lower.iter_mut() {
-                let f = row[k] / d;
-                row[k] = f;
-                if f != 0.0 {
-                    for (x, p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
-                        *x -= f * p;
-                    }
-                }
-            }
-        }
-        Some(Lu { lu: m, perm })
-    }
-
-    /// Solve A x = b.
-    pub fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
-        let mut x = [0.0f64; N];
-        for i in 0..N {
-            let row = &self.lu[i];
-            let s: f64 = row[..i].iter().zip(&x[..i]).map(|(l, v)| l * v).sum();
-            x[i] = b[self.perm[i]] - s;
-        }
-        for i in (0..N).rev() {
-            let row = &self.lu[i];
-            let s: f64 = row[i + 1..].iter().zip(&x[i + 1..]).map(|(u, v)| u * v).sum();
-            x[i] = (x[i] - s) / row[i];
-        }
-        SVector::from(x)
-    }
-}
+const ERR_U: [f64; 4] = [M_U[0] - M_HAT_U[0], M_U[1] - M_HAT_U[1], M_U[2] - M_HAT_U[2], M_U[3] - M_HAT_U[3]];
 
 /// Cubic Hermite interpolation on [0, 1] (θ), given end values and h·derivatives.
 #[inline]
@@ -339,13 +290,16 @@ where
     let mut jac_valid = false;
     // The factorised iteration matrix and the step it was made for: kept while the step and the
     // Jacobian are kept (a W-method keeps its order with an outdated Jacobian).
-    let mut lu: Option<Lu<N>> = None;
+    let mut lu = Factor::<N>::default();
+    let mut lu_valid = false;
+    let structure = system.structure();
     let mut lu_h = f64::NAN;
     let mut jac_reused = false;
     let mut attempts = 0u64;
     // Hairer–Nørsett–Wanner I, II.4: no step increase right after a rejection.
     let mut after_rejection = false;
     let mut k: [SVector<f64, N>; 4] = [SVector::zeros(); 4];
+    let mut y1 = SVector::<f64, N>::zeros();
     let mut f1 = SVector::<f64, N>::zeros();
     let mut fi = SVector::<f64, N>::zeros();
     let mut g1 = SVector::<f64, M>::zeros();
@@ -372,59 +326,15 @@ where
             jac_valid = true;
             jac_reused = false;
         }
-        if lu.is_none() || hs != lu_h {
-            let iteration = SMatrix::<f64, N, N>::identity() * (1.0 / (hs * GAMMA)) - jac;
+        if !lu_valid || hs != lu_h {
             stats.lu_decompositions += 1;
-            lu = Lu::new(iteration);
+            // In place: the factor's storage is reused from step to step.
+            lu_valid = lu.refactor(1.0 / (hs * GAMMA), &jac, structure);
             lu_h = hs;
         }
-        let mut ok = lu.is_some();
-        if ok {
-            for i in 0..4 {
-                let mut yi = *y;
-                let mut coupling = SVector::<f64, N>::zeros();
-                for j in 0..i {
-                    if A_U[i][j] != 0.0 {
-                        yi += k[j] * A_U[i][j];
-                    }
-                    coupling += k[j] * (C_U[i][j] / hs);
-                }
-                let fstage = if i == 0 {
-                    &f0
-                } else {
-                    system.rhs(&yi, &mut fi);
-                    stats.rhs_evaluations += 1;
-                    &fi
-                };
-                let rhs = fstage + coupling;
-                match lu.as_ref().map(|lu| lu.solve(&rhs)) {
-                    Some(sol) if sol.iter().all(|v| v.is_finite()) => k[i] = sol,
-                    _ => {
-                        ok = false;
-                        break;
-                    }
-                }
-            }
-        }
-        let mut err_norm = f64::INFINITY;
-        let mut y1 = *y;
-        if ok {
-            let mut err = SVector::<f64, N>::zeros();
-            for i in 0..4 {
-                y1 += k[i] * M_U[i];
-                err += k[i] * (M_U[i] - M_HAT_U[i]);
-            }
-            let mut sum = 0.0;
-            for i in 0..N {
-                let sc = atol[i] + settings.rtol * y[i].abs().max(y1[i].abs());
-                let e = err[i] / sc;
-                sum += e * e;
-            }
-            err_norm = (sum / N as f64).sqrt();
-            if !err_norm.is_finite() {
-                ok = false;
-            }
-        }
+        let ok = lu_valid && stages(system, &lu, structure, hs, y, &f0, &mut k, &mut fi, stats);
+        let err_norm = if ok { advance_and_error(y, &k, &atol, settings.rtol, &mut y1) } else { f64::INFINITY };
+        let ok = ok && err_norm.is_finite();
         if !ok || err_norm > 1.0 {
             stats.rejected_steps += 1;
             let factor = if ok { (0.9 * err_norm.powf(-1.0 / 3.0)).clamp(0.2, 0.9) } else { 0.25 };
@@ -433,7 +343,7 @@ where
             if jac_reused {
                 // Rejected with an outdated Jacobian: evaluate it anew.
                 jac_valid = false;
-                lu = None;
+                lu_valid = false;
             }
             if !h.is_finite() {
                 return Err(SolverError::NonFinite { time: *t });
@@ -473,17 +383,105 @@ where
             return Ok(Outcome::Event { index, time: *t });
         }
         *t = if hs == remaining { t_end } else { *t + hs };
-        *y = y1;
-        f0 = f1;
-        g0 = g1;
+        // The accepted values become the start of the next step (y1, f1, g1 are overwritten).
+        std::mem::swap(y, &mut y1);
+        std::mem::swap(&mut f0, &mut f1);
+        std::mem::swap(&mut g0, &mut g1);
         jac_valid = keep;
         jac_reused = keep;
         if !keep {
-            lu = None;
+            lu_valid = false;
         }
         // Keep the hint unclipped when the step was cut to hit t_end.
         *h = if hs < proposed { h_next.max(proposed) } else { h_next };
     }
+}
+
+/// The four stages k_i (in the variables u_i) of one attempted step of size `hs` from `y`, with
+/// `f0` = f(y); `fi` is scratch. False if a stage is not finite.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn stages<S, const N: usize, const M: usize>(
+    system: &S,
+    lu: &Factor<N>,
+    structure: Option<&Structure<N>>,
+    hs: f64,
+    y: &SVector<f64, N>,
+    f0: &SVector<f64, N>,
+    k: &mut [SVector<f64, N>; 4],
+    fi: &mut SVector<f64, N>,
+    stats: &mut SolverStats,
+) -> bool
+where
+    S: StiffSystem<N, M>,
+{
+    let mut rhs = SVector::<f64, N>::zeros();
+    for i in 0..4 {
+        let fstage = if i == 0 {
+            f0
+        } else {
+            // y_i = y + Σ_{j<i} a_ij u_j (the same operation order as the vector expression).
+            let mut yi = *y;
+            for j in 0..i {
+                if A_U[i][j] != 0.0 {
+                    axpy(&mut yi, A_U[i][j], &k[j]);
+                }
+            }
+            system.rhs(&yi, fi);
+            stats.rhs_evaluations += 1;
+            &*fi
+        };
+        // f(y_i) + Σ_{j<i} (c_ij/h) u_j, the sum started from 0 as before (signed zeros alike).
+        let mut coupling = SVector::<f64, N>::zeros();
+        for j in 0..i {
+            axpy(&mut coupling, C_U[i][j] / hs, &k[j]);
+        }
+        for ((r, f), c) in rhs.as_mut_slice().iter_mut().zip(fstage.as_slice()).zip(coupling.as_slice()) {
+            *r = f + c;
+        }
+        lu.solve_into(structure, &rhs, &mut k[i]);
+        if !k[i].as_slice().iter().all(|v| v.is_finite()) {
+            return false;
+        }
+    }
+    true
+}
+
+/// y += a·x, element by element (what `y += x * a` computes, without the temporary).
+#[inline(always)]
+fn axpy<const N: usize>(y: &mut SVector<f64, N>, a: f64, x: &SVector<f64, N>) {
+    // Slices, not nalgebra's generic element iterators (≈ 40 instructions per element).
+    for (v, xv) in y.as_mut_slice().iter_mut().zip(x.as_slice()) {
+        *v += xv * a;
+    }
+}
+
+/// y₁ = y + Σ m_i u_i into `y1` and the weighted RMS norm of the error estimate Σ (m_i − m̂_i) u_i,
+/// in one pass (the same operation order as the separate vector sums).
+#[inline]
+fn advance_and_error<const N: usize>(
+    y: &SVector<f64, N>,
+    k: &[SVector<f64, N>; 4],
+    atol: &SVector<f64, N>,
+    rtol: f64,
+    y1: &mut SVector<f64, N>,
+) -> f64 {
+    let (y, atol, y1) = (y.as_slice(), atol.as_slice(), y1.as_mut_slice());
+    let k: [&[f64]; 4] = [k[0].as_slice(), k[1].as_slice(), k[2].as_slice(), k[3].as_slice()];
+    let mut sum = 0.0;
+    for n in 0..N {
+        let mut yn = y[n];
+        let mut en = 0.0;
+        for i in 0..4 {
+            yn += k[i][n] * M_U[i];
+            en += k[i][n] * ERR_U[i];
+        }
+        y1[n] = yn;
+        let sc = atol[n] + rtol * y[n].abs().max(yn.abs());
+        let e = en / sc;
+        sum += e * e;
+    }
+    (sum / N as f64).sqrt()
 }
 
 /// Locate the root of event `idx` on the Hermite interpolant between θ = 0 (g0 ≤ 0) and

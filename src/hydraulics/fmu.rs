@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::circuit::{Circuit, Inputs, PistonMode, Simulator, SpoolMode};
+use crate::clone_reuse::Shared;
 use super::params::{InitialState, Params};
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, StepSettings};
@@ -14,7 +15,9 @@ use crate::generated::clutch_hydraulics::{enums, var, DESCRIPTION};
 /// one-step and keeps no other history).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ClutchHydraulicsFmu {
-    circuit: Option<Circuit>,
+    /// Parameters and derived constants, fixed after initialization: shared by the FMI layer's
+    /// per-step rollback copy instead of copied.
+    circuit: Option<Shared<Circuit>>,
     sim: Option<Simulator>,
     /// Inputs of the last step (or of initialization): the outputs are computed with them, so
     /// that no output depends on the current inputs.
@@ -124,7 +127,7 @@ impl ClutchHydraulicsFmu {
 
     /// The circuit (parameters) inside, after `initialize`.
     pub fn circuit(&self) -> Option<&Circuit> {
-        self.circuit.as_ref()
+        self.circuit.as_deref()
     }
 }
 
@@ -152,7 +155,7 @@ impl Model for ClutchHydraulicsFmu {
         let inputs = circuit.clamp_inputs(read_inputs(values));
         let (y, mode) = circuit.initial(&inputs).map_err(|e| ModelError::Error(format!("initial_state: {e}")))?;
         self.sim = Some(Simulator::new(y, mode));
-        self.circuit = Some(circuit);
+        self.circuit = Some(Shared::new(circuit));
         self.last_inputs = inputs;
         self.write_outputs(values);
         Ok(())
@@ -162,7 +165,7 @@ impl Model for ClutchHydraulicsFmu {
     /// constants); the state, the step-size hint and the last inputs are finite.
     fn check_state(&self, _time: f64) -> Result<(), String> {
         if let Some(circuit) = &self.circuit {
-            if Circuit::new(circuit.params.clone())? != *circuit {
+            if Circuit::new(circuit.params.clone())? != **circuit {
                 return Err("the circuit's derived constants do not match its parameters".to_owned());
             }
         }

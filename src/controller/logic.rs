@@ -157,8 +157,12 @@ pub struct Controller {
     /// `Shift` so that `Shift` is `Copy` and the buffer, reserved once, is never reallocated
     /// inside fmi2DoStep.
     history: CapacityVec<f64>,
+    /// `params.pressure_for_current(params.max_current)`, a function of the parameters only:
+    /// computed once (an 80-step bisection that every sample needed twice, ≈ 87 % of a sample's
+    /// cost). [`Self::check`] verifies it against the parameters.
+    full_current_pressure: f64,
 }
-crate::clone_reuse::clone_reusing_buffers!(Controller { params, map, gear, phase, shift, last_requested_gear, time_trigger_done, samples, throttle_return, last_good, warned, out, history });
+crate::clone_reuse::clone_reusing_buffers!(Controller { params, map, gear, phase, shift, last_requested_gear, time_trigger_done, samples, throttle_return, last_good, warned, out, history, full_current_pressure });
 
 /// Samples in the least-squares acceleration window.
 fn history_len(p: &ControllerParams) -> usize {
@@ -251,6 +255,7 @@ impl Controller {
                 warning_count: 0,
             },
             history: CapacityVec(Vec::with_capacity(history_len(&params) + 1)),
+            full_current_pressure: params.pressure_for_current(params.max_current),
             params,
         };
         c.steady_outputs(&Inputs::default());
@@ -260,6 +265,9 @@ impl Controller {
     /// Can the controller (e.g. decoded from a saved state) be continued? Parameters and map valid.
     pub fn check(&self) -> Result<(), String> {
         self.params.validate()?;
+        if self.full_current_pressure.to_bits() != self.params.pressure_for_current(self.params.max_current).to_bits() {
+            return Err("the controller's full-current pressure does not match its parameters".to_owned());
+        }
         self.map.check()
     }
 
@@ -342,7 +350,7 @@ impl Controller {
     fn apply(&mut self, k: usize, c: ClutchCommand) {
         let p = &self.params;
         let (current, pressure) = match c.current {
-            Some(i) => (i.clamp(0.0, p.max_current), p.pressure_for_current(i).max(0.0)),
+            Some(i) => (i.clamp(0.0, p.max_current), self.pressure_for_current(i).max(0.0)),
             None => (p.current_for_pressure(c.pressure), c.pressure.max(0.0)),
         };
         self.out.pressure_command[k] = pressure;
@@ -351,11 +359,21 @@ impl Controller {
         self.out.torque_command[k] = c.torque;
     }
 
+    /// `params.pressure_for_current(current)`, with the full current's value cached (bit for bit
+    /// the same: the same function of the same numbers).
+    fn pressure_for_current(&self, current: f64) -> f64 {
+        if current.to_bits() == self.params.max_current.to_bits() {
+            self.full_current_pressure
+        } else {
+            self.params.pressure_for_current(current)
+        }
+    }
+
     fn full(&self) -> ClutchCommand {
         let p = &self.params;
         match p.actuation {
             Actuation::Hydraulic => {
-                let pressure = p.pressure_for_current(p.max_current);
+                let pressure = self.full_current_pressure;
                 ClutchCommand { pressure, current: Some(p.max_current), torque: p.torque_for_pressure(pressure, p.static_friction_coefficient) }
             }
             Actuation::Ideal => ClutchCommand {
@@ -689,5 +707,28 @@ impl Controller {
         self.out.engine_torque_demand = unclamped;
         self.out.torque_balancing_active = s.balancing;
         throttle
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::fmu::read_params;
+    use crate::fmi2::description::Values;
+    use crate::generated::shift_controller::DESCRIPTION;
+
+    /// The cached full-current pressure is the bisection's value bit for bit, and a controller
+    /// whose cache disagrees with its parameters (e.g. an edited saved state) is refused.
+    #[test]
+    fn full_current_pressure_is_the_parameters_value() {
+        let params = read_params(&Values::from_start(&DESCRIPTION)).unwrap();
+        let exact = params.pressure_for_current(params.max_current);
+        let c = Controller::new(params, EngineMap::default_map()).unwrap();
+        assert_eq!(c.pressure_for_current(c.params.max_current).to_bits(), exact.to_bits());
+        assert!(exact > 1e5, "the full current gives a pressure of bars, not {exact} Pa");
+        assert_eq!(c.check(), Ok(()));
+        let mut edited = c.clone();
+        edited.full_current_pressure = f64::from_bits(exact.to_bits() + 1);
+        assert!(edited.check().unwrap_err().contains("full-current pressure"));
     }
 }

@@ -9,7 +9,10 @@ step of the whole process, FMUs included, `balanced` steady phase): in the plain
 against 183k for the same loop written generically over per-instance tuples; in the default
 scheme (multi-rate controller, skipped sets) both ≈ 118k–120k, within the run-to-run scatter,
 because there the ctypes calls themselves dominate (≈ 5k instructions each: libffi and argument
-conversion, whatever the loop around them).
+conversion, whatever the loop around them). In wall time it does pay in the default scheme too:
+a generic loop over per-instance tuples tried later (one `for` over the instances, the inputs'
+last values and call counts in small lists) took 0.69–0.75 s against 0.57–0.59 s for the
+`balanced` case at 1e-4 s, alternating in one session (1.2×), so the generated loop was kept.
 
 What it does, per base step k (runner.py docstring: Gauss-Seidel order, multi-rate, skipped sets):
 

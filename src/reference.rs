@@ -222,10 +222,25 @@ fn number(x: f64) -> String {
 
 /// Simulate the scenario and render the three files.
 pub fn generate(md: &'static ModelDescription, resource_uri: Option<&str>) -> Result<Reference, String> {
-    let (options, signals) = scenario(md, resource_uri)?;
-    let discrete: Vec<bool> = signals
+    let (options, scenario_signals) = scenario(md, resource_uri)?;
+    let discrete: Vec<bool> = scenario_signals
         .iter()
         .map(|s| md.by_name(s.name).is_some_and(|v| matches!(v.variability, Variability::Discrete | Variability::Tunable)))
+        .collect();
+    // The input file's table: one row per breakpoint time of any signal and the stop time, every
+    // signal evaluated there. The run is driven from this table, not from the scenario's own
+    // breakpoints, so that it interpolates between exactly the points fmpy reads from the file:
+    // a hold segment that ends at a breakpoint of another signal (or the stop time) is
+    // interpolated between two equal values, which can be 1 ulp off the value itself
+    // (w0·v + (1 − w0)·v), and fmpy sees that ulp too.
+    let mut times: Vec<f64> = scenario_signals.iter().flat_map(|s| s.points.iter().map(|p| p.0)).collect();
+    times.push(options.stop_time);
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let signals: Vec<Signal> = scenario_signals
+        .iter()
+        .zip(&discrete)
+        .map(|(s, d)| Signal { name: s.name, points: times.iter().map(|&t| (t, input_at(s, *d, t))).collect() })
         .collect();
     let outputs: Vec<&'static str> = md.variables.iter().filter(|v| v.causality == Causality::Output && v.var_type != VarType::String).map(|v| v.name).collect();
     let run = Run::new(md, resource_uri, options.rel_tol)?;
@@ -262,21 +277,16 @@ pub fn generate(md: &'static ModelDescription, resource_uri: Option<&str>) -> Re
         record(&mut csv, t)?;
     }
     let in_csv = (!signals.is_empty()).then(|| {
-        // One row per breakpoint time of any signal, every signal evaluated there.
-        let mut times: Vec<f64> = signals.iter().flat_map(|s| s.points.iter().map(|p| p.0)).collect();
-        times.push(options.stop_time);
-        times.sort_by(f64::total_cmp);
-        times.dedup();
         let mut text = String::from("\"time\"");
         for s in &signals {
             write!(text, ",\"{}\"", s.name).unwrap();
         }
         text.push('\n');
-        for t in times {
-            text.push_str(&number(t));
-            for (s, d) in signals.iter().zip(&discrete) {
+        for (row, t) in times.iter().enumerate() {
+            text.push_str(&number(*t));
+            for s in &signals {
                 text.push(',');
-                text.push_str(&number(input_at(s, *d, t)));
+                text.push_str(&number(s.points[row].1));
             }
             text.push('\n');
         }

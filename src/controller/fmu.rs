@@ -155,10 +155,17 @@ pub fn write_outputs(values: &mut Values, o: &Outputs) {
     values.set_boolean(var::TORQUE_BALANCING_ACTIVE, o.torque_balancing_active);
 }
 
-fn forward(log: &mut dyn ModelLog) -> impl FnMut(Message) + '_ {
-    move |m| match m {
-        Message::Event(s) => log.log(LogCategory::Events, &s),
-        Message::Warning(s) => log.log(LogCategory::Warning, &s),
+/// The controller's messages into the FMU's log, formatted only when they will be delivered
+/// (a `String` is a heap allocation inside fmi2DoStep).
+fn forward(log: &mut dyn ModelLog) -> impl FnMut(Message<'_>) + '_ {
+    move |m| {
+        let (category, text) = match m {
+            Message::Event(text) => (LogCategory::Events, text),
+            Message::Warning(text) => (LogCategory::Warning, text),
+        };
+        if log.enabled(category) {
+            log.log(category, &text.to_string());
+        }
     }
 }
 

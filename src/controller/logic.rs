@@ -87,13 +87,14 @@ pub struct Outputs {
     pub warning_count: i32,
 }
 
-/// What a sample reports besides its outputs.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Message {
+/// What a sample reports besides its outputs, formatted by the receiver only if it delivers it
+/// (no allocation inside a step with logging off).
+#[derive(Debug, Clone, Copy)]
+pub enum Message<'a> {
     /// A phase change ("phase 2 (torque phase) at t=2.100 s").
-    Event(String),
+    Event(std::fmt::Arguments<'a>),
     /// Something the user should know (bad inputs, refused requests, timeouts).
-    Warning(String),
+    Warning(std::fmt::Arguments<'a>),
 }
 
 /// Clutch command of one sample: a pressure (Pa) and, for the fast fill, a current override.
@@ -290,7 +291,7 @@ impl Controller {
 
     /// Initial outputs (before the first sample) for the inputs at initialization.
     pub fn initial_outputs(&mut self, inputs: &Inputs) {
-        let mut sink = |_: Message| {};
+        let mut sink = |_: Message<'_>| {};
         let u = self.sanitize(inputs, &mut sink, false);
         self.steady_outputs(&u);
     }
@@ -304,13 +305,13 @@ impl Controller {
         }
     }
 
-    fn warn(&mut self, log: &mut dyn FnMut(Message), message: String) {
+    fn warn(&mut self, log: &mut dyn FnMut(Message<'_>), message: std::fmt::Arguments<'_>) {
         self.out.warning_count = self.out.warning_count.saturating_add(1);
         log(Message::Warning(message));
     }
 
     /// Replace non-finite inputs by the last good value (warn once); clamp the pedal.
-    fn sanitize(&mut self, u: &Inputs, log: &mut dyn FnMut(Message), may_warn: bool) -> Inputs {
+    fn sanitize(&mut self, u: &Inputs, log: &mut dyn FnMut(Message<'_>), may_warn: bool) -> Inputs {
         let g = self.last_good;
         let mut bad = Vec::new();
         let mut fix = |name: &'static str, x: f64, good: f64| {
@@ -340,7 +341,7 @@ impl Controller {
         };
         if !bad.is_empty() && may_warn && !self.warned.non_finite {
             self.warned.non_finite = true;
-            self.warn(log, format!("non-finite input(s) {} replaced by their last finite value (warned once)", bad.join(", ")));
+            self.warn(log, format_args!("non-finite input(s) {} replaced by their last finite value (warned once)", bad.join(", ")));
         }
         self.last_good = v;
         v
@@ -409,16 +410,16 @@ impl Controller {
         self.out.current_gear = self.gear;
     }
 
-    fn enter(&mut self, phase: Phase, t: f64, log: &mut dyn FnMut(Message)) {
+    fn enter(&mut self, phase: Phase, t: f64, log: &mut dyn FnMut(Message<'_>)) {
         self.phase = phase;
         if let Some(s) = &mut self.shift {
             s.phase_start = t;
         }
-        log(Message::Event(format!("phase {} ({}) at t={t:.3} s", phase as i32, phase.name())));
+        log(Message::Event(format_args!("phase {} ({}) at t={t:.3} s", phase as i32, phase.name())));
     }
 
     /// Start a 3→4 upshift at sample time `t`.
-    fn start_upshift(&mut self, t: f64, u: &Inputs, reason: &str, log: &mut dyn FnMut(Message)) {
+    fn start_upshift(&mut self, t: f64, u: &Inputs, reason: &str, log: &mut dyn FnMut(Message<'_>)) {
         let p = self.params.clone();
         let off = Self::clutch_of(self.gear);
         let on = 1 - off;
@@ -427,14 +428,14 @@ impl Controller {
         let t_avg_off = if estimate.is_finite() && estimate > 1.0 {
             estimate
         } else if u.engine_torque.is_finite() && u.engine_torque > 1.0 {
-            self.warn(log, format!(
+            self.warn(log, format_args!(
                 "shift at t={t:.3} s: the off-going torque estimate is {estimate} N.m (not connected?); using the engine torque {:.1} N.m",
                 u.engine_torque
             ));
             u.engine_torque
         } else {
             let fallback = p.fixed_target_torque / ratio;
-            self.warn(log, format!(
+            self.warn(log, format_args!(
                 "shift at t={t:.3} s: neither the torque estimate ({estimate}) nor the engine torque ({}) is usable; assuming {fallback:.1} N.m",
                 u.engine_torque
             ));
@@ -475,7 +476,7 @@ impl Controller {
         self.out.sampled_offgoing_torque = t_avg_off;
         self.out.required_torque = t_req;
         self.out.target_clutch_torque = target;
-        log(Message::Event(format!(
+        log(Message::Event(format_args!(
             "{reason}: upshift {}->{} at t={t:.3} s (T_avg,off = {t_avg_off:.1} N.m, T_req = {t_req:.1} N.m, target {target:.1} N.m)",
             self.gear,
             self.gear + 1
@@ -484,18 +485,15 @@ impl Controller {
     }
 
     /// Shift requests of this sample: the time trigger and changes of `requested_gear`.
-    fn requests(&mut self, t: f64, u: &Inputs, eps: f64, log: &mut dyn FnMut(Message)) {
+    fn requests(&mut self, t: f64, u: &Inputs, eps: f64, log: &mut dyn FnMut(Message<'_>)) {
         let p = &self.params;
         if p.shift_start_time >= 0.0 && !self.time_trigger_done && t >= p.shift_start_time - eps {
             self.time_trigger_done = true;
             if self.phase == Phase::Steady && self.gear == 3 {
                 self.start_upshift(t, u, "shift_start_time", log);
             } else {
-                let message = format!(
-                    "shift_start_time = {} s: no 3->4 upshift (gear {}, phase {})",
-                    p.shift_start_time, self.gear, self.phase as i32
-                );
-                self.warn(log, message);
+                let (start, gear, phase) = (p.shift_start_time, self.gear, self.phase as i32);
+                self.warn(log, format_args!("shift_start_time = {start} s: no 3->4 upshift (gear {gear}, phase {phase})"));
             }
         }
         let r = u.requested_gear;
@@ -510,26 +508,26 @@ impl Controller {
         if r != 3 && r != 4 {
             if !self.warned.bad_gear {
                 self.warned.bad_gear = true;
-                self.warn(log, format!("requested_gear = {r} at t={t:.3} s is not a gear of this transmission (3 or 4): ignored (warned once)"));
+                self.warn(log, format_args!("requested_gear = {r} at t={t:.3} s is not a gear of this transmission (3 or 4): ignored (warned once)"));
             }
         } else if self.phase != Phase::Steady {
-            self.warn(log, format!("requested_gear = {r} at t={t:.3} s during a shift: ignored"));
+            self.warn(log, format_args!("requested_gear = {r} at t={t:.3} s during a shift: ignored"));
         } else if r == self.gear + 1 {
             self.start_upshift(t, u, "requested_gear", log);
         } else {
-            self.warn(log, format!("requested_gear = {r} at t={t:.3} s: downshifts are not implemented; request refused"));
+            self.warn(log, format_args!("requested_gear = {r} at t={t:.3} s: downshifts are not implemented; request refused"));
         }
     }
 
     /// One sample at time `t` with inputs `inputs`.
-    pub fn sample(&mut self, t: f64, inputs: &Inputs, log: &mut dyn FnMut(Message)) {
+    pub fn sample(&mut self, t: f64, inputs: &Inputs, log: &mut dyn FnMut(Message<'_>)) {
         let p = self.params.clone();
         let eps = 1e-6 * p.sample_period;
         let ts = p.sample_period;
         let u = self.sanitize(inputs, log, true);
         if self.samples == 0 && u.engine_speed == 0.0 && u.drum_speed == 0.0 && u.transmission_speed == 0.0 && !self.warned.zero_inputs {
             self.warned.zero_inputs = true;
-            self.warn(log, format!("t={t:.3} s: engine, drum and transmission speeds are all 0 (inputs not connected or not yet valid?)"));
+            self.warn(log, format_args!("t={t:.3} s: engine, drum and transmission speeds are all 0 (inputs not connected or not yet valid?)"));
         }
         self.samples += 1;
         self.requests(t, &u, eps, log);
@@ -561,7 +559,7 @@ impl Controller {
                         break;
                     }
                     if timeout && !synchronised {
-                        self.warn(log, format!(
+                        self.warn(log, format_args!(
                             "inertia phase longer than max_inertia_phase_time = {} s (slip {slip:.2} rad/s): lock-up forced at t={t:.3} s",
                             p.max_inertia_phase_time
                         ));

@@ -79,19 +79,19 @@ def test_native_master_is_bit_identical_to_fmpy(runner, fmpy_results, linked, sc
     assert native.info["set_calls"] == fmpy_results[scheme].info["set_calls"]
 
 
-def test_do_step_allocates_only_on_event_steps(runner):
+def test_do_step_never_allocates_through_the_shift(runner):
+    """Steady phase, fill, torque and inertia phase, lock-up: no fmi2DoStep allocates (the
+    controller's phase-change messages are formatted only when logEvents is on; the native master
+    runs with logging off)."""
     native = simulate_native("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner,
                              linked=True)
     calls = native.info["allocating_do_steps"]
     first = native.info["first_allocating_times"]
     assert set(calls) == {"controller", "clutch1_hydraulics", "clutch2_hydraulics", "powertrain"}
     n_steps = native.data.shape[0] - 1
+    assert native.data[-1, native.names.index("controller.shift_count")] == 1, "the window holds a whole shift"
     for inst, n in calls.items():
-        # 8000 calls per instance; the shift has a handful of discrete events per instance
-        limit = 10 if inst == "controller" else 0
-        assert n <= limit, f"{inst}: {n} of {n_steps} fmi2DoStep calls allocated (first at t = {first[inst]})"
-        assert all(t >= SHIFT_AT - 1e-9 for t in first[inst]), \
-            f"{inst} allocated in the steady phase before the shift command, at t = {first[inst]}"
+        assert n == 0, f"{inst}: {n} of {n_steps} fmi2DoStep calls allocated (first at t = {first[inst]})"
 
 
 def test_steady_do_step_never_allocates(runner):

@@ -296,16 +296,42 @@ fn rerun_is_bit_identical_and_serialized_state_continues_identically() {
     let (a, ia) = run(None);
     let (b, ib) = run(None);
     let (c, ic) = run(Some(0.0512)); // mid-run, close to the contact event
+    // In the settled hold, where the solver's Jacobian and factorisation are carried from step to
+    // step (the state holds only where they were made: the restored copy rebuilds them).
+    let (d, id) = run(Some(0.14));
     assert_eq!(a.len(), 1500);
     assert_eq!(a.len(), c.len());
+    assert_eq!(a.len(), d.len());
     for k in 0..a.len() {
         for j in 0..a[k].len() {
             assert_eq!(a[k][j].to_bits(), b[k][j].to_bits(), "rerun differs at sample {k} var {j}");
             assert_eq!(a[k][j].to_bits(), c[k][j].to_bits(), "restored run differs at sample {k} var {j}");
+            assert_eq!(a[k][j].to_bits(), d[k][j].to_bits(), "run restored in the hold differs at sample {k} var {j}");
         }
     }
     assert_eq!(ia, ib);
     assert_eq!(ia, ic);
+    assert_eq!(ia, id);
+}
+
+/// The solver's Jacobian and factorisation are carried across communication points while the
+/// circuit is quiet (src/solver/stiff.rs, `Kept`): in the settled hold of the fast fill (current
+/// constant, 0.14–0.15 s at 1e-4 s) at most a few Jacobians for 100 communication steps; during
+/// the fill itself, where the state moves fast, about one per step or more.
+#[test]
+fn the_jacobian_is_carried_across_quiet_communication_steps() {
+    let (mut fmu, mut values) = instance(0.0, |_| {});
+    let mut log = Recorder::default();
+    let mut counts = Vec::new();
+    drive(&mut fmu, &mut values, 0.0, 0.15, 1e-4, 1e-6, fast_fill, &mut log, |t, v| {
+        counts.push((t, v.integer(var::SOLVER_STEPS), v.integer(var::SOLVER_JACOBIAN_EVALUATIONS)))
+    });
+    let window = |a: usize, b: usize| (counts[b].1 - counts[a].1, counts[b].2 - counts[a].2);
+    let (hold_steps, hold_jac) = window(1399, 1499);
+    assert!(hold_steps >= 100 && hold_jac <= 5, "hold: {hold_steps} steps, {hold_jac} Jacobians");
+    let (fill_steps, fill_jac) = window(0, 300);
+    println!("hold 0.14-0.15 s: {hold_steps} steps, {hold_jac} Jacobians; fill 0-0.03 s: {fill_steps} steps, {fill_jac} Jacobians");
+    assert!(fill_jac >= 300 && fill_steps > fill_jac, "fill: {fill_steps} steps, {fill_jac} Jacobians");
 }
 
 #[test]

@@ -7,13 +7,14 @@
 //! model struct, all values, time, state-machine phase, experiment settings, lazy-evaluation
 //! flags) as `dyn Any`, downcast by the instance of model `M`.
 //!
-//! Serialized format, version 2 (all integers little-endian; version 1 also held the
-//! Powertrain integrator's work vectors, which carry nothing between steps):
+//! Serialized format, version 3 (all integers little-endian; version 1 also held the
+//! Powertrain integrator's work vectors, which carry nothing between steps; version 2 lacked the
+//! ClutchHydraulics solver's carried-Jacobian origin, src/solver/stiff.rs `Kept`):
 //!
 //! | bytes | content |
 //! | --- | --- |
 //! | 8 | magic `b"DCTFMUS\x01"` |
-//! | 4 | format version (u32) = 2 |
+//! | 4 | format version (u32) = 3 |
 //! | 4 | GUID length n (u32) |
 //! | n | GUID (UTF-8) of the model |
 //! | 8 | payload length m (u64) |
@@ -32,7 +33,7 @@ use super::instance::Phase;
 
 pub const STATE_MAGIC: u64 = 0x5354_4154_4555_4d46; // "FMUESTAT" read as little-endian u64
 pub const SERIAL_MAGIC: [u8; 8] = *b"DCTFMUS\x01";
-pub const SERIAL_VERSION: u32 = 2;
+pub const SERIAL_VERSION: u32 = 3;
 
 /// Experiment settings from fmi2SetupExperiment (or the XML defaults).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

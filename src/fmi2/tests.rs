@@ -761,7 +761,7 @@ fn every_corruption_of_a_serialized_state_is_rejected() {
                 b[8] = 1;
                 b
             },
-            "format version 1; this binary reads version 2",
+            "format version 1; this binary reads version 3",
         ),
         (
             {

@@ -20,7 +20,8 @@ use serde::{Deserialize, Serialize};
 
 use super::orifice::{circle_area, edge_area, flow_coefficient, orifice_flow, root_law};
 use super::params::{InitialState, Params};
-use crate::solver::stiff::{self, Outcome, Settings, SolverStats, StiffSystem};
+use crate::clone_reuse::clone_reusing_buffers;
+use crate::solver::stiff::{self, Kept, Outcome, Settings, SolverStats, StiffSystem};
 
 /// Length of the state vector.
 pub const N: usize = 13;
@@ -554,7 +555,7 @@ impl Circuit {
         let mut mode = Mode { spool: SpoolMode::Free, piston: if y[XP] > 0.0 { PistonMode::Free } else { PistonMode::AtStop }, contact: false };
         self.settle(&mut y, &inputs, &mut mode);
 
-        let mut sim = Simulator { y, mode, h: 0.0, stats: SolverStats::default() };
+        let mut sim = Simulator::new(y, mode);
         let mut t = 0.0;
         let chunk = 0.02;
         let mut best_error = String::new();
@@ -740,9 +741,10 @@ impl std::fmt::Display for Event {
     }
 }
 
-/// Everything needed to continue a simulation bit-identically: state, mode, step-size hint and
-/// counters (the solver is one-step: it keeps no other history).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Everything needed to continue a simulation bit-identically: state, mode, step-size hint,
+/// counters and the Jacobian with its factorisation carried to the next step (the solver is
+/// one-step: it keeps no other history).
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Simulator {
     #[serde(with = "state_serde")]
     pub y: State,
@@ -750,6 +752,31 @@ pub struct Simulator {
     /// Step-size hint carried across communication points (0: let the solver choose).
     pub h: f64,
     pub stats: SolverStats,
+    /// The solver's Jacobian and factorisation carried across communication points
+    /// (src/solver/stiff.rs), made in `mode` with line pressure `kept_supply_pressure`: cleared
+    /// when either changes. ∂f/∂y depends on the inputs through the line pressure only (the
+    /// inlet orifice, [`Circuit::jacobian`]); a new current changes f, not ∂f/∂y, and the kept
+    /// Jacobian was made at (nearly) the state the next step starts from, so it stays.
+    #[serde(with = "kept_serde")]
+    kept: Kept<N>,
+    kept_supply_pressure: Option<f64>,
+}
+
+// Field-wise `clone_from`: the rollback copies keep the (boxed) matrices' storage.
+clone_reusing_buffers!(Simulator { y, mode, h, stats, kept, kept_supply_pressure });
+
+/// (De)serialize what a [`Kept`] is, its origin (the matrices are derived from it).
+mod kept_serde {
+    use super::{Kept, State, N};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(kept: &Kept<N>, s: S) -> Result<S::Ok, S::Error> {
+        kept.origin().map(|(y, h)| (<[f64; N]>::from(y), h)).serialize(s)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Kept<N>, D::Error> {
+        let origin = Option::<([f64; N], f64)>::deserialize(d)?;
+        Ok(Kept::from_origin(origin.map(|(y, h)| (State::from(y), h))))
+    }
 }
 
 /// (De)serialize the state vector as a plain array (nalgebra's serde feature is not enabled).
@@ -772,7 +799,7 @@ const MAX_EVENTS_PER_STEP: usize = 1000;
 
 impl Simulator {
     pub fn new(y: State, mode: Mode) -> Self {
-        Simulator { y, mode, h: 0.0, stats: SolverStats::default() }
+        Simulator { y, mode, h: 0.0, stats: SolverStats::default(), kept: Kept::new(), kept_supply_pressure: None }
     }
 
     /// Integrate from `t` to `t_end` with constant `inputs`, locating and applying events;
@@ -794,9 +821,13 @@ impl Simulator {
         settings.h_max = (t_end - t).max(1e-2);
         let mut time = t;
         let mut events = 0usize;
+        if self.kept_supply_pressure != Some(inputs.supply_pressure) {
+            self.kept.clear();
+            self.kept_supply_pressure = Some(inputs.supply_pressure);
+        }
         while time < t_end {
             let system = ModeSystem { circuit, inputs, mode: self.mode };
-            let outcome = stiff::integrate(&system, &mut time, &mut self.y, t_end, &mut self.h, &settings, &mut self.stats)
+            let outcome = stiff::integrate(&system, &mut time, &mut self.y, t_end, &mut self.h, &settings, &mut self.stats, &mut self.kept)
                 .map_err(|e| format!("hydraulics solver failed: {e}"))?;
             match outcome {
                 Outcome::Reached => break,
@@ -806,6 +837,7 @@ impl Simulator {
                         return Err(format!("more than {MAX_EVENTS_PER_STEP} events in one step at t = {te} s (chattering)"));
                     }
                     let event = circuit.apply_event(index, &mut self.y, &inputs, &mut self.mode);
+                    self.kept.clear(); // another mode: another Jacobian
                     on_event(te, &event);
                 }
             }

@@ -13,7 +13,7 @@ use crate::generated::clutch_hydraulics::{enums, var, DESCRIPTION};
 /// The ClutchHydraulics co-simulation model: parameters, hybrid state, step-size hint and solver
 /// counters. Everything needed to continue bit-identically is in here (the integrator is
 /// one-step and keeps no other history).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct ClutchHydraulicsFmu {
     /// Parameters and derived constants, fixed after initialization: shared by the FMI layer's
     /// per-step rollback copy instead of copied.
@@ -23,6 +23,9 @@ pub struct ClutchHydraulicsFmu {
     /// that no output depends on the current inputs.
     last_inputs: Inputs,
 }
+
+// Field-wise `clone_from`: the FMI layer's rollback copy keeps the solver matrices' storage.
+crate::clone_reuse::clone_reusing_buffers!(ClutchHydraulicsFmu { circuit, sim, last_inputs });
 
 /// Parameters from `values`.
 pub fn read_params(values: &Values) -> ModelResult<Params> {
@@ -196,7 +199,7 @@ impl Model for ClutchHydraulicsFmu {
         let rtol = if parameter > 0.0 { parameter } else { settings.tolerance };
         let rtol = if rtol.is_finite() && rtol > 0.0 { rtol.clamp(1e-12, 0.1) } else { DESCRIPTION.default_experiment.tolerance };
         let inputs = circuit.clamp_inputs(read_inputs(values));
-        let backup = sim.clone();
+        let backup = sim.clone(); // cheap: the solver matrices are not copied (stiff::Kept)
         let result = sim.advance(circuit, &inputs, time, time + step, rtol, &mut |t, event| {
             // formatted only when it is logged: no allocation in a step with logging off
             if log.enabled(LogCategory::Events) {
@@ -204,7 +207,7 @@ impl Model for ClutchHydraulicsFmu {
             }
         });
         if let Err(message) = result {
-            *sim = backup;
+            sim.clone_from(&backup); // keeps the matrices' storage: the next step does not allocate
             return Err(ModelError::Discard(format!("step [{time}, {}] s: {message}", time + step)));
         }
         self.last_inputs = inputs;

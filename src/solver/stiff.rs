@@ -22,9 +22,18 @@
 //! and the LU factorisation of the previous step (as RADAU5 does, Hairer–Wanner II, IV.8; a
 //! W-method keeps its order with the outdated Jacobian, the error control checks the rest; a step
 //! rejected with an outdated Jacobian re-evaluates it). This halves the cost of the
-//! oscillation-resolving steps of the clutch hydraulics (docs/PERFORMANCE.md §3); Jacobian and
-//! factorisation are never kept across calls. Dense output: cubic Hermite from (y₀, f₀, y₁, f₁),
-//! where f₁ is reused as the next step's f₀ (first-same-as-last), used to locate events.
+//! oscillation-resolving steps of the clutch hydraulics (docs/PERFORMANCE.md §3). Across calls
+//! (communication points) the Jacobian and the factorisation travel in a [`Kept`]: the last step
+//! of a call hands them to the next call's first step when its error estimate was below 1 % of
+//! the tolerance (a quiet step: [`HAND_OVER_ERROR`]; the communication step clips every step of
+//! a quiet phase, so the within-call rule above never applies there), a step rejected with them
+//! re-evaluates the Jacobian as above, and the caller clears them when the system changes (mode,
+//! an input the Jacobian depends on). A factorisation made for a step within 1e-9 (relative) of the one taken is used as it
+//! is: (I/(h'γ) − J) = (I/(hγ) − J') with J' = J + (1/(hγ) − 1/(h'γ))·I, the same approximate
+//! Jacobian in every stage, which is all a W-method needs (the rounding of t_end − t makes the
+//! communication step differ in its last bits from call to call). Dense output: cubic Hermite
+//! from (y₀, f₀, y₁, f₁), where f₁ is reused as the next step's f₀ (first-same-as-last), used to
+//! locate events.
 //!
 //! Linear algebra ([`super::lu`]): a system that declares the sparsity pattern of its Jacobian
 //! with an elimination order ([`StiffSystem::structure`], a `static` analysed at compile time)
@@ -82,6 +91,104 @@ pub struct SolverStats {
     pub jacobian_evaluations: u64,
     pub lu_decompositions: u64,
     pub events: u64,
+}
+
+/// The Jacobian and the factorised iteration matrix carried from one [`integrate`] call to the
+/// next (see the module documentation for when they are carried and why that is sound).
+///
+/// What a `Kept` *is* (for `clone`, `==` and serialization) is its origin: the state the
+/// Jacobian was evaluated at and the step the factorisation was made for. The matrices are
+/// derived from it, deterministically, so a copy does not hold them: a clone (the FMI layer's
+/// per-step rollback copy, an FMU state) copies 14 numbers, and the copy rebuilds the matrices
+/// from the origin, bit-identically, when it is first integrated (not counted in the
+/// statistics: nothing new is evaluated). The origin identifies the matrices only together with
+/// the system that made them: the caller must [`clear`](Kept::clear) it whenever the system
+/// changes (another mode, an input the Jacobian depends on).
+pub struct Kept<const N: usize> {
+    origin: Option<Origin<N>>,
+    /// `storage` holds the matrices of `origin`.
+    built: bool,
+    /// Boxed so that a copy, which never needs it until it is integrated, costs no copy of it.
+    storage: Option<Box<Matrices<N>>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Origin<const N: usize> {
+    /// Where the Jacobian was evaluated.
+    y: SVector<f64, N>,
+    /// The step the iteration matrix I/(hγ) − J was factorised for.
+    h: f64,
+}
+
+struct Matrices<const N: usize> {
+    jac: SMatrix<f64, N, N>,
+    lu: Factor<N>,
+}
+
+impl<const N: usize> Kept<N> {
+    /// Nothing kept, with the matrices' storage allocated (so that integrating does not allocate).
+    pub fn new() -> Self {
+        Kept { origin: None, built: false, storage: Some(Box::new(Matrices { jac: SMatrix::zeros(), lu: Factor::default() })) }
+    }
+
+    /// Forget the matrices (the system changed).
+    pub fn clear(&mut self) {
+        self.origin = None;
+    }
+
+    /// (state of the Jacobian, step of the factorisation), if anything is kept.
+    pub fn origin(&self) -> Option<(SVector<f64, N>, f64)> {
+        self.origin.map(|o| (o.y, o.h))
+    }
+
+    /// A `Kept` with this origin (its matrices are rebuilt when it is first integrated).
+    pub fn from_origin(origin: Option<(SVector<f64, N>, f64)>) -> Self {
+        Kept { origin: origin.map(|(y, h)| Origin { y, h }), built: false, storage: None }
+    }
+}
+
+impl<const N: usize> Default for Kept<N> {
+    fn default() -> Self {
+        Kept::new()
+    }
+}
+
+impl<const N: usize> Clone for Kept<N> {
+    fn clone(&self) -> Self {
+        Kept::from_origin(self.origin())
+    }
+    /// Keeps this one's storage (no allocation); its content is rebuilt when first integrated.
+    fn clone_from(&mut self, source: &Self) {
+        self.origin = source.origin;
+        self.built = false;
+    }
+}
+
+impl<const N: usize> PartialEq for Kept<N> {
+    fn eq(&self, other: &Self) -> bool {
+        self.origin == other.origin
+    }
+}
+
+impl<const N: usize> std::fmt::Debug for Kept<N> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Kept").field("origin", &self.origin).finish_non_exhaustive()
+    }
+}
+
+/// The error norm below which a step hands its Jacobian and factorisation to the next call: 1 %
+/// of the tolerance, where the controller would more than quadruple the step (0.9·0.01^(−1/3) =
+/// 4.2), i.e. the solution is quiet on the scale of the step. Measured on the `balanced` case
+/// (docs/PERFORMANCE.md §4d): handing over after every step the controller would not shrink
+/// (error ≤ 0.73) raised the global error of the clutch pressure 8× (stale Jacobians through the
+/// fill, where the state moves fast); at 1 % the global error of every output equals that with
+/// a fresh Jacobian at every communication point, with 1/10–1/18 of the Jacobian evaluations.
+const HAND_OVER_ERROR: f64 = 0.01;
+
+/// A factorisation made for step `made_for` serves step `h` (module documentation).
+#[inline]
+fn serves(made_for: f64, h: f64) -> bool {
+    (h - made_for).abs() <= 1e-9 * made_for
 }
 
 /// Settings of one [`integrate`] call.
@@ -253,8 +360,11 @@ fn hermite<const N: usize>(
 ///
 /// `h` is the step-size hint on entry (≤ 0: choose one) and the proposed next step on exit (the
 /// unclipped one, so that a hint carried across communication points does not shrink to the
-/// communication step). Deterministic: the result depends only on (system, t, y, h, t_end,
-/// settings).
+/// communication step). `kept`: the Jacobian and factorisation handed over by the previous call
+/// (used in the first step), and on exit those handed to the next (cleared on an event or an
+/// error). Deterministic: the result depends only on (system, t, y, h, t_end, settings, the
+/// origin of `kept`).
+#[allow(clippy::too_many_arguments)]
 pub fn integrate<S, const N: usize, const M: usize>(
     system: &S,
     t: &mut f64,
@@ -263,10 +373,24 @@ pub fn integrate<S, const N: usize, const M: usize>(
     h: &mut f64,
     settings: &Settings,
     stats: &mut SolverStats,
+    kept: &mut Kept<N>,
 ) -> Result<Outcome, SolverError>
 where
     S: StiffSystem<N, M>,
 {
+    let structure = system.structure();
+    let Kept { origin, built, storage } = kept;
+    let Matrices { jac, lu } = &mut **storage.get_or_insert_with(|| Box::new(Matrices { jac: SMatrix::zeros(), lu: Factor::default() }));
+    // What the previous call handed over; a copy rebuilds it from its origin (bit-identically).
+    let carried = match origin.take() {
+        Some(o) if !*built => {
+            system.jacobian(&o.y, jac);
+            lu.refactor(1.0 / (o.h * GAMMA), jac, structure).then_some(o)
+        }
+        other => other,
+    };
+    // From here on the storage holds what `origin` will say on exit.
+    *built = true;
     let nominal = system.nominal();
     let atol = nominal * settings.rtol;
     let mut f0 = SVector::<f64, N>::zeros();
@@ -286,15 +410,16 @@ where
         }
         *h = if d > 0.0 { (settings.rtol.cbrt() / d).clamp(1e-10, settings.h_max) } else { settings.h_max };
     }
-    let mut jac = SMatrix::<f64, N, N>::zeros();
-    let mut jac_valid = false;
-    // The factorised iteration matrix and the step it was made for: kept while the step and the
-    // Jacobian are kept (a W-method keeps its order with an outdated Jacobian).
-    let mut lu = Factor::<N>::default();
-    let mut lu_valid = false;
-    let structure = system.structure();
-    let mut lu_h = f64::NAN;
-    let mut jac_reused = false;
+    // The Jacobian (evaluated at jac_y) and the factorised iteration matrix with the step it was
+    // made for: kept while the step and the Jacobian are kept (a W-method keeps its order with an
+    // outdated Jacobian), and handed over from the previous call (`carried`).
+    let mut jac_valid = carried.is_some();
+    let mut jac_y = carried.map_or(*y, |o| o.y);
+    let mut lu_valid = carried.is_some();
+    let mut lu_h = carried.map_or(f64::NAN, |o| o.h);
+    let mut jac_reused = carried.is_some();
+    // The last accepted step's matrices may be handed to the next call.
+    let mut hand_over = false;
     let mut attempts = 0u64;
     // Hairer–Nørsett–Wanner I, II.4: no step increase right after a rejection.
     let mut after_rejection = false;
@@ -308,6 +433,9 @@ where
         let remaining = t_end - *t;
         if remaining <= 4.0 * f64::EPSILON * span_scale {
             *t = t_end;
+            if hand_over {
+                *origin = Some(Origin { y: jac_y, h: lu_h });
+            }
             return Ok(Outcome::Reached);
         }
         attempts += 1;
@@ -321,19 +449,27 @@ where
             return Err(SolverError::StepTooSmall { time: *t, h: hs });
         }
         if !jac_valid {
-            system.jacobian(y, &mut jac);
+            system.jacobian(y, jac);
             stats.jacobian_evaluations += 1;
             jac_valid = true;
             jac_reused = false;
+            jac_y = *y;
         }
-        if !lu_valid || hs != lu_h {
+        if !lu_valid || !serves(lu_h, hs) {
             stats.lu_decompositions += 1;
             // In place: the factor's storage is reused from step to step.
-            lu_valid = lu.refactor(1.0 / (hs * GAMMA), &jac, structure);
+            lu_valid = lu.refactor(1.0 / (hs * GAMMA), jac, structure);
             lu_h = hs;
         }
-        let ok = lu_valid && stages(system, &lu, structure, hs, y, &f0, &mut k, &mut fi, stats);
-        let err_norm = if ok { advance_and_error(y, &k, &atol, settings.rtol, &mut y1) } else { f64::INFINITY };
+        hand_over = false;
+        let ok = lu_valid;
+        let err_norm = if ok {
+            stages(system, lu, structure, hs, y, &f0, &mut k, &mut fi, stats);
+            // A non-finite stage makes the error norm NaN or ∞ (0·NaN is NaN): rejected below.
+            advance_and_error(y, &k, &atol, settings.rtol, &mut y1)
+        } else {
+            f64::INFINITY
+        };
         let ok = ok && err_norm.is_finite();
         if !ok || err_norm > 1.0 {
             stats.rejected_steps += 1;
@@ -361,6 +497,9 @@ where
         // Keep the step (and with it the Jacobian and the factorisation) when the controller
         // would enlarge it by less than 20 % (Hairer–Wanner II, IV.8, as in RADAU5).
         let keep = (1.0..1.2).contains(&factor) && hs == proposed;
+        // Across calls (the communication step clips the step): hand the matrices over only
+        // after a quiet step.
+        hand_over = err_norm <= HAND_OVER_ERROR;
         let h_next = if keep { hs } else { hs * factor };
         system.events(&y1, &mut g1);
         // Earliest event whose function rose above zero.
@@ -398,7 +537,8 @@ where
 }
 
 /// The four stages k_i (in the variables u_i) of one attempted step of size `hs` from `y`, with
-/// `f0` = f(y); `fi` is scratch. False if a stage is not finite.
+/// `f0` = f(y); `fi` is scratch. Not checked for finiteness stage by stage (52 tests per attempt,
+/// 2–4 % of a step): a NaN or ∞ in any stage reaches the error norm, which rejects the step.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn stages<S, const N: usize, const M: usize>(
@@ -411,8 +551,7 @@ fn stages<S, const N: usize, const M: usize>(
     k: &mut [SVector<f64, N>; 4],
     fi: &mut SVector<f64, N>,
     stats: &mut SolverStats,
-) -> bool
-where
+) where
     S: StiffSystem<N, M>,
 {
     let mut rhs = SVector::<f64, N>::zeros();
@@ -440,11 +579,7 @@ where
             *r = f + c;
         }
         lu.solve_into(structure, &rhs, &mut k[i]);
-        if !k[i].as_slice().iter().all(|v| v.is_finite()) {
-            return false;
-        }
     }
-    true
 }
 
 /// y += a·x, element by element (what `y += x * a` computes, without the temporary).
@@ -580,7 +715,7 @@ mod tests {
             let mut hh = h;
             let s = Settings { rtol: 1e6, h_max: h, h_min: 1e-14, max_steps: 10 };
             let t_end = t + h;
-            integrate(&Riccati(exact_jacobian), &mut t, &mut y, t_end, &mut hh, &s, &mut stats).unwrap();
+            integrate(&Riccati(exact_jacobian), &mut t, &mut y, t_end, &mut hh, &s, &mut stats, &mut Kept::new()).unwrap();
         }
         (y[0] - 0.5).abs()
     }
@@ -595,6 +730,123 @@ mod tests {
         }
     }
 
+    /// A stiff nonlinear pair: a fast mode (−1e4) slaved to a slow nonlinear decay; y₀ → e^(−t)-like.
+    struct Slaved;
+    impl StiffSystem<2, 1> for Slaved {
+        fn rhs(&self, y: &SVector<f64, 2>, f: &mut SVector<f64, 2>) {
+            f[0] = -y[0] * (1.0 + 0.1 * y[0]);
+            f[1] = -1e4 * (y[1] - y[0] * y[0]);
+        }
+        fn jacobian(&self, y: &SVector<f64, 2>, j: &mut SMatrix<f64, 2, 2>) {
+            *j = SMatrix::<f64, 2, 2>::new(-1.0 - 0.2 * y[0], 0.0, 2e4 * y[0], -1e4);
+        }
+        fn events(&self, _y: &SVector<f64, 2>, g: &mut SVector<f64, 1>) {
+            g[0] = -1.0;
+        }
+        fn nominal(&self) -> SVector<f64, 2> {
+            SVector::from([1.0, 1.0])
+        }
+    }
+
+    /// `calls` communication steps of `h` from (t, y) with one Kept; returns the end state.
+    fn communicate(t: &mut f64, y: &mut SVector<f64, 2>, h: &mut f64, kept: &mut Kept<2>, stats: &mut SolverStats, calls: usize) {
+        let s = Settings::new(1e-6);
+        for _ in 0..calls {
+            let t_end = *t + 1e-3;
+            integrate(&Slaved, t, y, t_end, h, &s, stats, kept).unwrap();
+        }
+    }
+
+    #[test]
+    fn the_kept_jacobian_crosses_calls_and_a_copy_continues_bit_identically() {
+        let (mut t, mut y, mut h, mut kept, mut stats) = (0.0, SVector::from([1.0, 1.0]), 0.0, Kept::new(), SolverStats::default());
+        communicate(&mut t, &mut y, &mut h, &mut kept, &mut stats, 1000);
+        // Exact slow solution of y₀' = −y₀ − 0.1 y₀²: y₀ = 1 / ((1 + 0.1) e^t − 0.1).
+        let exact = 1.0 / (1.1 * t.exp() - 0.1);
+        assert!((y[0] - exact).abs() < 1e-5 * exact, "{} vs {exact}", y[0]);
+        // The fast state on the slow manifold: y₁ = y₀² − (y₀²)'/1e4 + O(1e-8).
+        let manifold = y[0] * y[0] * (1.0 + 2e-4 * (1.0 + 0.1 * y[0]));
+        assert!((y[1] - manifold).abs() < 2e-6, "fast mode slaved: {} vs {manifold}", y[1]);
+        // Fresh-Jacobian reference: a new Kept every call.
+        let (mut t2, mut y2, mut h2, mut stats2) = (0.0, SVector::from([1.0, 1.0]), 0.0, SolverStats::default());
+        for _ in 0..1000 {
+            communicate(&mut t2, &mut y2, &mut h2, &mut Kept::new(), &mut stats2, 1);
+        }
+        assert!((y2[0] - exact).abs() < 1e-5 * exact);
+        assert!(stats2.jacobian_evaluations >= 1000);
+        assert!(
+            stats.jacobian_evaluations * 5 < stats2.jacobian_evaluations,
+            "kept across calls: {} Jacobians, fresh: {}",
+            stats.jacobian_evaluations,
+            stats2.jacobian_evaluations
+        );
+        assert!(kept.origin().is_some(), "the quiet end of the run hands its matrices on");
+        // A copy holds the origin only and rebuilds the matrices: it continues bit-identically.
+        let mut copy = kept.clone();
+        let (mut tc, mut yc, mut hc, mut sc) = (t, y, h, stats);
+        communicate(&mut t, &mut y, &mut h, &mut kept, &mut stats, 200);
+        communicate(&mut tc, &mut yc, &mut hc, &mut copy, &mut sc, 200);
+        assert_eq!((y[0].to_bits(), y[1].to_bits(), h.to_bits(), t.to_bits()), (yc[0].to_bits(), yc[1].to_bits(), hc.to_bits(), tc.to_bits()));
+        assert_eq!(stats, sc, "rebuilding is not counted as an evaluation");
+        // ... and so does one refreshed by clone_from (storage kept, content stale).
+        let mut refreshed = Kept::new();
+        refreshed.clone_from(&kept);
+        let (mut tr, mut yr, mut hr, mut sr) = (t, y, h, stats);
+        communicate(&mut t, &mut y, &mut h, &mut kept, &mut stats, 50);
+        communicate(&mut tr, &mut yr, &mut hr, &mut refreshed, &mut sr, 50);
+        assert_eq!((y[0].to_bits(), y[1].to_bits()), (yr[0].to_bits(), yr[1].to_bits()));
+        assert_eq!(kept, refreshed);
+    }
+
+    #[test]
+    fn a_wrong_kept_jacobian_is_caught_by_the_error_control() {
+        // Matrices handed over by a mild system (λ = −1), then (misuse: not cleared) used on a
+        // very stiff one: the outdated Jacobian makes the first step fail the error test, which
+        // re-evaluates it; the result is as accurate as with a fresh one.
+        let s = Settings::new(1e-6);
+        let (mut t, mut y, mut h, mut kept, mut stats) = (0.0, SVector::from([1.0]), 0.0, Kept::new(), SolverStats::default());
+        for _ in 0..50 {
+            let t_end = t + 1e-3;
+            integrate(&Linear { lambda: -1.0 }, &mut t, &mut y, t_end, &mut h, &s, &mut stats, &mut kept).unwrap();
+        }
+        assert!(kept.origin().is_some());
+        let before = stats;
+        let (t0, y0) = (t, y[0]);
+        let t_end = t + 1e-3;
+        integrate(&Linear { lambda: -1e6 }, &mut t, &mut y, t_end, &mut h, &s, &mut stats, &mut kept).unwrap();
+        assert!(stats.rejected_steps > before.rejected_steps, "the wrong Jacobian's step was rejected");
+        assert!(stats.jacobian_evaluations > before.jacobian_evaluations, "and the Jacobian re-evaluated");
+        let exact = y0 * (-1e6 * (t - t0)).exp();
+        assert!((y[0] - exact).abs() < 1e-6 * y0, "{} vs {exact}", y[0]);
+    }
+
+    #[test]
+    fn a_non_finite_stage_is_rejected_not_accepted() {
+        // f is NaN below y = 0.5 (reached at t = ln 2): every step that gets there has NaN stages
+        // and must be rejected, down to the minimum step, never accepted with a NaN state.
+        struct Poisoned;
+        impl StiffSystem<1, 1> for Poisoned {
+            fn rhs(&self, y: &SVector<f64, 1>, f: &mut SVector<f64, 1>) {
+                f[0] = if y[0] < 0.5 { f64::NAN } else { -y[0] };
+            }
+            fn jacobian(&self, _y: &SVector<f64, 1>, j: &mut SMatrix<f64, 1, 1>) {
+                j[(0, 0)] = -1.0;
+            }
+            fn events(&self, _y: &SVector<f64, 1>, g: &mut SVector<f64, 1>) {
+                g[0] = -1.0;
+            }
+            fn nominal(&self) -> SVector<f64, 1> {
+                SVector::from([1.0])
+            }
+        }
+        let (mut t, mut y, mut h, mut stats) = (0.0, SVector::from([1.0]), 0.0, SolverStats::default());
+        let out = integrate(&Poisoned, &mut t, &mut y, 10.0, &mut h, &Settings::new(1e-6), &mut stats, &mut Kept::new());
+        assert!(matches!(out, Err(SolverError::StepTooSmall { .. }) | Err(SolverError::TooManySteps { .. })), "{out:?}");
+        assert!(y[0].is_finite() && y[0] >= 0.5 - 1e-6, "the state stays at the last accepted step: {}", y[0]);
+        assert!((t - std::f64::consts::LN_2).abs() < 1e-3, "stopped where f turns NaN: t = {t}");
+        assert!(stats.rejected_steps > 10);
+    }
+
     #[test]
     fn l_stable_on_a_very_stiff_decay() {
         // One step of h = 1 on lambda = -1e9: an L-stable method returns ~0 (not ±1).
@@ -603,7 +855,7 @@ mod tests {
         let mut h = 1.0;
         let s = Settings { rtol: 1e6, h_max: 1.0, h_min: 1e-14, max_steps: 10 };
         let mut stats = SolverStats::default();
-        integrate(&Linear { lambda: -1e9 }, &mut t, &mut y, 1.0, &mut h, &s, &mut stats).unwrap();
+        integrate(&Linear { lambda: -1e9 }, &mut t, &mut y, 1.0, &mut h, &s, &mut stats, &mut Kept::new()).unwrap();
         assert!(y[0].abs() < 1e-8, "R(-1e9) = {}", y[0]);
     }
 
@@ -615,7 +867,7 @@ mod tests {
         let s = Settings::new(1e-8);
         let s = Settings { h_max: 1.0, ..s };
         let mut stats = SolverStats::default();
-        let out = integrate(&Oscillator, &mut t, &mut y, 10.0, &mut h, &s, &mut stats).unwrap();
+        let out = integrate(&Oscillator, &mut t, &mut y, 10.0, &mut h, &s, &mut stats, &mut Kept::new()).unwrap();
         match out {
             Outcome::Event { index: 0, time } => {
                 assert!((time - std::f64::consts::FRAC_PI_2).abs() < 1e-7, "root at {time}");
@@ -628,7 +880,7 @@ mod tests {
         let mut t = 0.0;
         let mut y = SVector::from([1.0]);
         let mut h = 0.0;
-        integrate(&Linear { lambda: -3.0 }, &mut t, &mut y, 1.0, &mut h, &Settings::new(1e-8), &mut stats).unwrap();
+        integrate(&Linear { lambda: -3.0 }, &mut t, &mut y, 1.0, &mut h, &Settings::new(1e-8), &mut stats, &mut Kept::new()).unwrap();
         assert!((y[0] - (-3.0f64).exp()).abs() < 1e-7 * 20.0, "{}", y[0]);
         assert_eq!(t, 1.0);
     }

@@ -50,11 +50,12 @@ current, changes only when the controller takes a sample.
 
 Per-step loop: all value references, buffers and bound functions are precomputed per instance
 (FmuInstance.step_plan) and the loop is generated for the run as straight-line code, one local
-variable per buffer and function (steploop.py, why: its docstring). All Real outputs of all
-instances live in one contiguous buffer (the "bus"), all Integer/Boolean outputs in another, both
-in one allocation; each fmi2Get* writes straight into its slice, a single input is passed to its
-fmi2Set* as a pointer into the bus, several are gathered into a small buffer, and a result row is
-one copy of the allocation holding both buses. Any FMU status above fmi2Warning stops the run with
+variable per buffer and function, every call argument a ready-made ctypes argument object
+(steploop.py, why: its docstring). All Real outputs of all instances live in one contiguous
+buffer (the "bus"), all Integer/Boolean outputs in another, both in one allocation; each fmi2Get*
+writes straight into its slice, a single input is passed to its fmi2Set* as a pointer into the
+bus, several are gathered into a small buffer (one struct unpack), and a result row is one copy of
+the allocation holding both buses. Any FMU status above fmi2Warning stops the run with
 a SimulationError naming the instance, the call, the time and the FMU's last log messages.
 """
 
@@ -67,14 +68,14 @@ import pathlib
 import shutil
 import tempfile
 import time as _time
-from ctypes import POINTER, c_double, c_int, c_int64, c_size_t, c_uint, c_void_p
+from ctypes import POINTER, byref, c_double, c_int, c_int64, c_size_t, c_uint, c_void_p
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from .fmilog import Callbacks
-from .steploop import InputGroup, Stepped, compile_loop
+from .steploop import InputGroup, Stepped, common_names, compile_loop, pointer_arg, size_arg
 from .system import CASES, REPO, SYSTEMS, Case, SystemDef, case_parameters, fmu_path
 
 log = logging.getLogger("dct")
@@ -123,8 +124,9 @@ class Model:
 
 def _raw(dll, name, argtypes):
     """A fresh function pointer (not fmpy's status-checking wrapper). No argtypes: the fast path
-    passes ready-made ctypes objects only, and ctypes' per-argument from_param conversion of
-    POINTER argtypes costs ~1.5 us per call, more than the FMU call itself."""
+    passes ready-made ctypes objects only (the step loop: argument objects, steploop docstring),
+    and ctypes' per-argument from_param conversion of POINTER argtypes costs ~1.5 us per call,
+    more than the FMU call itself."""
     f = dll[name]
     f.argtypes = None
     f.restype = c_int
@@ -269,7 +271,6 @@ class FmuInstance:
         self.np_ir = np.ctypeslib.as_array(self.buf_ir)[: self.n_ir]
         self.cn_ir, self.cn_ii, self.cn_ib = c_size_t(self.n_ir), c_size_t(self.n_ii), c_size_t(self.n_ib)
         self.cn_or, self.cn_oi, self.cn_ob = c_size_t(self.n_or), c_size_t(self.n_oi), c_size_t(self.n_ob)
-        self.c_true = c_int(1)
         self.rbus, self.ibus = rbus, ibus
         self.pairs_ir = [(j, int(i)) for j, i in enumerate(self.src_ir)]
         self.pairs_ii = [(j, int(i)) for j, i in enumerate(self.src_ii)]
@@ -320,8 +321,10 @@ class FmuInstance:
         """This instance in the generated step loop (steploop.Stepped), stepped every `rate`
         base steps of `step` s, reading the outputs of `output_kinds` after each step. A single
         Real or Integer input is passed to its fmi2Set* as a pointer into the bus; several are
-        gathered into the set buffer."""
+        gathered into the set buffer. Every argument but t and h is a ready-made ctypes argument
+        object (steploop docstring, "Arguments")."""
         sets = []
+        i_base = ctypes.addressof(self.ibus) - ctypes.addressof(self.rbus)   # both buses in one buffer, Reals first
         for kind, f, n, vr, buf, pairs in (
                 ("Real", self._f_set_real, self.n_ir, self.vr_ir, self.buf_ir, self.pairs_ir),
                 ("Integer", self._f_set_int, self.n_ii, self.vr_ii, self.buf_ii, self.pairs_ii),
@@ -329,18 +332,22 @@ class FmuInstance:
             if not n:
                 continue
             sources = [s for _, s in pairs]
+            offsets = [8 * s for s in sources] if kind == "Real" else [i_base + 4 * s for s in sources]
             view = buf   # Integer/Boolean values are stored as they are (Booleans as 0/1)
             if kind != "Boolean" and n == 1:
-                bus, size, ctype = (self.rbus, 8, c_double) if kind == "Real" else (self.ibus, 4, c_int)
-                buf, view = ctypes.cast(ctypes.byref(bus, size * sources[0]), POINTER(ctype)), None
-            elif kind == "Real":
-                view = (c_int64 * n).from_buffer(buf)   # the gathered bit patterns
-            sets.append(InputGroup(kind, f, vr, c_size_t(n), buf, sources, view))
-        gets = [(kind, f, vr, n, p) for kind, f, n, vr, p in (
-            ("Real", self._f_get_real, self.cn_or, self.vr_or, self.p_or),
-            ("Integer", self._f_get_int, self.cn_oi, self.vr_oi, self.p_oi),
-            ("Boolean", self._f_get_bool, self.cn_ob, self.vr_ob, self.p_ob)) if n.value and kind in output_kinds]
-        return Stepped(self, rate, c_double(rate * step), self.c, self._f_do_step, sets, gets)
+                bus, size = (self.rbus, 8) if kind == "Real" else (self.ibus, 4)
+                values, view = byref(bus, size * sources[0]), None
+            else:
+                values = byref(buf)
+                if kind == "Real":
+                    view = (c_int64 * n).from_buffer(buf)   # the gathered bit patterns
+            sets.append(InputGroup(kind, f, byref(vr), size_arg(n), values, sources, offsets, view))
+        gets = [(kind, f, byref(vr), size_arg(n), byref(bus, offset)) for kind, f, n, vr, bus, offset in (
+            ("Real", self._f_get_real, self.n_or, self.vr_or, self.rbus, 8 * self.r_off),
+            ("Integer", self._f_get_int, self.n_oi, self.vr_oi, self.ibus, 4 * self.i_off),
+            ("Boolean", self._f_get_bool, self.n_ob, self.vr_ob, self.ibus, 4 * (self.i_off + self.n_oi)))
+            if n and kind in output_kinds]
+        return Stepped(self, rate, c_double(rate * step), pointer_arg(self.c), self._f_do_step, sets, gets)
 
 
 _OWN_ENUMS = {}
@@ -696,6 +703,12 @@ class Runner:
             stepped = [inst.step_plan(rates[inst.name], step, output_kinds[inst.name]) if inst.kind == "fmu"
                        else Stepped(inst, rates[inst.name], c_double(rates[inst.name] * step)) for inst in order]
             period = math.lcm(*rates.values())
+            writer = {("Real", r_off[i.name] + j): n for n, i in enumerate(order) for j in range(len(i.out_real))}
+            writer.update({(kind, i_off[i.name] + j): n for n, i in enumerate(order)
+                           for j in range(len(i.out_int) + len(i.out_bool)) for kind in ("Integer", "Boolean")})
+            for plan in stepped:
+                for g in plan.inputs:
+                    g.writers = sorted({writer[(g.kind, src)] for src in g.sources})
             # The last step of an instance whose rate does not divide n_steps is shorter: its step
             # size changes at k_last (run_steps runs in segments between such changes).
             changes = {}
@@ -704,10 +717,7 @@ class Runner:
                     changes.setdefault(n_steps - n_steps % s.rate, []).append((s.h, (n_steps % s.rate) * step))
             segments = sorted(changes.items()) + [(n_steps, [])]
             skip = bool(skip_unchanged)
-            run_steps = compile_loop(stepped, skip, period, dict(
-                start_time=start_time, step=step, tc=c_double(), c_true=c_int(1),
-                rbits=(c_int64 * len(rbus)).from_buffer(rbus), ibus=ibus, rnp=rnp, inp=inp,
-                records=records, buses=buses))
+            run_steps = compile_loop(stepped, skip, period, common_names(start_time, step, buses, rbus, ibus, records))
             wall = _time.perf_counter()
             set_calls = run_steps(segments)
             wall = _time.perf_counter() - wall

@@ -8,8 +8,8 @@ and registered with linecache, so a traceback shows it. Measured (callgrind, ins
 step of the whole process, FMUs included, `balanced` steady phase): in the plain scheme 164k
 against 183k for the same loop written generically over per-instance tuples; in the default
 scheme (multi-rate controller, skipped sets) both ≈ 118k–120k, within the run-to-run scatter,
-because there the ctypes calls themselves dominate (≈ 5k instructions each: libffi and argument
-conversion, whatever the loop around them). In wall time it does pay in the default scheme too:
+because there the ctypes calls themselves dominate (≈ 5k instructions each then: libffi and
+argument conversion, whatever the loop around them; see "Arguments" for what cut that). In wall time it does pay in the default scheme too:
 a generic loop over per-instance tuples tried later (one `for` over the instances, the inputs'
 last values and call counts in small lists) took 0.69–0.75 s against 0.57–0.59 s for the
 `balanced` case at 1e-4 s, alternating in one session (1.2×), so the generated loop was kept.
@@ -18,16 +18,68 @@ What it does, per base step k (runner.py docstring: Gauss-Seidel order, multi-ra
 
     t = start_time + k * step
     for each instance due at k (k % rate == 0), in order:
-        for each input kind: gather the values from the bus; unless skipped as unchanged,
-                             store them in the set buffer and fmi2Set* them
+        for each input kind: unless no writer of these inputs was stepped since the last check
+                             (check_period), gather the values from the bus; unless skipped as
+                             unchanged, store them in the set buffer and fmi2Set* them
         fmi2DoStep(t, rate * step); for each output kind: fmi2Get* into the bus
-    records[k + 1] = buses (one copy of the buffer that holds both buses)
+    rows[(k + 1) * size : (k + 2) * size] = bus (one copy of the buffer that holds both buses)
+
+Arguments: ctypes passes a ctypes object (c_void_p, an array, c_size_t) by building a new
+argument object for it in every call (its `paramfunc`), but passes an argument object it is
+given (what `byref()` and `c_void_p/c_size_t/c_double.from_param(value)` return) as it is. So
+every argument but t is built once per run: the component and the counts with from_param, the
+value references, buffers and bus slices with byref (which keeps its array alive), h with
+from_param again whenever it changes; t is one c_double set per step (rebuilding an argument for
+it per step costs the same: ≈ 1.4 k instructions against 0.4 k for the set plus ≈ 0.27 k per
+fmi2DoStep) and fmi2Boolean true a plain 1 (a Python int is passed as a C int). A Python float
+cannot be passed without argtypes ("Don't know how to convert parameter"), and argtypes would
+call a from_param per argument per call. The FMI functions stay CDLL functions, which release
+the GIL during the call (a Dask sweep may run threads).
+
+Measured (scripts/bench_loop --callgrind: instructions per base step inside the loop, 0.5 s of
+the `balanced` case; "stub": every FMI call replaced by a C function returning 0, i.e. the
+Python and ctypes side alone, ≈ 12.6 calls per step as the stub never changes a set value), and
+the wall time of 3 s at 1e-4 s against the loop before, alternating processes, best of 10, two
+sessions (20:30 UTC; the before-loop took 0.246–0.273 s with the FMUs, 0.13–0.16 s stubbed):
+
+    change (each alone, then cumulated)          instr./step stub   real     wall stub    real
+    before: ctypes objects, records[k+1] = buses         57 744    92 650    1.00        1.00
+    ready-made arguments alone                           47 018    81 844    0.81–0.83   0.89
+    row copy by memoryview slice alone                   56 567    91 482    0.86–0.94   0.98–0.99
+    both                                                 45 672    80 498    0.72–0.80   0.86–0.87
+    + one struct unpack/pack per gather, and checks
+      only after a writer's step (check_period)          44 398    79 148    0.68–0.78   0.80–0.83
+
+i.e. ≈ 1.4–1.8 µs saved per base step with the FMUs, of which the arguments ≈ 0.9 µs (≈ 11 k
+instructions: ≈ 0.9 k per call), the row copy ≈ 1.2 k instructions (a memoryview slice
+assignment against ctypes' item assignment of a whole array), the gathers and checks ≈ 1.3 k (3 Reals of
+the powertrain read with one unpack instead of three ctypes item reads, stored with one
+pack_into; the two hydraulics' checks of the controller's current left out 9 steps in 10).
+Left: ≈ 3.3 k instructions per ctypes call with four ready-made arguments (≈ 1.3 k for the
+call, ≈ 0.45 k per argument, whatever the argument: ctypes prepares the libffi call per call),
+i.e. ≈ 42 k of the 44 k per step; cffi's ABI mode is no cheaper (≈ 3.4 k for the same call).
 """
 
 from __future__ import annotations
 
+import ctypes
 import linecache
+import math
+import struct
+from ctypes import c_double, c_int64, c_size_t, c_void_p
 from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def pointer_arg(pointer):
+    """A c_void_p's value as a ready-made ctypes argument (docstring: "Arguments")."""
+    return c_void_p.from_param(pointer.value)
+
+
+def size_arg(n):
+    """A size_t count as a ready-made ctypes argument."""
+    return c_size_t.from_param(n)
 
 
 @dataclass
@@ -36,11 +88,13 @@ class InputGroup:
 
     kind: str             # "Real" | "Integer" | "Boolean"
     set: object           # the raw fmi2Set* function
-    vr: object            # ctypes array of value references
-    n: object             # c_size_t count
-    values: object        # what the call passes: a buffer, or a pointer into the bus (one Real/Integer input)
-    sources: list         # bus index of each input
-    view: object = None   # what the gathered values are stored into (the buffer as int64 bits for Reals); None: nothing to store
+    vr: object            # value references (argument: byref of a c_uint array)
+    n: object             # count (argument: size_arg)
+    values: object        # what the call passes: byref of the set buffer, or of the bus entry (one Real/Integer input)
+    sources: list         # bus index of each input (rbits for Reals, ibus otherwise)
+    offsets: list         # byte offset of each input in the buffer holding both buses
+    view: object = None   # the set buffer the gathered values are stored into (int64 bits for Reals); None: nothing to store
+    writers: list = field(default_factory=list)   # positions in the step order of the instances whose outputs it reads
 
 
 @dataclass
@@ -50,10 +104,37 @@ class Stepped:
     inst: object                                  # FmuInstance (fail() reports errors) or a Python stand-in
     rate: int                                     # stepped every `rate` base steps
     h: object                                     # c_double: its communication step (shortened for a last partial step)
-    c: object = None                              # fmi2Component (c_void_p); None for a Python stand-in
+    c: object = None                              # fmi2Component (argument: pointer_arg); None for a Python stand-in
     do_step: object = None
     inputs: list = field(default_factory=list)    # InputGroup
-    outputs: list = field(default_factory=list)   # (kind, fmi2Get*, vr, n, pointer into the bus)
+    outputs: list = field(default_factory=list)   # (kind, fmi2Get*, vr, n, byref of its slice of the bus)
+
+
+def check_period(position, rate, writers, rates):
+    """Every how many base steps the unchanged-set check of an input group must run, for the
+    instance at `position` in the step order, stepped every `rate` steps, whose inputs are the
+    outputs of the instances at `writers` (stepped every rates[w] steps); `rate` when it must run
+    at every step of its instance. A bus entry changes only in its writer's turn (its fmi2Get*),
+    so a check can only find a change when a writer was stepped since the previous check. When
+    every writer precedes the instance in the order and m = gcd(their rates) is a multiple of
+    `rate`, they are stepped only at steps k with k % m == 0 (k = 0 included), before the check of
+    step k, and the checks at the other steps would compare equal: they are left out. Otherwise
+    (a writer after it, itself, a rate not a multiple) every check runs."""
+    if not writers or any(w >= position for w in writers):
+        return rate
+    m = math.gcd(*(rates[w] for w in writers))
+    return m if m % rate == 0 else rate
+
+
+def _gather(offsets, code):
+    """struct functions reading the values at the byte `offsets` from the buses in one call (in
+    increasing offset order, each distinct offset once) and the order they come in."""
+    distinct = sorted(set(offsets))
+    fmt, pos = "=", 0
+    for off in distinct:
+        fmt += f"{off - pos}x{code}" if off > pos else code
+        pos = off + struct.calcsize("=" + code)
+    return struct.Struct(fmt).unpack_from, distinct
 
 
 def generate(stepped, skip_unchanged, period):
@@ -61,7 +142,8 @@ def generate(stepped, skip_unchanged, period):
     order. segments: [(k_end, [(c_double, new value), ...])]: run the steps up to k_end, then set
     those step sizes (the shorter last step of a multi-rate instance). It returns the fmi2Set*
     calls made per instance name."""
-    ns, bind, body, groups = {}, [], [], []
+    ns, bind, body, groups, rebind = {}, [], [], [], []
+    rates = [s.rate for s in stepped]
 
     def local(name, obj):
         ns[name] = obj
@@ -81,30 +163,46 @@ def generate(stepped, skip_unchanged, period):
                      f"{ind}{py}.get_outputs(t + {h}.value)"]
             continue
         c, fail, do = local(f"c{i}", s.c), local(f"fail{i}", s.inst.fail), local(f"do{i}", s.do_step)
+        ha = f"ha{i}"   # h as a ready-made argument, rebuilt when h changes
+        rebind.append(f"{ha} = double_arg({h}.value)")
         for j, g in enumerate(s.inputs):
             name = f"{i}_{j}"
             groups.append((name, s.inst.name))
             f, vr, n, val = (local(f"{p}{name}", o) for p, o in
                              (("set", g.set), ("vr", g.vr), ("n", g.n), ("val", g.values)))
-            bus = "rbits" if g.kind == "Real" else "ibus"
-            items = [f"{bus}[{src}]" for src in g.sources]
-            inner = ind
-            if skip_unchanged or g.view is not None:
-                body.append(f"{ind}v = " + (items[0] if len(items) == 1 else f"({', '.join(items)})"))
+            gind = ind
+            every = check_period(i, s.rate, g.writers, rates) if skip_unchanged else s.rate
+            if every != s.rate:
+                body.append(f"{ind}if not phase:" if every == period else f"{ind}if not phase % {every}:")
+                gind += "    "
+            inner = gind
+            one = len(g.sources) == 1
+            if one:   # one value: read it from the bus (rbits: the Real bus as int64 bits)
+                item = f"{'rbits' if g.kind == 'Real' else 'ibus'}[{g.sources[0]}]"
+                items = ["v"]
+                if skip_unchanged or g.view is not None:
+                    body.append(f"{gind}v = {item}")
+            else:     # several: one struct unpack of the buses
+                unpack, distinct = _gather(g.offsets, "q" if g.kind == "Real" else "i")
+                items = [f"v[{distinct.index(off)}]" for off in g.offsets]
+                body.append(f"{gind}v = {local(f'gather{name}', unpack)}(bus)")
             if skip_unchanged:
-                body += [f"{ind}if v != last{name}:", f"{ind}    last{name} = v"]
+                body += [f"{gind}if v != last{name}:", f"{gind}    last{name} = v"]
                 inner += "    "
             if g.view is not None:
-                view = local(f"view{name}", g.view)
-                one = len(items) == 1
-                for idx in range(len(items)):
-                    item = "v" if one else f"v[{idx}]"
-                    body.append(f"{inner}{view}[{idx}] = " + (f"1 if {item} else 0" if g.kind == "Boolean" else item))
+                if g.kind == "Boolean":
+                    items = [f"1 if {item} else 0" for item in items]
+                if one:
+                    body.append(f"{inner}{local(f'view{name}', g.view)}[0] = {items[0]}")
+                else:
+                    pack = struct.Struct("=" + ("q" if g.kind == "Real" else "i") * len(items)).pack_into
+                    body.append(f"{inner}{local(f'store{name}', pack)}({local(f'view{name}', g.view)}, 0, "
+                                + ", ".join(f"({x})" if " " in x else x for x in items) + ")")
             body += [f"{inner}calls{name} += 1",
                      f"{inner}st = {f}({c}, {vr}, {n}, {val})",
                      f"{inner}if st > 1:",
                      f"{inner}    {fail}('fmi2Set{g.kind} (inputs)', st, t)"]
-        body += [f"{ind}st = {do}({c}, tc, {h}, c_true)",
+        body += [f"{ind}st = {do}({c}, tc, {ha}, 1)",
                  f"{ind}if st > 1:",
                  f"{ind}    {fail}(f'fmi2DoStep({{t:.6g}}, {{{h}.value:g}})', st, t)"]
         for j, (kind, f, vr, n, p) in enumerate(s.outputs):
@@ -113,11 +211,13 @@ def generate(stepped, skip_unchanged, period):
             body += [f"{ind}st = {f}({c}, {vr}, {n}, {p})",
                      f"{ind}if st > 1:",
                      f"{ind}    {fail}('fmi2Get{kind} (outputs)', st, t + {h}.value)"]
-    common = ["start_time", "step", "tc", "c_true", "rbits", "ibus", "rnp", "inp", "records", "buses"]
+    common = ["start_time", "step", "tc", "double_arg", "rbits", "ibus", "bus", "rnp", "inp", "rows", "row_size"]
     lines = ["def run_steps(NS, segments):"]
     lines += [f"    {name} = NS[{name!r}]" for name in common] + bind
     lines += [f"    last{name} = None" for name, _ in groups] + [f"    calls{name} = 0" for name, _ in groups]
+    lines += [f"    {line}" for line in rebind]
     lines += ["    k0 = 0",
+              "    a = row_size   # rows[a:b]: row k + 1",
               "    for k1, changes in segments:",
               "        for k in range(k0, k1):",
               "            t = start_time + k * step",
@@ -125,20 +225,33 @@ def generate(stepped, skip_unchanged, period):
     if period > 1:
         lines.append(f"            phase = k % {period}")
     lines += body
-    lines += ["            records[k + 1] = buses",
+    lines += ["            b = a + row_size",
+              "            rows[a:b] = bus",
+              "            a = b",
               "        for hc, value in changes:",
-              "            hc.value = value",
-              "        k0 = k1",
+              "            hc.value = value"]
+    lines += [f"        {line}" for line in rebind]
+    lines += ["        k0 = k1",
               "    calls = {}"]
     lines += [f"    calls[{inst!r}] = calls.get({inst!r}, 0) + calls{name}" for name, inst in groups]
     lines.append("    return calls")
     return "\n".join(lines) + "\n", ns
 
 
+def common_names(start_time, step, buses, rbus, ibus, records):
+    """The names every generated loop reads (`common` in generate): `buses` is the one ctypes
+    buffer holding the Real bus `rbus` (c_double array at offset 0) and the Integer/Boolean bus
+    `ibus` (c_int array after it); `records` an array of copies of it, row k + 1 written after
+    step k (row 0 is the caller's)."""
+    return dict(start_time=start_time, step=step, tc=c_double(), double_arg=c_double.from_param,
+                rbits=(c_int64 * len(rbus)).from_buffer(rbus), ibus=ibus, bus=memoryview(buses).cast("B"),
+                rnp=np.ctypeslib.as_array(rbus), inp=np.ctypeslib.as_array(ibus),
+                rows=memoryview(records).cast("B"), row_size=ctypes.sizeof(buses))
+
+
 def compile_loop(stepped, skip_unchanged, period, common):
-    """The generated run_steps bound to its namespace (plus `common`: start_time, step, tc,
-    c_true, the buses and their views, `records`: a ctypes array of copies of `buses`, the one
-    buffer holding both), and its source."""
+    """The generated run_steps bound to its namespace (plus `common`: common_names()), and its
+    source."""
     source, ns = generate(stepped, skip_unchanged, period)
     ns.update(common)
     filename = f"<dct.steploop run_steps {id(ns):x}>"

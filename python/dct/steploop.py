@@ -40,7 +40,8 @@ Measured (scripts/bench_loop --callgrind: instructions per base step inside the 
 the `balanced` case; "stub": every FMI call replaced by a C function returning 0, i.e. the
 Python and ctypes side alone, ≈ 12.6 calls per step as the stub never changes a set value), and
 the wall time of 3 s at 1e-4 s against the loop before, alternating processes, best of 10, two
-sessions (20:30 UTC; the before-loop took 0.246–0.273 s with the FMUs, 0.13–0.16 s stubbed):
+sessions (20:30 UTC; the before-loop took 0.246–0.273 s with the FMUs, 0.13–0.16 s stubbed; wall
+ratios on this VM scatter by ±10 %, the counts do not: docs/PERFORMANCE.md §4c item 5):
 
     change (each alone, then cumulated)          instr./step stub   real     wall stub    real
     before: ctypes objects, records[k+1] = buses         57 744    92 650    1.00        1.00

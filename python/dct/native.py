@@ -41,7 +41,9 @@ def plan(runner: Runner, parameters, stop_time, step, start_time=0.0, rates=None
     Python stand-ins: the native master calls compiled FMUs only). rates, skip_unchanged: as
     Runner.run (the rates resolved by Runner.step_rates, so both masters make the same calls).
     The native master always reads and records every output (Runner.run's `outputs` subset, which
-    leaves out fmi2Get* calls, has no counterpart here)."""
+    leaves out fmi2Get* calls, has no counterpart here). The plan names the runner's extracted
+    FMUs: they exist while the runner is open, unless it was made with Runner(extract_dir=...)
+    (a plan run after the runner is closed, or by another process after this one exits)."""
     if runner.components or runner.external:
         raise ValueError("the native master runs the packaged FMUs only (no stand-ins, no external FMUs)")
     system = runner.system

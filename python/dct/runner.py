@@ -68,6 +68,7 @@ import pathlib
 import shutil
 import tempfile
 import time as _time
+import weakref
 from ctypes import POINTER, byref, c_double, c_int, c_int64, c_size_t, c_uint, c_void_p
 
 import numpy as np
@@ -100,15 +101,22 @@ class SimulationError(RuntimeError):
 
 
 class Model:
-    """One FMU file, extracted once; every instance of it shares the extraction."""
+    """One FMU file, extracted once; every instance of it shares the extraction.
 
-    def __init__(self, path):
+    The extraction is a temporary folder removed by cleanup(), else when the Model is garbage
+    collected or at interpreter exit (weakref.finalize), so that a Runner nobody closed does not
+    leave its FMUs in /tmp. extract_dir: extract under this folder instead and leave it there
+    (the caller owns it: for a native-master plan file that outlives this process)."""
+
+    def __init__(self, path, extract_dir=None):
         self.path = pathlib.Path(path)
         if not self.path.is_file():
             raise FileNotFoundError(f"{self.path} does not exist (build it: cargo run --release --bin package)")
         self.md = read_model_description(str(self.path))
         self.identifier = self.md.coSimulation.modelIdentifier
-        self._tmp = tempfile.mkdtemp(prefix=f"dct_{self.identifier}_")
+        self._tmp = tempfile.mkdtemp(prefix=f"dct_{self.identifier}_", dir=extract_dir)
+        self._remove = (weakref.finalize(self, shutil.rmtree, self._tmp, ignore_errors=True) if extract_dir is None
+                        else lambda: None)
         self.unzipdir = extract(str(self.path), unzipdir=self._tmp)
         self.variables = {v.name: v for v in self.md.modelVariables}
 
@@ -119,7 +127,7 @@ class Model:
             raise KeyError(f"{instance} ({self.identifier}) has no variable '{name}'") from None
 
     def cleanup(self):
-        shutil.rmtree(self._tmp, ignore_errors=True)
+        self._remove()
 
 
 def _raw(dll, name, argtypes):
@@ -237,6 +245,10 @@ class FmuInstance:
             self.slave.freeInstance()
         except Exception:  # noqa: BLE001
             pass
+        # The process-wide logger's routing table (fmilog) holds this instance's sink, a closure
+        # over self: without this every instance ever run (its buffers, its FMU2Slave) would stay
+        # in memory for the life of the process.
+        self._callbacks.release()
 
     # ---- the fast path ------------------------------------------------------------------------
     def bind(self, rbus, ibus, r_off, i_off, inputs):
@@ -457,10 +469,12 @@ class Runner:
     same connected variables (docs/CONTROLLER_CONTRACT.md); `controller=path` is short for
     fmus={"controller": path}. Parameters the replacement lacks are skipped with a warning (and
     listed in Result.info["skipped_parameters"]); enumeration item names given for a plain Integer
-    of the replacement are translated with the enumeration of our own modelDescription/<Model>.xml."""
+    of the replacement are translated with the enumeration of our own modelDescription/<Model>.xml.
+    extract_dir: where the FMUs are extracted and left (Model); default temporary folders that
+    close() removes (or garbage collection, or interpreter exit, for a Runner never closed)."""
 
     def __init__(self, system: SystemDef | str = "hydraulic", fmu_dir=None, components=None, logging_on=False,
-                 fmus=None, controller=None):
+                 fmus=None, controller=None, extract_dir=None):
         self.system = SYSTEMS[system] if isinstance(system, str) else system
         self.components = components or {}
         self.logging_on = logging_on
@@ -481,7 +495,8 @@ class Runner:
                 if inst in self.external and not pathlib.Path(self.external[inst]).is_file():
                     raise FileNotFoundError(f"{inst}: the external FMU {self.external[inst]} does not exist")
                 if key not in self.models:
-                    self.models[key] = Model(self.external[inst] if inst in self.external else fmu_path(model, fmu_dir))
+                    self.models[key] = Model(self.external[inst] if inst in self.external else fmu_path(model, fmu_dir),
+                                             extract_dir)
         except Exception:
             self.close()
             raise

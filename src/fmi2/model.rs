@@ -108,6 +108,9 @@ pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
         Ok(())
     }
 
+    /// Advance by `step` from `time`. On `Err` the FMI layer puts the model and the values back
+    /// as they were before the call (its per-step rollback copy, instance.rs), so a model need
+    /// not undo a failed step itself.
     fn do_step(
         &mut self,
         values: &mut Values,

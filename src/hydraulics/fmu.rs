@@ -199,7 +199,8 @@ impl Model for ClutchHydraulicsFmu {
         let rtol = if parameter > 0.0 { parameter } else { settings.tolerance };
         let rtol = if rtol.is_finite() && rtol > 0.0 { rtol.clamp(1e-12, 0.1) } else { DESCRIPTION.default_experiment.tolerance };
         let inputs = circuit.clamp_inputs(read_inputs(values));
-        let backup = sim.clone(); // cheap: the solver matrices are not copied (stiff::Kept)
+        // On failure the FMI layer restores this model and the values from its rollback copy
+        // (Model::do_step), so the step is not undone here.
         let result = sim.advance(circuit, &inputs, time, time + step, rtol, &mut |t, event| {
             // formatted only when it is logged: no allocation in a step with logging off
             if log.enabled(LogCategory::Events) {
@@ -207,7 +208,6 @@ impl Model for ClutchHydraulicsFmu {
             }
         });
         if let Err(message) = result {
-            sim.clone_from(&backup); // keeps the matrices' storage: the next step does not allocate
             return Err(ModelError::Discard(format!("step [{time}, {}] s: {message}", time + step)));
         }
         self.last_inputs = inputs;

@@ -125,10 +125,16 @@ struct Matrices<const N: usize> {
     lu: Factor<N>,
 }
 
+impl<const N: usize> Matrices<N> {
+    fn boxed() -> Box<Self> {
+        Box::new(Matrices { jac: SMatrix::zeros(), lu: Factor::default() })
+    }
+}
+
 impl<const N: usize> Kept<N> {
     /// Nothing kept, with the matrices' storage allocated (so that integrating does not allocate).
     pub fn new() -> Self {
-        Kept { origin: None, built: false, storage: Some(Box::new(Matrices { jac: SMatrix::zeros(), lu: Factor::default() })) }
+        Kept { origin: None, built: false, storage: Some(Matrices::boxed()) }
     }
 
     /// Forget the matrices (the system changed).
@@ -380,7 +386,7 @@ where
 {
     let structure = system.structure();
     let Kept { origin, built, storage } = kept;
-    let Matrices { jac, lu } = &mut **storage.get_or_insert_with(|| Box::new(Matrices { jac: SMatrix::zeros(), lu: Factor::default() }));
+    let Matrices { jac, lu } = &mut **storage.get_or_insert_with(Matrices::boxed);
     // What the previous call handed over; a copy rebuilds it from its origin (bit-identically).
     let carried = match origin.take() {
         Some(o) if !*built => {

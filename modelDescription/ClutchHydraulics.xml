@@ -53,7 +53,7 @@
     <SimpleType name="InitialState" description="How the circuit starts (MODEL.md §2, issue: steady start)">
       <Enumeration>
         <Item name="steady" value="1" description="Steady state of the inputs at initialization: no start-up transient"/>
-        <Item name="empty" value="2" description="From rest and empty: spool at x = 0, piston at 0, every pressure 0 (gauge)"/>
+        <Item name="empty" value="2" description="At rest with no oil pressure: every pressure 0 (gauge), piston on its stop, spool on its exhaust stop x = -spool_travel"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -260,7 +260,7 @@
     <ScalarVariable name="plate_pack_damping" valueReference="234" causality="parameter" variability="fixed" initial="exact" description="Plate-pack damping c_pack once in contact (estimate, MODEL.md §2.4)">
       <Real unit="N.s/m" min="0" max="1e7" start="2e3"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_state" valueReference="235" causality="parameter" variability="fixed" initial="exact" description="steady: start at the steady state of the inputs given at initialization (locked clutch pressurised, open one exhausted, no start-up transient); empty: spool at x = 0 at rest, piston at 0, every pressure 0">
+    <ScalarVariable name="initial_state" valueReference="235" causality="parameter" variability="fixed" initial="exact" description="steady: start at the steady state of the inputs given at initialization (locked clutch pressurised, open one exhausted, no start-up transient); empty: at rest with no oil pressure: every pressure 0 (gauge), piston on its stop, spool on its exhaust stop x = -spool_travel (the spring preload holds it there: spool_spring_preload/spool_spring_stiffness exceeds spool_travel, so x = 0 is not a rest position)">
       <Enumeration declaredType="InitialState" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="solver_tolerance" valueReference="236" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the internal stiff integrator; 0 = the tolerance of fmi2SetupExperiment, else the DefaultExperiment tolerance">

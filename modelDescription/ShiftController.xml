@@ -9,7 +9,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="ShiftController"
-  guid="{5a528326-8b6b-e427-75a9-f4193b295c05}"
+  guid="{6d789077-0a29-f2b9-cb15-d30d987af9e3}"
   description="3-4 clutch-to-clutch upshift controller of Walker, Zhang, Tamba (2011) Fig. 8: preparation, torque phase, inertia phase with engine speed control (optionally torque balancing), lock-up; hydraulic (solenoid currents) or ideal (clamp forces) actuation"
   author="dct-fmu"
   version="0.1.0"
@@ -43,6 +43,7 @@
     <Unit name="N/A"><BaseUnit kg="1" m="1" s="-2" A="-1"/></Unit>
     <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="N.m/s"><BaseUnit kg="1" m="2" s="-3"/></Unit>
     <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
     <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
     <Unit name="N.m/Pa"><BaseUnit m="3"/></Unit>
@@ -200,7 +201,7 @@
     <ScalarVariable name="warning_count" valueReference="124" causality="output" variability="discrete" initial="calculated" description="Warnings logged since the start (bad inputs, refused requests, timeouts)">
       <Integer/>
     </ScalarVariable>
-    <!-- Parameters (index 38-88) -->
+    <!-- Parameters (index 38-91) -->
     <ScalarVariable name="shift_start_time" valueReference="200" causality="parameter" variability="fixed" initial="exact" description="Time of the time-triggered 3-4 upshift command; a negative value disables it">
       <Real unit="s" min="-10000000000.0" max="10000000000.0" start="2.0"/>
     </ScalarVariable>
@@ -223,13 +224,13 @@
       <Real unit="s" min="0" max="10" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="fast_fill_time" valueReference="207" causality="parameter" variability="fixed" initial="exact" description="Fast-fill pulse of the on-coming clutch at the start of the preparation (estimate)">
-      <Real unit="s" min="0" max="10" start="0.045"/>
+      <Real unit="s" min="0" max="10" start="0.038"/>
     </ScalarVariable>
     <ScalarVariable name="fast_fill_current" valueReference="208" causality="parameter" variability="fixed" initial="exact" description="Solenoid current of the fast-fill pulse (estimate)">
       <Real unit="A" min="0" max="100" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="kiss_point_margin" valueReference="209" causality="parameter" variability="fixed" initial="exact" description="The on-coming clutch is held this far above the kiss-point pressure after the fast fill (estimate)">
-      <Real unit="Pa" displayUnit="bar" min="-1000000.0" max="10000000.0" start="10000.0"/>
+      <Real unit="Pa" displayUnit="bar" min="-1000000.0" max="10000000.0" start="40000.0"/>
     </ScalarVariable>
     <ScalarVariable name="offgoing_pressure_margin" valueReference="210" causality="parameter" variability="fixed" initial="exact" description="In preparation the engaged clutch drops to the pressure whose static capacity equals its estimated torque, plus this margin (estimate)">
       <Real unit="Pa" displayUnit="bar" min="0" max="10000000.0" start="200000.0"/>
@@ -256,22 +257,22 @@
       <Real unit="s" min="0.001" max="100" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="speed_controller_gain" valueReference="218" causality="parameter" variability="fixed" initial="exact" description="Proportional gain of the engine speed controller (engine torque per rad/s of speed error)">
-      <Real unit="N.m.s/rad" min="0" max="100000.0" start="20"/>
+      <Real unit="N.m.s/rad" min="0" max="100000.0" start="10"/>
     </ScalarVariable>
     <ScalarVariable name="speed_controller_integral_gain" valueReference="219" causality="parameter" variability="fixed" initial="exact" description="Integral gain of the engine speed controller (engine torque per rad of integrated speed error)">
       <Real unit="N.m/rad" min="0" max="10000000.0" start="200"/>
     </ScalarVariable>
     <ScalarVariable name="sync_speed_filter_time" valueReference="220" causality="parameter" variability="fixed" initial="exact" description="Time constant of the first-order filter on the synchronous speed gamma_on omega_T used in the speed reference (0 = none)">
-      <Real unit="s" min="0" max="10" start="0.01"/>
+      <Real unit="s" min="0" max="10" start="0.05"/>
     </ScalarVariable>
     <ScalarVariable name="acceleration_window" valueReference="249" causality="parameter" variability="fixed" initial="exact" description="Window of the least-squares estimate of the transmission acceleration (feed-forward of the drum acceleration gamma_on alpha_T in the engine torque demand); it averages out the 38 Hz ripple">
-      <Real unit="s" min="0" max="10" start="0.05"/>
+      <Real unit="s" min="0" max="10" start="0.15"/>
     </ScalarVariable>
     <ScalarVariable name="oncoming_damping_gain" valueReference="250" causality="parameter" variability="fixed" initial="exact" description="Inertia phase: the on-coming torque is lowered by this gain times gamma_on (omega_T - its least-squares line over acceleration_window), which damps the 38 Hz transmission-vehicle mode excited by the handover (ideal actuation only, ignored with hydraulic: through the valve lag it destabilises the mode); 0 = MODEL.md's constant target torque (an extension, not in W2011; 2 is a good value for ideal actuation)">
       <Real unit="N.m.s/rad" min="0" max="10000.0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="balancing_slip_threshold" valueReference="221" causality="parameter" variability="fixed" initial="exact" description="speed_torque: torque balancing starts when the on-coming slip falls below this">
-      <Real unit="rad/s" displayUnit="rpm" min="0" max="10000.0" start="15"/>
+      <Real unit="rad/s" displayUnit="rpm" min="0" max="10000.0" start="20"/>
     </ScalarVariable>
     <ScalarVariable name="balancing_min_slip_rate" valueReference="222" causality="parameter" variability="fixed" initial="exact" description="speed_torque: inside the balancing window the slip reference decays in proportion to the slip, but never slower than this rate, so that the clutch does lock">
       <Real unit="rad/s2" min="0.001" max="1000000.0" start="20"/>
@@ -282,11 +283,8 @@
     <ScalarVariable name="lockup_time" valueReference="224" causality="parameter" variability="fixed" initial="exact" description="Duration of the lock-up phase (phase 4) before the controller returns to steady (phase 0) in the new gear">
       <Real unit="s" min="0" max="10" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="throttle_return_time" valueReference="225" causality="parameter" variability="fixed" initial="exact" description="strategy=speed: at lock-up the throttle returns to the pedal in this ramp time (0 = at once: the engine torque steps back as the clutch locks)">
-      <Real unit="s" min="0" max="10" start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="balanced_throttle_return_time" valueReference="248" causality="parameter" variability="fixed" initial="exact" description="strategy=speed_torque: at lock-up the throttle ramps from its balanced value to the pedal in this time (default: one period of the 6.9 Hz 4th-gear mode of W2011 Table 1, which leaves no residual vibration from the ramp; estimate)">
-      <Real unit="s" min="0" max="10" start="0.145"/>
+    <ScalarVariable name="torque_restoration_rate" valueReference="256" causality="parameter" variability="fixed" initial="exact" description="After lock-up the engine torque returns from its value at lock-up to the driver's demand (the pedal's map torque) at no more than this rate, as a throttle-driven engine does (air-path lag) and a drivability calibration would; 0 = at once, an ideal torque actuator (estimate)">
+      <Real unit="N.m/s" min="0" max="1000000000.0" start="2500"/>
     </ScalarVariable>
     <ScalarVariable name="engine_inertia" valueReference="226" causality="parameter" variability="fixed" initial="exact" description="Engine inertia I_E for the feed-forward and the extra torque (W2011 Table 1)">
       <Real unit="kg.m2" min="0.0001" max="100" start="0.6"/>
@@ -354,7 +352,19 @@
     <ScalarVariable name="ideal_lock_capacity" valueReference="245" causality="parameter" variability="fixed" initial="exact" description="Ideal actuation: static capacity a locked clutch gets (W2011 §3.1: 1000 N.m)">
       <Real unit="N.m" min="0" max="100000.0" start="1000"/>
     </ScalarVariable>
-    <!-- Calculated parameters (index 89-93) -->
+    <ScalarVariable name="handover_torque_ratio" valueReference="251" causality="parameter" variability="fixed" initial="exact" description="Torque phase: the on-coming clutch ramps to this ratio times torque_estimate_gain times T_avg,off (the off-going clutch's torque at the command; above 1 a small overlap that keeps the torque hole down), capped at the target; the rest of the way to the target comes in the inertia phase over target_ramp_time (estimate)">
+      <Real unit="1" min="0" max="10" start="1.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="target_ramp_time" valueReference="252" causality="parameter" variability="fixed" initial="exact" description="Inertia phase: the on-coming torque rises from its handover value to the target along a smooth ramp of this duration (about two periods of the 38 Hz transmission-vehicle mode, which the rise would otherwise excite; estimate)">
+      <Real unit="s" min="0" max="10" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="offgoing_release_torque" valueReference="253" causality="parameter" variability="fixed" initial="exact" description="Torque phase: the off-going clutch is released (and the inertia phase begins) when its torque estimate falls to this value or passes its minimum, i.e. when the on-coming clutch carries the input torque (estimate)">
+      <Real unit="N.m" min="0" max="10000.0" start="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="handover_tracking_time" valueReference="254" causality="parameter" variability="fixed" initial="exact" description="Torque phase: the on-coming torque rises no faster than the off-going clutch's remaining torque divided by this time, so that the off-going torque decays smoothly to zero (0 = the plain ramp; estimate)">
+      <Real unit="s" min="0" max="10" start="0.01"/>
+    </ScalarVariable>
+    <!-- Calculated parameters (index 92-96) -->
     <ScalarVariable name="clutch_effective_radius" valueReference="300" causality="calculatedParameter" variability="fixed" initial="calculated" description="R_eff = (2/3)(r_o^3 - r_i^3)/(r_o^2 - r_i^2)">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
@@ -426,11 +436,11 @@
       <Unknown index="35"/>
       <Unknown index="36"/>
       <Unknown index="37"/>
-      <Unknown index="89"/>
-      <Unknown index="90"/>
-      <Unknown index="91"/>
       <Unknown index="92"/>
       <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

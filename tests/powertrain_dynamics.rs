@@ -144,6 +144,36 @@ fn energy_balance_over_the_handover() {
     }
 }
 
+/// MODEL.md §1.4: the friction energy of a clutch never decreases, and a locked clutch adds
+/// exactly 0 (the round-off of its slip is not integrated): clutch 1 stays locked for 0.1 s, then
+/// hands over to clutch 2, which locks; sampled at every host step.
+#[test]
+fn friction_energy_never_decreases_and_a_locked_clutch_adds_nothing() {
+    let mut pt = powertrain();
+    let mut last = [0.0f64; 2];
+    let mut locked_since = [None::<f64>; 2];
+    let mut energy_at_lock = [0.0f64; 2];
+    let mut steps = 0;
+    run(&mut pt, 1e-4, 1e-8, 1.0, handover_inputs, |t, _, o, _| {
+        for k in 0..2 {
+            assert!(o.friction_energy[k] >= last[k], "t = {t}: clutch {} friction energy fell {} -> {}", k + 1, last[k], o.friction_energy[k]);
+            last[k] = o.friction_energy[k];
+            match (o.locked[k], locked_since[k]) {
+                (true, None) => {
+                    locked_since[k] = Some(t);
+                    energy_at_lock[k] = o.friction_energy[k];
+                }
+                (true, Some(_)) => assert_eq!(o.friction_energy[k], energy_at_lock[k], "t = {t}: clutch {} is locked", k + 1),
+                (false, _) => locked_since[k] = None,
+            }
+        }
+        steps += 1;
+    });
+    assert_eq!(energy_at_lock[0], 0.0, "clutch 1 locked from the start: exactly 0 until it slips");
+    assert!(last[0] > 0.0 && last[1] > 1000.0, "{last:?}");
+    assert!(locked_since[1].is_some() && steps == 10_001);
+}
+
 /// W2011 Eqs. 11–13 with the derivatives taken by central differences of the simulated speeds
 /// (independent of the model's own right-hand side) must reproduce |T_C| in every mode.
 #[test]

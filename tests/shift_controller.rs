@@ -234,41 +234,56 @@ fn ideal_shift_with_the_real_powertrain() {
     assert!(phases[3].starts_with("phase 4 (lock-up)") && phases[4].starts_with("phase 0 (steady)"), "{phases:?}");
     assert!(speed.log.warnings().is_empty(), "{:?}", speed.log.warnings());
 
-    // MODEL.md's constant on-coming torque leaves the 38 Hz transmission-vehicle ripple of the
-    // handover undamped; the lock instant then falls on an arbitrary ripple phase, and the slow
-    // balanced approach locks at a ripple extreme: balancing does not pay (figures printed).
-    let balanced_undamped = closed_loop(1e-4, 3.0, |v| v.set_integer(var::STRATEGY, enums::strategy::SPEED_TORQUE));
-    report("ideal speed_torque, estimate (no damping)", &balanced_undamped);
-    check_completed("speed_torque undamped", &balanced_undamped);
+    // The speed strategy ends the inertia phase with the engine near its drag torque and restores
+    // the driver's torque after lock-up at torque_restoration_rate: the restoration rings the
+    // 6.9 Hz 4th-gear mode. Torque balancing restores it before lock-up, while the slipping clutch
+    // still isolates the driveline, and the lock-up is nearly torque-continuous (W2011 Fig. 12).
+    // (Single runs: the distributions over the lock instant are `python -m dct study findings`.)
+    let balanced = closed_loop(1e-4, 3.0, |v| v.set_integer(var::STRATEGY, enums::strategy::SPEED_TORQUE));
+    report("ideal speed_torque, estimate", &balanced);
+    check_completed("speed_torque", &balanced);
+    assert!(balanced.balancing_samples > 200, "balancing must act before lock-up ({} host steps)", balanced.balancing_samples);
+    assert!(balanced.plant_lock > speed.plant_lock, "balancing lengthens the inertia phase");
+    assert!(
+        balanced.pp_after_lock < 0.5 * speed.pp_after_lock,
+        "speed_torque p-p {} must be below half the speed p-p {}",
+        balanced.pp_after_lock,
+        speed.pp_after_lock
+    );
 
-    // With the on-coming active damping the ripple is gone and torque balancing visibly acts
-    // (engine torque driven up to the clutch torque before lock-up) and cuts the post-lock-up
-    // oscillation.
+    // The on-coming active damping (ideal actuation only) takes the remaining 38 Hz ripple out of
+    // the inertia phase; balancing still cuts the post-lock-up oscillation.
     let damped = |v: &mut Values| v.set_real(var::ONCOMING_DAMPING_GAIN, 2.0);
     let speed_d = closed_loop(1e-4, 3.0, damped);
     report("ideal speed, estimate, damping 2", &speed_d);
     check_completed("speed damped", &speed_d);
-    let balanced = closed_loop(1e-4, 3.0, |v| {
+    let balanced_d = closed_loop(1e-4, 3.0, |v| {
         damped(v);
         v.set_integer(var::STRATEGY, enums::strategy::SPEED_TORQUE);
     });
-    report("ideal speed_torque, estimate, damping 2", &balanced);
-    check_completed("speed_torque damped", &balanced);
-    assert!(balanced.balancing_samples > 200, "balancing must act before lock-up ({} host steps)", balanced.balancing_samples);
-    assert!(balanced.plant_lock > speed_d.plant_lock, "balancing lengthens the inertia phase");
+    report("ideal speed_torque, estimate, damping 2", &balanced_d);
+    check_completed("speed_torque damped", &balanced_d);
+    assert!(balanced_d.plant_lock > speed_d.plant_lock, "balancing lengthens the inertia phase");
     assert!(
-        balanced.pp_after_lock < 0.95 * speed_d.pp_after_lock,
-        "speed_torque p-p {} must be below speed p-p {}",
-        balanced.pp_after_lock,
+        balanced_d.pp_after_lock < 0.5 * speed_d.pp_after_lock,
+        "speed_torque p-p {} must be below half the speed p-p {}",
+        balanced_d.pp_after_lock,
         speed_d.pp_after_lock
     );
 
-    let fixed = closed_loop(1e-4, 3.0, |v| v.set_integer(var::TARGET_TORQUE_MODE, enums::target_torque_mode::FIXED));
+    // W2011 Fig. 10: the 300 N.m fixed target, no preparation, the torque stepped back at lock-up.
+    let fig10 = |v: &mut Values| {
+        v.set_integer(var::TARGET_TORQUE_MODE, enums::target_torque_mode::FIXED);
+        v.set_real(var::PREPARATION_TIME, 0.0);
+        v.set_real(var::TORQUE_RESTORATION_RATE, 0.0);
+    };
+    let fixed = closed_loop(1e-4, 3.0, fig10);
     report("ideal speed, fixed 300 N.m (W2011 Fig. 10)", &fixed);
     check_completed("fixed", &fixed);
+    assert!((fixed.torque_phase - fixed.command).abs() < 1e-9, "no preparation with ideal actuators");
     let fixed_d = closed_loop(1e-4, 3.0, |v| {
         damped(v);
-        v.set_integer(var::TARGET_TORQUE_MODE, enums::target_torque_mode::FIXED);
+        fig10(v);
     });
     report("ideal speed, fixed 300 N.m, damping 2", &fixed_d);
     check_completed("fixed damped", &fixed_d);

@@ -12,7 +12,12 @@ Definitions (t_cmd = shift command, t_lock = first lock of clutch 2 after it):
 * friction energy per clutch: clutchK_friction_energy at the end minus at t_cmd (J);
 * off-going slip before the torque phase: clutch 1 unlocked at any sample in [t_cmd, start of
   phase 2) (with the largest |slip| there);
-* chatter: lock-flag changes after t_lock (clutch 2 unlocking/relocking, clutch 1 relocking).
+* chatter: lock-flag changes after t_lock (clutch 2 unlocking/relocking, clutch 1 relocking);
+* inertia-phase ripple: peak-to-peak of the part above 20 Hz (zero-phase 2nd-order Butterworth
+  high-pass, run forward and backward) of the engine torque (engine-torque chatter) and of the
+  on-coming slip (the 38 Hz transmission-vehicle mode), over the inertia phase (shift_phase = 3)
+  less its first and last 50 ms (one period at 20 Hz: the filter's settling and the phase-change
+  steps are not an oscillation).
 """
 
 from __future__ import annotations
@@ -22,6 +27,52 @@ import math
 import numpy as np
 
 WINDOW = 0.3
+RIPPLE_CUTOFF = 20.0  # Hz
+RIPPLE_MARGIN = 0.05  # s, left out at both ends of the inertia phase
+
+
+def _biquad(x, b, a):
+    """Direct form II transposed second-order section, initial state for a start at rest at x[0]'s level."""
+    y = np.empty_like(x)
+    z1 = z2 = 0.0
+    for i, xi in enumerate(x):
+        yi = b[0] * xi + z1
+        z1 = b[1] * xi - a[1] * yi + z2
+        z2 = b[2] * xi - a[2] * yi
+        y[i] = yi
+    return y
+
+
+def highpass(x, h, cutoff=RIPPLE_CUTOFF):
+    """Zero-phase high-pass of samples `x` (spacing `h`): a 2nd-order Butterworth section (bilinear
+    transform, pre-warped) run forward and backward; the first sample is subtracted first so that a
+    constant level passes as 0."""
+    x = np.asarray(x, float)
+    if x.size < 3:
+        return np.zeros_like(x)
+    k = math.tan(math.pi * cutoff * h)
+    q = 1.0 / math.sqrt(2.0)
+    norm = 1.0 / (1.0 + k / q + k * k)
+    b = (norm, -2.0 * norm, norm)
+    a = (1.0, 2.0 * (k * k - 1.0) * norm, (1.0 - k / q + k * k) * norm)
+    y = _biquad(x - x[0], b, a)
+    y = _biquad((y - y[-1])[::-1], b, a)[::-1]
+    return y
+
+
+def ripple_pp(x, h, mask, margin=RIPPLE_MARGIN):
+    """Peak-to-peak of the part of x above RIPPLE_CUTOFF over the first contiguous run of `mask`,
+    `margin` left out at both ends; nan when nothing is left."""
+    idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        return math.nan
+    start = idx[0]
+    stop = start + int(np.argmax(np.diff(np.r_[idx, idx[-1] + 2]) > 1)) + 1  # end of the first run
+    n = int(round(margin / h))
+    if stop - start <= 2 * n + 2:
+        return math.nan
+    y = highpass(x[start:stop], h)[n:stop - start - n]
+    return float(np.ptp(y))
 
 
 def _first(mask):
@@ -87,6 +138,9 @@ def shift_metrics(res) -> dict:
         m["lock_chatter"] = int(np.count_nonzero(np.diff(after2))) + int(np.count_nonzero(np.diff(after1) > 0))
     else:
         m["lock_chatter"] = -1
+    inertia = phase == 3
+    m["engine_torque_ripple_inertia"] = ripple_pp(res["powertrain.engine_torque"], h, inertia)
+    m["slip_ripple_inertia"] = ripple_pp(res["powertrain.clutch2_slip_speed"], h, inertia)
     # end state
     m["end_clutch2_locked"] = bool(c2[-1])
     m["end_clutch1_locked"] = bool(c1[-1])
@@ -114,6 +168,8 @@ TABLE = [
     ("clutch2_friction_energy", "E_fric C2 [J]", lambda x: f"{x:.0f}"),
     ("offgoing_slip_before_torque_phase", "C1 slip before torque ph.", lambda x: "yes" if x else "no"),
     ("lock_chatter", "lock chatter", lambda x: f"{x}"),
+    ("engine_torque_ripple_inertia", "T_E ripple > 20 Hz, inertia ph. [N·m p-p]", lambda x: f"{x:.1f}"),
+    ("slip_ripple_inertia", "slip ripple > 20 Hz, inertia ph. [rad/s p-p]", lambda x: f"{x:.2f}"),
     ("wall_time", "wall [s]", lambda x: f"{x:.2f}"),
     ("real_time_factor", "× real time", lambda x: f"{x:.1f}"),
 ]

@@ -1,10 +1,16 @@
 """Plots in the style of W2011 Figs. 10-13: speeds (engine, drum, clutch-2 hub gamma2*omega_T,
-clutch-1 hub gamma1*omega_T) in rpm, vehicle acceleration, clutch pressures (or clamp forces with
-ideal actuation), clutch torques, shift phase."""
+clutch-1 hub gamma1*omega_T) in rpm, vehicle acceleration (and wheel acceleration on the right
+axis, with the post-lock-up window of the p-p metric shaded), clutch pressures (or static
+capacities with ideal actuation), clutch and engine torques, shift phase. Legends sit outside the
+axes, the title is wrapped to the figure width."""
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
+
+from .metrics import WINDOW
 
 RPM = 30.0 / np.pi
 
@@ -19,7 +25,8 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
     p = res.info.get("parameters", {})
     g1 = p.get("powertrain.clutch1_gear_ratio", 4.443)
     g2 = p.get("powertrain.clutch2_gear_ratio", 3.3912)
-    fig, axes = plt.subplots(5, 1, figsize=(10, 13), sharex=True,
+    r_w = p.get("powertrain.wheel_radius", 0.32)
+    fig, axes = plt.subplots(5, 1, figsize=(11, 13), sharex=True,
                              gridspec_kw=dict(height_ratios=[3, 2, 2, 2, 1]))
     for ax in axes:
         ax.grid(True, alpha=0.3)
@@ -34,11 +41,19 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
     ax.plot(t, g2 * res["powertrain.transmission_speed"] * RPM, label="clutch 2 hub $\\gamma_2\\omega_T$")
     ax.plot(t, g1 * res["powertrain.transmission_speed"] * RPM, ":", label="clutch 1 hub $\\gamma_1\\omega_T$")
     ax.set_ylabel("speed [rpm]")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[1]
-    ax.plot(t, res["powertrain.vehicle_acceleration"], color="C4")
+    ax.plot(t, res["powertrain.vehicle_acceleration"], color="C4", label="vehicle")
     ax.set_ylabel("vehicle accel. [m/s²]")
+    wheel = ax.secondary_yaxis("right", functions=(lambda a: a / r_w, lambda w: w * r_w))
+    wheel.set_ylabel("wheel accel. [rad/s²]")
+    if metrics and np.isfinite(metrics.get("t_lockup", np.nan)):
+        t_lock = metrics["t_lockup"]
+        ax.axvspan(t_lock, t_lock + WINDOW, color="C4", alpha=0.08)
+        ax.text(t_lock + 0.005, 0.9, f"post-lock-up p-p {metrics['post_lockup_pp_wheel']:.1f} rad/s² "
+                f"({metrics['post_lockup_pp_vehicle']:.2f} m/s²) in {1e3 * WINDOW:.0f} ms",
+                transform=ax.get_xaxis_transform(), fontsize=8, color="C4")
 
     ax = axes[2]
     if "clutch1_hydraulics.clutch_pressure" in res:
@@ -50,7 +65,7 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
             ax.plot(t, res[f"powertrain.clutch{k}_capacity"] if f"powertrain.clutch{k}_capacity" in res
                     else res[f"controller.clutch{k}_force_command"], label=f"clutch {k}")
         ax.set_ylabel("static capacity [N·m]" if "powertrain.clutch1_capacity" in res else "force cmd [N]")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[3]
     ax.plot(t, res["powertrain.clutch1_torque"], label="clutch 1 $T_{C1}$")
@@ -59,7 +74,7 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
     if "controller.target_clutch_torque" in res:
         ax.plot(t, res["controller.target_clutch_torque"], "--", color="C3", lw=0.8, label="target")
     ax.set_ylabel("torque [N·m]")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[4]
     if "controller.shift_phase" in res:
@@ -71,10 +86,15 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
     ax.set_xlim(max(lo, t[0]), min(hi, t[-1]))
     if title is None:
         title = f"{res.info.get('case', '')}: {res.info.get('system', '')}, step {res.info.get('step', 0):g} s"
+    title = textwrap.fill(title, 100)
     if metrics:
         title += (f"\nshift {1e3 * metrics['shift_duration']:.0f} ms, torque hole {metrics['torque_hole_pct']:.0f} %, "
                   f"post-lock-up p-p {metrics['post_lockup_pp_wheel']:.1f} rad/s²")
-    axes[0].set_title(title, fontsize=10)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def _legend(ax):
+    ax.legend(loc="upper left", bbox_to_anchor=(1.07, 1.0), fontsize=8, borderaxespad=0.0)

@@ -3,14 +3,18 @@ running Dask cluster):
 
 gain        W2011 Fig. 13 as a curve: the `balanced` case with the inertia-phase target torque
             gain controller.torque_estimate_gain from 0.90 to 1.10 (the paper shows 1.0 and 1.1).
+findings    W2011 Figs. 10-13 as distributions: every case over a Monte Carlo of the lock instant and
+            the hydraulic tolerances, medians and quartiles, box plots, the findings checked
+            (findings.py).
 hydraulics  W2011 Fig. 7 through the whole system: each ClutchHydraulics parameter of
             HYDRAULIC_PARAMETERS -10 % and +10 % on both clutch circuits at once (one at a time,
             the others nominal), in the `hydraulic` case. Only the plant changes: the controller
             keeps its own copy of the hydraulic parameters (its current map), so each point is a
             hardware tolerance the calibration does not know about.
 
-python -m dct study gain|hydraulics [--serial | --scheduler ADDRESS | --workers N] [--out DIR]
-writes DIR/{journal.jsonl, results.csv, <study>.png, <study>.md} (default results/studies/<study>).
+python -m dct study gain|hydraulics|findings [--serial | --scheduler ADDRESS | --workers N] [--out DIR]
+writes DIR/{journal.jsonl, results.csv, <study>.png, <study>.md} (default results/studies/<study>;
+findings: one folder per case under DIR).
 """
 
 from __future__ import annotations
@@ -162,10 +166,16 @@ def hydraulic_report(rows, space, case, delta, path_md, path_png):
 
 
 def add_arguments(p):
-    p.add_argument("study", choices=("gain", "hydraulics"))
+    p.add_argument("study", choices=("gain", "hydraulics", "findings"))
     p.add_argument("--case", default=None, help="case (default: balanced for gain, hydraulic for hydraulics)")
     p.add_argument("--gain-range", default="0.90:1.10:21", metavar="A:B:N", help="gain study: N gains from A to B")
     p.add_argument("--delta", type=float, default=0.10, help="hydraulics study: relative variation (default 0.10)")
+    p.add_argument("--samples", type=int, default=40, help="findings study: Monte Carlo samples per case (default 40)")
+    p.add_argument("--seed", type=int, default=1, help="findings study: Monte Carlo seed (default 1)")
+    p.add_argument("--preset", choices=("table2-fit",), default=None,
+                   help="findings study: Powertrain parameter preset (default table1)")
+    p.add_argument("--update-docs", action="store_true",
+                   help="findings study: write the tables into docs/VALIDATION.md (between its findings markers)")
     p.add_argument("--stop", type=float, default=3.0, help="stop time [s] (default 3)")
     p.add_argument("--step", type=float, default=1e-4, help="communication step [s] (default 1e-4)")
     p.add_argument("--out", default=None, help="output folder (default results/studies/<study>)")
@@ -173,6 +183,10 @@ def add_arguments(p):
 
 
 def main(args) -> int:
+    if args.study == "findings":
+        from . import findings
+
+        return findings.main(args)
     case = args.case or ("balanced" if args.study == "gain" else "hydraulic")
     out = pathlib.Path(args.out or REPO / "results" / "studies" / args.study)
     try:

@@ -626,15 +626,22 @@ def points_from_args(args) -> list[dict]:
 
 def run_sweep(sweep: Sweep, args):
     """Runs `sweep` the way the execution arguments say; returns its rows."""
+    return run_sweeps([sweep], args)[0]
+
+
+def run_sweeps(sweeps: list, args) -> list:
+    """Runs the sweeps one after the other on one Dask client (or serially) the way the execution
+    arguments say; returns the rows of each."""
+    progress = not args.no_progress
     if args.serial:
         try:
-            return sweep.run(None, progress=not args.no_progress, retry_failed=args.retry_failed)
+            return [s.run(None, progress=progress, retry_failed=args.retry_failed) for s in sweeps]
         finally:
             close_runners()
-    if not sweep.pending(args.retry_failed):  # nothing to run: no cluster to start
-        return sweep.run(None, progress=False)
+    if not any(s.pending(args.retry_failed) for s in sweeps):  # nothing to run: no cluster to start
+        return [s.run(None, progress=False) for s in sweeps]
     with dask_client(args.scheduler, args.workers) as client:
-        return sweep.run(client, progress=not args.no_progress, retry_failed=args.retry_failed)
+        return [s.run(client, progress=progress, retry_failed=args.retry_failed) for s in sweeps]
 
 
 def summary(sweep, rows):

@@ -85,57 +85,31 @@ class Case:
     w2011: str
 
 
-# Hydraulic-case calibration (docs/VALIDATION.md): a 50 ms sync-speed filter and a 100 ms least-squares
-# window keep the 38 Hz slip ripple out of the engine speed control (with the 10/50 ms defaults it
-# swings the engine torque between -40 and +280 N.m in the inertia phase); the FMU defaults stay
-# as they are for the ideal actuation, whose tests (tests/shift_controller.rs) are tuned to them.
-HYDRAULIC_CALIBRATION = {
-    "controller.torque_phase_mode": "ramp",
-    "controller.sync_speed_filter_time": 0.05,
-    "controller.acceleration_window": 0.1,
-}
-# Torque balancing in the hydraulic cases: a 30 rad/s window (default 15) so that it acts for
-# ~160 ms before lock-up, and a 50 ms throttle return after lock-up (default 145 ms).
-BALANCING_CALIBRATION = {
-    "controller.balancing_slip_threshold": 30.0,
-    "controller.balanced_throttle_return_time": 0.05,
-}
-
+# The ShiftController's defaults are the hydraulic case (MODEL.md §3 "Defaults"): a tool that
+# ignores the SSV files, or a user wiring the FMUs by hand, runs the documented case. A case lists
+# only what differs from it.
 CASES = {
     "ideal": Case("ideal", "ideal", {
         "controller.actuation": "ideal",
-        "controller.strategy": "speed",
         "controller.target_torque_mode": "fixed",
         "controller.fixed_target_torque": 300.0,
-        "controller.torque_phase_mode": "ramp",
-        "controller.torque_estimate_gain": 1.0,
-    }, "ideal actuation, speed strategy, 300 N.m fixed target, 50 ms ramps",
+        # W2011 §3.1: ideal actuators. No fill to wait for (no preparation), and the engine torque
+        # steps back to the driver's demand at lock-up.
+        "controller.preparation_time": 0.0,
+        "controller.torque_restoration_rate": 0.0,
+    }, "ideal actuation, speed strategy, 300 N.m fixed target, 50 ms handover",
         "Fig. 10: ~350 ms transient, post-lock-up p-p wheel acceleration ~10 rad/s2"),
-    "hydraulic": Case("hydraulic", "hydraulic", {
-        "controller.actuation": "hydraulic",
-        "controller.strategy": "speed",
-        "controller.target_torque_mode": "estimate",
-        "controller.torque_estimate_gain": 1.0,
-        **HYDRAULIC_CALIBRATION,
-    }, "hydraulic actuation, speed strategy, estimate x1.0, 50 ms ramp handover (not W2011's step: MODEL.md §3 design note, docs/VALIDATION.md)",
-        "Fig. 11: ~100 ms preparation, torque phase < 50 ms, ~350 ms transient"),
+    "hydraulic": Case("hydraulic", "hydraulic", {},
+                      "hydraulic actuation, speed strategy, estimate x1.0, 50 ms ramp handover",
+                      "Fig. 11: ~100 ms preparation, torque phase < 50 ms, ~350 ms transient"),
     "balanced": Case("balanced", "hydraulic", {
-        "controller.actuation": "hydraulic",
         "controller.strategy": "speed_torque",
-        "controller.target_torque_mode": "estimate",
-        "controller.torque_estimate_gain": 1.0,
-        **HYDRAULIC_CALIBRATION,
-        **BALANCING_CALIBRATION,
-    }, "hydraulic actuation, speed+torque strategy, estimate x1.0, 50 ms ramp handover (not W2011's step: MODEL.md §3 design note, docs/VALIDATION.md)",
+    }, "hydraulic actuation, speed+torque strategy (torque balancing), estimate x1.0",
         "Fig. 12: > 400 ms, smallest post-lock-up oscillation"),
     "overestimate": Case("overestimate", "hydraulic", {
-        "controller.actuation": "hydraulic",
         "controller.strategy": "speed_torque",
-        "controller.target_torque_mode": "estimate",
         "controller.torque_estimate_gain": 1.1,
-        **HYDRAULIC_CALIBRATION,
-        **BALANCING_CALIBRATION,
-    }, "hydraulic actuation, speed+torque strategy, estimate x1.1, 50 ms ramp handover (not W2011's step: MODEL.md §3 design note, docs/VALIDATION.md)",
+    }, "hydraulic actuation, speed+torque strategy, estimate x1.1",
         "Fig. 13: larger vibration in inertia phase and after lock-up"),
 }
 

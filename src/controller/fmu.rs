@@ -78,8 +78,7 @@ pub fn read_params(values: &Values) -> Result<ControllerParams, String> {
         balancing_min_slip_rate: r(var::BALANCING_MIN_SLIP_RATE),
         lockup_slip_threshold: r(var::LOCKUP_SLIP_THRESHOLD),
         lockup_time: r(var::LOCKUP_TIME),
-        throttle_return_time: r(var::THROTTLE_RETURN_TIME),
-        balanced_throttle_return_time: r(var::BALANCED_THROTTLE_RETURN_TIME),
+        torque_restoration_rate: r(var::TORQUE_RESTORATION_RATE),
         engine_inertia: r(var::ENGINE_INERTIA),
         drum_inertia: r(var::DRUM_INERTIA),
         gear_ratio: [r(var::CLUTCH1_GEAR_RATIO), r(var::CLUTCH2_GEAR_RATIO)],
@@ -101,6 +100,10 @@ pub fn read_params(values: &Values) -> Result<ControllerParams, String> {
         plate_pack_stiffness: r(var::PLATE_PACK_STIFFNESS),
         max_current: r(var::MAX_CURRENT),
         ideal_lock_capacity: r(var::IDEAL_LOCK_CAPACITY),
+        handover_torque_ratio: r(var::HANDOVER_TORQUE_RATIO),
+        target_ramp_time: r(var::TARGET_RAMP_TIME),
+        offgoing_release_torque: r(var::OFFGOING_RELEASE_TORQUE),
+        handover_tracking_time: r(var::HANDOVER_TRACKING_TIME),
     };
     p.validate()?;
     Ok(p)

@@ -117,6 +117,11 @@ struct Shift {
     t_avg_off: f64,
     t_req: f64,
     target: f64,
+    /// Torque phase: the end value of the on-coming ramp, and the on-coming torque command.
+    ramp_end: f64,
+    oncoming_command: f64,
+    /// On-coming torque command at the release of the off-going clutch (the handover).
+    handover: f64,
     /// Off-going hold pressure of the preparation and its static capacity.
     hold_pressure: f64,
     hold_torque: f64,
@@ -148,7 +153,7 @@ pub struct Controller {
     last_requested_gear: i32,
     time_trigger_done: bool,
     samples: u64,
-    /// Throttle return after lock-up: (lock-up time, throttle at lock-up).
+    /// Torque restoration after lock-up: (lock-up time, engine torque of the throttle at lock-up).
     throttle_return: Option<(f64, f64)>,
     last_good: Inputs,
     warned: Warned,
@@ -189,6 +194,15 @@ pub fn throttle_for_torque(map: &EngineMap, torque: f64, omega: f64) -> f64 {
         }
     }
     0.5 * (lo + hi)
+}
+
+/// On-coming torque command in the inertia phase, `since` its start: from the handover torque to
+/// the target along a raised-cosine ramp of `ramp_time` (a smooth rise leaves little of the 38 Hz
+/// transmission-vehicle mode behind: its residual falls as 1/(f T)² against 1/(f T) of a linear ramp).
+fn oncoming_torque(s: &Shift, since: f64, ramp_time: f64) -> f64 {
+    let x = if ramp_time > 0.0 { (since / ramp_time).clamp(0.0, 1.0) } else { 1.0 };
+    let w = 0.5 - 0.5 * (std::f64::consts::PI * x).cos();
+    s.handover + w * (s.target - s.handover)
 }
 
 /// Least-squares slope of equally spaced samples `y` (spacing `dt`); 0 for fewer than 2.
@@ -448,6 +462,7 @@ impl Controller {
             TargetTorqueMode::Estimate => p.torque_estimate_gain * t_req,
             TargetTorqueMode::Fixed => p.fixed_target_torque,
         };
+        let ramp_end = p.handover_torque_ratio * p.torque_estimate_gain * t_avg_off;
         let hold_pressure = p.pressure_for_torque(t_avg_off, p.static_friction_coefficient) + p.offgoing_pressure_margin;
         let hold_torque = p.torque_for_pressure(hold_pressure, p.static_friction_coefficient);
         self.shift = Some(Shift {
@@ -458,6 +473,9 @@ impl Controller {
             t_avg_off,
             t_req,
             target,
+            ramp_end,
+            oncoming_command: 0.0,
+            handover: 0.0,
             hold_pressure,
             hold_torque,
             slip_start: 0.0,
@@ -537,14 +555,16 @@ impl Controller {
             let Some(s) = self.shift else { break };
             let since = t - s.phase_start;
             let slip = u.drum_speed - p.gear_ratio[s.on] * u.transmission_speed;
+            let handed_over = self.phase == Phase::TorquePhase && self.handed_over(since, &u, eps);
             match self.phase {
                 Phase::Preparation if since >= p.preparation_time - eps => {
                     self.out.torque_phase_start_time = t;
                     self.enter(Phase::TorquePhase, t, log);
                 }
-                Phase::TorquePhase if since >= p.torque_phase_time - eps => {
+                Phase::TorquePhase if handed_over => {
                     self.out.inertia_phase_start_time = t;
                     let sh = self.shift.as_mut().unwrap();
+                    sh.handover = sh.oncoming_command.min(sh.target);
                     sh.slip_start = slip.max(0.0);
                     sh.slip_reference = sh.slip_start;
                     sh.sync_speed = p.gear_ratio[s.on] * u.transmission_speed;
@@ -568,7 +588,7 @@ impl Controller {
                     self.out.lockup_start_time = t;
                     self.out.shift_duration = t - s.command_time;
                     self.out.shift_count += 1;
-                    self.throttle_return = Some((t, self.out.throttle));
+                    self.throttle_return = Some((t, self.map.torque(self.out.throttle, u.engine_speed)));
                     self.enter(Phase::LockUp, t, log);
                 }
                 Phase::LockUp if since >= p.lockup_time - eps => {
@@ -583,6 +603,12 @@ impl Controller {
             self.steady_outputs(&u);
             return;
         };
+        // Transmission-speed history of the shift (from its command on, so that the inertia
+        // phase starts with a full least-squares window).
+        self.history.push(u.transmission_speed);
+        if self.history.len() > history_len(&p) {
+            self.history.remove(0);
+        }
         let slip = u.drum_speed - p.gear_ratio[s.on] * u.transmission_speed;
         let since = t - s.phase_start;
         let mut throttle = u.accelerator_pedal;
@@ -596,15 +622,17 @@ impl Controller {
                 let full = self.full();
                 self.apply(k, full);
                 self.apply(1 - k, Self::open());
-                if let Some((t4, thr4)) = self.throttle_return {
-                    let ramp = match p.strategy {
-                        Strategy::Speed => p.throttle_return_time,
-                        Strategy::SpeedTorque => p.balanced_throttle_return_time,
-                    };
-                    let r = if ramp > 0.0 { ((t - t4) / ramp).clamp(0.0, 1.0) } else { 1.0 };
-                    throttle = thr4 + r * (u.accelerator_pedal - thr4);
-                    if r >= 1.0 {
+                if let Some((t4, torque4)) = self.throttle_return {
+                    // Torque restoration: the engine torque moves from its value at lock-up to
+                    // the driver's at no more than torque_restoration_rate (0: at once).
+                    let driver = self.map.torque(u.accelerator_pedal, u.engine_speed);
+                    let step = p.torque_restoration_rate * (t - t4);
+                    if p.torque_restoration_rate <= 0.0 || (driver - torque4).abs() <= step {
                         self.throttle_return = None;
+                    } else {
+                        let torque = torque4 + step.copysign(driver - torque4);
+                        throttle = throttle_for_torque(&self.map, torque, u.engine_speed);
+                        self.out.engine_torque_demand = torque;
                     }
                 }
             }
@@ -619,12 +647,9 @@ impl Controller {
                 self.apply(s.on, fill);
             }
             Phase::TorquePhase => {
-                let r = match p.torque_phase_mode {
-                    TorquePhaseMode::Step => 1.0,
-                    TorquePhaseMode::Ramp if p.torque_phase_time > 0.0 => (since / p.torque_phase_time).clamp(0.0, 1.0),
-                    TorquePhaseMode::Ramp => 1.0,
-                };
-                let on = self.kinetic(r * s.target);
+                let r = self.handover_fraction(since);
+                let command = self.oncoming_torque_phase_command(&u, ts);
+                let on = self.kinetic(command);
                 self.apply(s.on, on);
                 let off = if r >= 1.0 {
                     Self::open()
@@ -646,7 +671,7 @@ impl Controller {
                 } else {
                     0.0
                 };
-                let on = self.kinetic((s.target - p.oncoming_damping_gain * deviation).max(0.0));
+                let on = self.kinetic((oncoming_torque(&s, since, p.target_ramp_time) - p.oncoming_damping_gain * deviation).max(0.0));
                 self.apply(s.on, on);
                 self.apply(s.off, Self::open());
             }
@@ -654,6 +679,42 @@ impl Controller {
         self.out.throttle = throttle.clamp(0.0, 1.0);
         self.out.phase = self.phase;
         self.out.current_gear = self.gear;
+    }
+
+    /// Fraction of the torque-phase ramps done `since` the torque-phase start (1 in step mode).
+    fn handover_fraction(&self, since: f64) -> f64 {
+        let p = &self.params;
+        match p.torque_phase_mode {
+            TorquePhaseMode::Ramp if p.torque_phase_time > 0.0 => (since / p.torque_phase_time).clamp(0.0, 1.0),
+            _ => 1.0,
+        }
+    }
+
+    /// Has the off-going clutch handed its torque over? Its torque estimate has fallen to
+    /// `offgoing_release_torque`, or the ramps are done (it is released by its pressure).
+    fn handed_over(&mut self, since: f64, u: &Inputs, eps: f64) -> bool {
+        let p = &self.params;
+        let s = self.shift.as_ref().unwrap();
+        let carried = u.torque_estimate[s.off];
+        (since > eps && carried <= p.offgoing_release_torque) || since >= p.torque_phase_time - eps
+    }
+
+    /// Torque phase: the on-coming torque command of this sample. It ramps towards `ramp_end` in
+    /// `torque_phase_time`, but never faster than the off-going clutch's remaining torque divided
+    /// by `handover_tracking_time`: the off-going torque then decays smoothly to zero instead of
+    /// being cut while it still carries load (which would ring the 38 Hz mode).
+    fn oncoming_torque_phase_command(&mut self, u: &Inputs, ts: f64) -> f64 {
+        let p = &self.params;
+        let s = self.shift.as_mut().unwrap();
+        if p.torque_phase_mode == TorquePhaseMode::Step || p.torque_phase_time <= 0.0 {
+            s.oncoming_command = s.ramp_end;
+            return s.oncoming_command;
+        }
+        let ramp_rate = s.ramp_end / p.torque_phase_time;
+        let carried = if u.locked[s.off] { u.torque_estimate[s.off].max(0.0) } else { 0.0 };
+        let rate = if p.handover_tracking_time > 0.0 { ramp_rate.min(carried / p.handover_tracking_time) } else { ramp_rate };
+        s.oncoming_command = (s.oncoming_command + rate * ts).min(s.ramp_end);
+        s.oncoming_command
     }
 
     /// Inertia-phase engine control: PI on the engine speed around a reference that ramps the
@@ -666,11 +727,6 @@ impl Controller {
         let s = self.shift.as_mut().unwrap();
         // Transmission acceleration: least-squares slope over the window (averages out the
         // 38 Hz transmission-vehicle ripple that a difference quotient would amplify).
-        let n_max = history_len(&p);
-        self.history.push(u.transmission_speed);
-        if self.history.len() > n_max {
-            self.history.remove(0);
-        }
         let alpha_t = least_squares_slope(&self.history, ts);
         let sync_raw = p.gear_ratio[s.on] * u.transmission_speed;
         let a = if p.sync_speed_filter_time > 0.0 { ts / (p.sync_speed_filter_time + ts) } else { 1.0 };
@@ -680,18 +736,24 @@ impl Controller {
             s.balancing = true;
         }
         let rate = if s.balancing && p.balancing_slip_threshold > 0.0 {
-            (s.slip_reference * ramp_rate / p.balancing_slip_threshold).min(ramp_rate).max(p.balancing_min_slip_rate)
+            // Smoothstep from ramp_rate at the threshold down to the floor at zero slip: the
+            // engine torque rises to the clutch torque without a kink at either end.
+            let y = (s.slip_reference / p.balancing_slip_threshold).min(1.0);
+            let g = y * y * (3.0 - 2.0 * y);
+            let floor = p.balancing_min_slip_rate.min(ramp_rate);
+            floor + (ramp_rate - floor) * g
         } else {
             ramp_rate
         };
-        let rate = if s.slip_reference > 0.0 { rate } else { 0.0 };
+        // Past the end of the reference the planned deceleration stays in the feed-forward while
+        // the clutch still slips (an engine held back by its drag torque lags the reference):
+        // dropping it there would step the engine torque up by (I_E + I_D) x rate before lock-up.
+        let rate = if s.slip_reference > 0.0 || slip > p.lockup_slip_threshold { rate } else { 0.0 };
         let reference = s.sync_speed + s.slip_reference;
         let error = reference - u.engine_speed;
-        // Clutch torque the engine works against: measured pressure (hydraulic) or the command.
-        let clutch_torque = match p.actuation {
-            Actuation::Hydraulic => p.torque_for_pressure(u.clutch_pressure[s.on], p.kinetic_friction_coefficient),
-            Actuation::Ideal => s.target,
-        };
+        // Clutch torque the engine works against: the on-coming clutch's torque estimate (W2011
+        // Eqs. 11-13, from the plant), which holds whatever the hydraulic tolerances.
+        let clutch_torque = u.torque_estimate[s.on];
         let feed_forward = clutch_torque + p.input_inertia() * (p.gear_ratio[s.on] * alpha_t - rate);
         let unclamped = feed_forward + p.speed_controller_gain * error + p.speed_controller_integral_gain * s.integral;
         let throttle = throttle_for_torque(map, unclamped, u.engine_speed);

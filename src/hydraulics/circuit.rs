@@ -521,10 +521,14 @@ impl Circuit {
         (PS..=VP).map(|k| (f[k] / n[k]).abs()).fold(0.0, f64::max)
     }
 
-    /// The empty circuit at rest: every pressure 0, spool at x = 0, piston on its stop.
+    /// The empty circuit at rest (MODEL.md §2.4): every pressure 0, piston on its stop, spool on
+    /// its exhaust stop x = −x_max. With no pressure the spool spring's preload F_v0 holds it
+    /// there (F_v0/k_v > x_max), so x = 0 is not a rest position; a current that overcomes the
+    /// preload moves it off the stop from the first step.
     pub fn empty_state(&self, inputs: &Inputs) -> (State, Mode) {
         let mut y = State::zeros();
-        let mut mode = Mode::default();
+        y[X] = -self.params.spool_travel;
+        let mut mode = Mode { spool: SpoolMode::AtExhaustStop, ..Mode::default() };
         self.settle(&mut y, inputs, &mut mode);
         (y, mode)
     }

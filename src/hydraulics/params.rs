@@ -12,7 +12,7 @@ use super::orifice::circle_area;
 pub enum InitialState {
     /// The steady state of the inputs at initialization (no start-up transient).
     Steady,
-    /// At rest and empty: spool at x = 0, piston at 0, every pressure 0 (gauge).
+    /// At rest and empty: spool on its exhaust stop (−x_max), piston on its stop, every pressure 0 (gauge).
     Empty,
 }
 

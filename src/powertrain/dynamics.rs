@@ -205,10 +205,13 @@ pub fn evaluate_with(p: &PowertrainParams, map: &EngineMap, f: &Forcing, modes: 
     dx[X_W_D] = dw_d;
     dx[X_W_T] = dw_t;
     dx[X_W_V] = dw_v;
-    // Friction power T_C Δω: equal to |T_C Δω| because the slip direction is kept consistent
-    // by the located slip-reversal events; the signed form makes the energy balance exact.
-    dx[X_FRICTION[0]] = t_c[0] * slip[0];
-    dx[X_FRICTION[1]] = t_c[1] * slip[1];
+    // Friction power T_C Δω of a slipping clutch: equal to |T_C Δω| because the slip direction
+    // is kept consistent by the located slip-reversal events; the signed form makes the energy
+    // balance exact. A locked clutch dissipates exactly nothing (its slip is 0 up to round-off,
+    // which must not be integrated: MODEL.md §1.4).
+    for k in 0..2 {
+        dx[X_FRICTION[k]] = if modes[k] == ClutchMode::Locked { 0.0 } else { t_c[k] * slip[k] };
+    }
     dx[X_ENGINE_WORK] = t_e * w_e;
     dx[X_ROAD_WORK] = t_v * w_v;
     dx[X_DAMPER] = p.c_d * (w_e - w_d).powi(2) + p.c_t * (w_t - w_v).powi(2);
@@ -236,16 +239,17 @@ pub fn spring_energy(p: &PowertrainParams, x: &[f64]) -> f64 {
 }
 
 /// Lock clutch k: project ω_D, ω_T onto ω_D = γ_k ω_T conserving the generalized momentum
-/// γ_k I_D ω_D + I_T ω_T. The kinetic energy lost (½ I_D I_T Δω²/(γ² I_D + I_T), tiny because
-/// |Δω| < ω_lock or ≈ 0 at a located crossing) is booked to the clutch's friction energy so the
-/// energy balance stays exact.
+/// γ_k I_D ω_D + I_T ω_T. The kinetic energy lost, ½ I_D I_T Δω²/(γ² I_D + I_T) with
+/// Δω = ω_D − γ_k ω_T (tiny: |Δω| < ω_lock or ≈ 0 at a located crossing), is booked to the
+/// clutch's friction energy so the energy balance stays exact; it is computed from the formula,
+/// not as the difference of two kinetic energies, so it is never negative by round-off.
 pub fn project_lock(p: &PowertrainParams, k: usize, x: &mut [f64]) {
     let g = p.gamma[k];
-    let before = kinetic_energy(p, x);
+    let dw = x[X_W_D] - g * x[X_W_T];
     let w_t = (g * p.i_d * x[X_W_D] + p.i_t * x[X_W_T]) / (g * g * p.i_d + p.i_t);
     x[X_W_T] = w_t;
     x[X_W_D] = g * w_t;
-    x[X_FRICTION[k]] += before - kinetic_energy(p, x);
+    x[X_FRICTION[k]] += 0.5 * p.i_d * p.i_t * dw * dw / (g * g * p.i_d + p.i_t);
 }
 
 #[cfg(test)]
@@ -317,7 +321,12 @@ mod tests {
         project_lock(&p, 1, &mut x);
         assert!((x[X_W_D] - p.gamma[1] * x[X_W_T]).abs() < 1e-12);
         assert!((p.gamma[1] * p.i_d * x[X_W_D] + p.i_t * x[X_W_T] - mom).abs() < 1e-10);
+        // The booked loss is the closed form ½ I_D I_T Δω²/(γ² I_D + I_T) of the slip before the
+        // projection, and equals the kinetic energy lost up to the round-off of the energies.
+        let dw = 300.0 - p.gamma[1] * (300.0 / p.gamma[1] - 0.01);
+        let closed_form = 0.5 * p.i_d * p.i_t * dw * dw / (p.gamma[1] * p.gamma[1] * p.i_d + p.i_t);
+        assert!((x[X_FRICTION[1]] - closed_form).abs() <= 1e-15 * closed_form);
         let lost = ke - kinetic_energy(&p, &x);
-        assert!(lost > 0.0 && (x[X_FRICTION[1]] - lost).abs() < 1e-15);
+        assert!(lost > 0.0 && (x[X_FRICTION[1]] - lost).abs() <= 4.0 * f64::EPSILON * ke);
     }
 }

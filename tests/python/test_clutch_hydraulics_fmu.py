@@ -95,17 +95,54 @@ def test_steady_initialization_has_no_transient(fmu, current, locked):
 
 
 def test_empty_initial_state_starts_from_rest(fmu):
+    """initial_state = empty (MODEL.md §2.4): every pressure 0, piston on its stop, spool on its
+    exhaust stop x = -x_max (the spring preload holds it there: F_v0/k_v > x_max), at rest."""
     inst = fmu.instance("empty")
     inst.initialize(initial_state=2, solenoid_current=0.6)
     for n in ("clutch_pressure", "control_pressure", "outlet_pressure", "feedback1_pressure", "feedback2_pressure",
-              "supply_gallery_pressure", "exhaust_gallery_pressure", "spool_position", "spool_velocity",
+              "supply_gallery_pressure", "exhaust_gallery_pressure", "spool_velocity",
               "piston_position", "piston_velocity", "clamp_force", "clutch_inflow_volume"):
         assert inst.get(n) == 0.0, n
+    assert inst.get("spool_position") == -inst.get("spool_travel")
+    assert inst.get("spool_spring_preload") / inst.get("spool_spring_stiffness") > inst.get("spool_travel")
     assert not inst.get("piston_contact") and inst.get("piston_at_stop")
     r = run(inst, 0.3, 1e-3, {"solenoid_current": lambda t: 0.6}, record=("clutch_pressure", "piston_contact"))
     inst.free()
     assert r["clutch_pressure"][1] > 0.0, "fills from empty"
     assert r["piston_contact"][-1]
+
+
+def test_empty_circuit_without_current_stays_at_rest(fmu):
+    """The empty state is a rest state: with no current the spool stays on its exhaust stop and the
+    piston on its stop (only the supply gallery fills from the line, and the closed edges leak a
+    little into the control gallery)."""
+    inst = fmu.instance("rest")
+    inst.initialize(initial_state=2, solenoid_current=0.0)
+    x_max = inst.get("spool_travel")
+    kiss = inst.get("kiss_point_pressure")
+    r = run(inst, 0.2, 1e-3, {"solenoid_current": lambda t: 0.0},
+            record=("spool_position", "spool_at_stop", "piston_position", "piston_at_stop", "clutch_pressure"))
+    inst.free()
+    assert all(x == -x_max for x in r["spool_position"]) and all(r["spool_at_stop"])
+    assert all(x == 0.0 for x in r["piston_position"]) and all(r["piston_at_stop"])
+    assert max(r["clutch_pressure"]) < 0.1 * kiss
+
+
+def test_fast_fill_from_empty_matches_the_exhausted_steady_start(fmu):
+    """An empty circuit and one started steady at 0 A differ only by the pressure in the supply
+    gallery and the leakage into the control gallery: a fast fill reaches the plates at the same
+    time (to 0.1 ms) and the same pressure (independent check of the rest state: with the spool
+    started at x = 0 instead of its stop, the plates touched 4.2 ms early)."""
+    def contact(initial_state):
+        inst = fmu.instance(f"fill{initial_state}")
+        inst.initialize(initial_state=initial_state, solenoid_current=0.0)
+        r = run(inst, 0.15, 1e-4, fast_fill_inputs(inst), record=("piston_contact", "clutch_pressure"))
+        inst.free()
+        k = r["piston_contact"].index(True)
+        return r["time"][k], r["clutch_pressure"][-1]
+    (t_steady, p_steady), (t_empty, p_empty) = contact(1), contact(2)
+    assert abs(t_empty - t_steady) <= 1e-4, (t_empty, t_steady)
+    assert p_empty == pytest.approx(p_steady, rel=1e-3)
 
 
 # ------------------------------------------------------------------------------------------

@@ -160,8 +160,9 @@ def test_ideal_system_shifts_with_the_external_controller(external_fmu):
     with Runner("ideal", controller=external_fmu) as runner:
         res = simulate_case("ideal", {"controller.shift_start_time": 0.5}, stop_time=1.5, step=1e-4, runner=runner)
     assert np.all(np.isfinite(res.data))
-    assert set(res.info["skipped_parameters"]) >= {"controller.actuation", "controller.strategy",
-                                                   "controller.fixed_target_torque"}
+    # the ideal case's parameters that the external controller lacks are skipped (with a warning)
+    assert set(res.info["skipped_parameters"]) >= {"controller.actuation", "controller.fixed_target_torque",
+                                                   "controller.torque_restoration_rate"}
     t = res["time"]
     locked2 = res["powertrain.clutch2_locked"] > 0.5
     assert not locked2[t < 0.5].any()

@@ -1,7 +1,8 @@
 """The assembled systems: fmus/DualClutchTransmission.ssp and fmus/DualClutchTransmission_ideal.ssp
 under fmpy.ssp and under the dct runner, and the four cases of MODEL.md §4 with the real
-ShiftController FMU: the shift completes, the results are clean, W2011's qualitative findings
-hold, and the metrics have converged in the communication step.
+ShiftController FMU: the shift completes, the results are clean, and the metrics have converged
+in the communication step. W2011's findings are orderings of distributions, not of single runs:
+test_findings.py.
 
 Every case runs once per step size (1e-4 and 5e-5 s); the results are shared through
 module-scoped fixtures.
@@ -123,31 +124,53 @@ def test_no_offgoing_slip_before_torque_phase(runs, case):
 
 @pytest.mark.parametrize("case", HYDRAULIC_CASES)
 def test_torque_hole(runs, case):
-    assert metrics(runs, case)["torque_hole_pct"] <= 30.0
+    assert metrics(runs, case)["torque_hole_pct"] <= 20.0
 
 
-# ---- W2011's qualitative findings ------------------------------------------------------------------
-
-@pytest.mark.xfail(strict=True, reason="calib defaults, ramp handover, step 1e-4 s: balanced p-p 13.50 rad/s2 > hydraulic "
-                   "2.29 rad/s2. The speed strategy steps the throttle back to the pedal at lock-up and the pedal "
-                   "torque (207 N.m) is within 9 N.m of the clutch torque T_req (216 N.m), so its lock-up is already "
-                   "torque-continuous; balancing brings the engine only to 175 N.m by lock-up (the 38 Hz slip ripple "
-                   "of +-5 rad/s locks the clutch early) and the 41 N.m step excites the 6.9 Hz mode "
-                   "(docs/VALIDATION.md; hydraulic's 2.29 is a favourable lock phase: inertia_phase_time 0.28-0.32 s "
-                   "gives hydraulic 10-17 vs balanced 13-19 rad/s2)")
-def test_balancing_reduces_post_lockup_oscillation(runs):
-    """W2011 Fig. 12 vs 11: torque balancing gives the smallest post-lock-up oscillation."""
-    assert metrics(runs, "balanced")["post_lockup_pp_wheel"] < metrics(runs, "hydraulic")["post_lockup_pp_wheel"]
+@pytest.mark.parametrize("case", list(CASES))
+def test_no_engine_torque_chatter(runs, case):
+    """The engine torque in the inertia phase has no oscillation above 20 Hz larger than 20 N.m
+    peak to peak (metrics.ripple_pp)."""
+    assert metrics(runs, case)["engine_torque_ripple_inertia"] <= 20.0
 
 
-def test_overestimate_increases_oscillation(runs):
-    """W2011 Fig. 13 vs 12: a 10 % torque overestimate gives larger vibration."""
-    assert metrics(runs, "overestimate")["post_lockup_pp_wheel"] > metrics(runs, "balanced")["post_lockup_pp_wheel"]
+# ---- the FMU defaults are the documented hydraulic case ---------------------------------------
+
+def _ssp_lock_time(parameter_set):
+    from fmpy.ssp.simulation import simulate_ssp
+
+    r = simulate_ssp(str(SYSTEMS["hydraulic"].ssp_path), stop_time=3.0, step_size=1e-4, parameter_set=parameter_set)
+    locked = np.flatnonzero(r["powertrain.clutch2_locked"].astype(float) > 0.5)
+    assert locked.size, "clutch 2 never locked"
+    return float(r["time"][locked[0]])
 
 
-def test_balancing_takes_longer(runs):
-    """W2011 Fig. 12: the torque-balanced shift is longer than the speed-only one."""
-    assert metrics(runs, "balanced")["shift_duration"] > metrics(runs, "hydraulic")["shift_duration"]
+def test_fmu_defaults_are_the_hydraulic_case():
+    """The hydraulic case sets no parameter that differs from the FMU defaults: under fmpy.ssp (a
+    Jacobi master that applies no SSV by itself) the shift run with only the operating point of
+    resources/hydraulic.ssv (the inputs' values at the start: one FMU's start value cannot be
+    both the engaged clutch's full current and the open clutch's zero) locks within 1 ms of the
+    run with the whole file, and the case table holds no hydraulic-case parameter."""
+    import copy
+
+    from fmpy.ssp.ssd import read_ssd, read_ssv
+
+    from dct.system import COMMON, case_parameters
+
+    path = str(SYSTEMS["hydraulic"].ssp_path)
+    full = read_ssv(path, resource=read_ssd(path).system.parameterBindings[0].source)
+    inputs_only = copy.copy(full)
+    inputs_only.parameters = [p for p in full.parameters if p.name not in COMMON]
+    assert len(inputs_only.parameters) < len(full.parameters)
+    assert abs(_ssp_lock_time(inputs_only) - _ssp_lock_time(full)) <= 1e-3
+    assert case_parameters(CASES["hydraulic"]) == COMMON
+    from fmpy import read_model_description
+
+    for name, value in COMMON.items():  # the common scenario is the FMUs' own start values
+        inst, _, var = name.partition(".")
+        md = read_model_description(str(FMU_DIR / f"{SYSTEMS['hydraulic'].instances[inst]}.fmu"))
+        start = next(v.start for v in md.modelVariables if v.name == var)
+        assert float(start) == float(value), name
 
 
 # ---- convergence in the communication step --------------------------------------------------------

@@ -65,8 +65,8 @@
     </SimpleType>
     <SimpleType name="TorquePhaseMode" description="Shape of the torque handover">
       <Enumeration>
-        <Item name="ramp" value="1" description="Linear ramps over torque_phase_time (W2011 Fig. 10)"/>
-        <Item name="step" value="2" description="Steps at the torque-phase start (W2011 Figs. 11-13 with hydraulics)"/>
+        <Item name="ramp" value="1" description="The on-coming torque ramps up in torque_phase_time, no faster than the off-going clutch hands its torque over; the off-going capacity ramps to 0 (W2011 Fig. 10)"/>
+        <Item name="step" value="2" description="Both step at the torque-phase start (W2011 Figs. 11-13 with hydraulics)"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="TargetTorqueMode" description="Where the on-coming target torque comes from">
@@ -147,7 +147,7 @@
     <ScalarVariable name="current_gear" valueReference="106" causality="output" variability="discrete" initial="calculated" description="Gear the controller holds engaged (the new gear from lock-up on)">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="target_clutch_torque" valueReference="107" causality="output" variability="continuous" initial="calculated" description="Target torque of the on-coming clutch for the torque and inertia phases (gain x T_req or the fixed value); 0 while no shift has started">
+    <ScalarVariable name="target_clutch_torque" valueReference="107" causality="output" variability="continuous" initial="calculated" description="Target torque of the on-coming clutch for the inertia phase (gain x T_req or the fixed value); 0 while no shift has started">
       <Real unit="N.m"/>
     </ScalarVariable>
     <ScalarVariable name="clutch1_pressure_command" valueReference="108" causality="output" variability="continuous" initial="calculated" description="Clutch 1 pressure the controller commands (through the torque-pressure-current map)">
@@ -223,22 +223,22 @@
     <ScalarVariable name="preparation_time" valueReference="206" causality="parameter" variability="fixed" initial="exact" description="Shift preparation (phase 1) duration (W2011 Fig. 11: about 100 ms)">
       <Real unit="s" min="0" max="10" start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="fast_fill_time" valueReference="207" causality="parameter" variability="fixed" initial="exact" description="Fast-fill pulse of the on-coming clutch at the start of the preparation (estimate)">
+    <ScalarVariable name="fast_fill_time" valueReference="207" causality="parameter" variability="fixed" initial="exact" description="Fast-fill pulse of the on-coming clutch at the start of the preparation; with kiss_point_margin it brings the plates to the kiss point about 70 ms after the command, before the torque phase (estimate)">
       <Real unit="s" min="0" max="10" start="0.038"/>
     </ScalarVariable>
     <ScalarVariable name="fast_fill_current" valueReference="208" causality="parameter" variability="fixed" initial="exact" description="Solenoid current of the fast-fill pulse (estimate)">
       <Real unit="A" min="0" max="100" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="kiss_point_margin" valueReference="209" causality="parameter" variability="fixed" initial="exact" description="The on-coming clutch is held this far above the kiss-point pressure after the fast fill (estimate)">
+    <ScalarVariable name="kiss_point_margin" valueReference="209" causality="parameter" variability="fixed" initial="exact" description="After the fast fill the on-coming clutch is held this far above the kiss-point pressure: enough to finish the stroke whatever the hydraulic tolerances, a drag of about 20-30 N.m (estimate)">
       <Real unit="Pa" displayUnit="bar" min="-1000000.0" max="10000000.0" start="40000.0"/>
     </ScalarVariable>
     <ScalarVariable name="offgoing_pressure_margin" valueReference="210" causality="parameter" variability="fixed" initial="exact" description="In preparation the engaged clutch drops to the pressure whose static capacity equals its estimated torque, plus this margin (estimate)">
       <Real unit="Pa" displayUnit="bar" min="0" max="10000000.0" start="200000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="torque_phase_time" valueReference="211" causality="parameter" variability="fixed" initial="exact" description="Torque phase (phase 2) duration: the handover ramps (ramp mode), or the time between the step and the inertia phase (step mode)">
+    <ScalarVariable name="torque_phase_time" valueReference="211" causality="parameter" variability="fixed" initial="exact" description="Torque phase (phase 2): the duration of the handover ramps (ramp mode), or the time between the step and the inertia phase (step mode); in ramp mode it ends earlier when the off-going clutch's torque estimate falls to offgoing_release_torque">
       <Real unit="s" min="0" max="10" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="torque_phase_mode" valueReference="212" causality="parameter" variability="fixed" initial="exact" description="ramp: on-coming torque ramps up to the target while the off-going one ramps to 0 over torque_phase_time; step: both step at the torque-phase start (W2011 with hydraulics)">
+    <ScalarVariable name="torque_phase_mode" valueReference="212" causality="parameter" variability="fixed" initial="exact" description="ramp: the on-coming torque ramps towards handover_torque_ratio x torque_estimate_gain x T_avg,off in torque_phase_time, no faster than the off-going clutch's remaining torque over handover_tracking_time, while the off-going capacity ramps to 0; step: both step at the torque-phase start (W2011 with hydraulics)">
       <Enumeration declaredType="TorquePhaseMode" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="target_torque_mode" valueReference="213" causality="parameter" variability="fixed" initial="exact" description="estimate: target = torque_estimate_gain x T_req; fixed: target = fixed_target_torque (W2011 Fig. 10)">
@@ -265,16 +265,16 @@
     <ScalarVariable name="sync_speed_filter_time" valueReference="220" causality="parameter" variability="fixed" initial="exact" description="Time constant of the first-order filter on the synchronous speed gamma_on omega_T used in the speed reference (0 = none)">
       <Real unit="s" min="0" max="10" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="acceleration_window" valueReference="249" causality="parameter" variability="fixed" initial="exact" description="Window of the least-squares estimate of the transmission acceleration (feed-forward of the drum acceleration gamma_on alpha_T in the engine torque demand); it averages out the 38 Hz ripple">
+    <ScalarVariable name="acceleration_window" valueReference="249" causality="parameter" variability="fixed" initial="exact" description="Window of the least-squares estimate of the transmission acceleration (feed-forward of the drum acceleration gamma_on alpha_T in the engine torque demand); it averages out the 38 Hz ripple (about 6 periods)">
       <Real unit="s" min="0" max="10" start="0.15"/>
     </ScalarVariable>
     <ScalarVariable name="oncoming_damping_gain" valueReference="250" causality="parameter" variability="fixed" initial="exact" description="Inertia phase: the on-coming torque is lowered by this gain times gamma_on (omega_T - its least-squares line over acceleration_window), which damps the 38 Hz transmission-vehicle mode excited by the handover (ideal actuation only, ignored with hydraulic: through the valve lag it destabilises the mode); 0 = MODEL.md's constant target torque (an extension, not in W2011; 2 is a good value for ideal actuation)">
       <Real unit="N.m.s/rad" min="0" max="10000.0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="balancing_slip_threshold" valueReference="221" causality="parameter" variability="fixed" initial="exact" description="speed_torque: torque balancing starts when the on-coming slip falls below this">
+    <ScalarVariable name="balancing_slip_threshold" valueReference="221" causality="parameter" variability="fixed" initial="exact" description="speed_torque: torque balancing starts when the on-coming slip falls below this; the slip-reference rate then falls along a smoothstep from the ramp rate to balancing_min_slip_rate at zero slip, which brings the engine torque up to the clutch torque before lock-up">
       <Real unit="rad/s" displayUnit="rpm" min="0" max="10000.0" start="20"/>
     </ScalarVariable>
-    <ScalarVariable name="balancing_min_slip_rate" valueReference="222" causality="parameter" variability="fixed" initial="exact" description="speed_torque: inside the balancing window the slip reference decays in proportion to the slip, but never slower than this rate, so that the clutch does lock">
+    <ScalarVariable name="balancing_min_slip_rate" valueReference="222" causality="parameter" variability="fixed" initial="exact" description="speed_torque: the slowest slip-reference rate of the balancing (at zero slip), so that the clutch does lock; about gamma_on alpha_T, the rate at which the vehicle alone closes the slip when the engine torque equals the clutch torque">
       <Real unit="rad/s2" min="0.001" max="1000000.0" start="20"/>
     </ScalarVariable>
     <ScalarVariable name="lockup_slip_threshold" valueReference="223" causality="parameter" variability="fixed" initial="exact" description="Lock-up when the on-coming clutch reports locked, its |slip| falls below this, or the slip changes sign">

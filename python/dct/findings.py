@@ -15,7 +15,7 @@ It reports medians and quartiles of the MODEL.md §5 metrics per case, box plots
 10-13 as one picture), and checks the findings (FINDINGS below); `--update-docs` writes the
 tables into docs/VALIDATION.md between its `<!-- findings:... -->` markers.
 
-python -m dct study findings [--samples 40] [--seed 1] [--preset table1|table2-fit]
+python -m dct study findings [--samples 40] [--seed 1] [--preset table2-fit] [--set INST.VAR=VALUE ...]
                              [--serial | --scheduler ADDRESS | --workers N] [--out DIR] [--update-docs]
 """
 
@@ -24,6 +24,8 @@ from __future__ import annotations
 import math
 import pathlib
 import re
+import shutil
+import sys
 
 import numpy as np
 
@@ -89,13 +91,21 @@ def nominal_values(space: sw.ParameterSpace, case="hydraulic") -> dict:
     return {f"{c}.{p}": space.numeric_nominal(f"{c}.{p}", case) for c in CLUTCHES for p in PER_CLUTCH + COMMON}
 
 
-def sweeps(samples, seed, out, preset=None, stop_time=3.0, step=1e-4, fmu_dir=None) -> dict:
-    """case -> Sweep (results under out/<case>/)."""
+def sweeps(samples, seed, out_dir, preset=None, stop_time=3.0, step=1e-4, fmu_dir=None, overrides=None) -> dict:
+    """case -> Sweep (results under out/<case>/). overrides: {instance.variable: value} for every
+    case (a variant of the controller or the plant), over the case's own parameters; variables of
+    instances a case's system lacks are left out there."""
     space = sw.ParameterSpace("hydraulic", fmu_dir)
     points = design(samples, seed, nominal_values(space))
-    fixed = {"powertrain.parameter_preset": preset} if preset else {}
-    return {case: sw.Sweep(case, points_for(case, points), pathlib.Path(out) / case, fixed=fixed,
-                           stop_time=stop_time, step=step, fmu_dir=fmu_dir) for case in ORDER}
+    fixed = dict(overrides or {})
+    if preset:
+        fixed["powertrain.parameter_preset"] = preset
+    out = {}
+    for case in ORDER:
+        own = {n: v for n, v in fixed.items() if CASES[case].system == "hydraulic" or n.partition(".")[0] not in CLUTCHES}
+        out[case] = sw.Sweep(case, points_for(case, points), pathlib.Path(out_dir) / case, fixed=own,
+                             stop_time=stop_time, step=step, fmu_dir=fmu_dir)
+    return out
 
 
 # ---- statistics and the findings ------------------------------------------------------------------
@@ -241,16 +251,22 @@ def update_docs(text: str, preset=None, path=DOCS):
 def run(args) -> dict:
     """Runs the study the way the execution arguments say; returns case -> rows."""
     out = pathlib.Path(args.out or REPO / "results" / "studies" / ("findings" + (f"-{args.preset}" if args.preset else "")))
-    studies = sweeps(args.samples, args.seed, out, args.preset, args.stop, args.step, args.fmu_dir)
+    from .runner import parse_set
+
+    studies = sweeps(args.samples, args.seed, out, args.preset, args.stop, args.step, args.fmu_dir,
+                     parse_set(getattr(args, "set", None) or []))
     rows = sw.run_sweeps(list(studies.values()), args)
     return dict(zip(studies, rows)), out
 
 
 def main(args) -> int:
+    if args.update_docs and getattr(args, "set", None):
+        print("dct study findings: --update-docs writes the shipped controller's tables; not with --set", file=sys.stderr)
+        return 2
     rows, out = run(args)
     preset = args.preset
     command = (f"python -m dct study findings --samples {args.samples} --seed {args.seed}"
-               + (f" --preset {preset}" if preset else ""))
+               + (f" --preset {preset}" if preset else "") + "".join(f" --set {s}" for s in getattr(args, "set", None) or []))
     text = report(rows, args.samples, args.seed, preset, command)
     (out / "findings.md").write_text(text)
     plot(out / "findings.png", rows, f"W2011 Figs. 10–13 over {args.samples} Monte Carlo samples per case "
@@ -258,6 +274,8 @@ def main(args) -> int:
     print(text)
     if args.update_docs:
         update_docs(text, preset)
-        print(f"updated {DOCS}")
+        image = DOCS.parent / "img" / f"findings{'-' + preset if preset else ''}.png"
+        shutil.copyfile(out / "findings.png", image)
+        print(f"updated {DOCS} and {image}")
     print(f"wrote {out}/findings.md and {out}/findings.png")
     return 0

@@ -174,6 +174,8 @@ def add_arguments(p):
     p.add_argument("--seed", type=int, default=1, help="findings study: Monte Carlo seed (default 1)")
     p.add_argument("--preset", choices=("table2-fit",), default=None,
                    help="findings study: Powertrain parameter preset (default table1)")
+    p.add_argument("--set", action="append", default=[], metavar="INST.PARAM=VALUE",
+                   help="findings study: an override for every case (a variant), repeatable")
     p.add_argument("--update-docs", action="store_true",
                    help="findings study: write the tables into docs/VALIDATION.md (between its findings markers)")
     p.add_argument("--stop", type=float, default=3.0, help="stop time [s] (default 3)")

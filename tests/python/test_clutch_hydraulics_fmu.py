@@ -131,8 +131,8 @@ def test_empty_circuit_without_current_stays_at_rest(fmu):
 def test_fast_fill_from_empty_matches_the_exhausted_steady_start(fmu):
     """An empty circuit and one started steady at 0 A differ only by the pressure in the supply
     gallery and the leakage into the control gallery: a fast fill reaches the plates at the same
-    time (to 0.1 ms) and the same pressure (independent check of the rest state: with the spool
-    started at x = 0 instead of its stop, the plates touched 4.2 ms early)."""
+    time (to 0.1 ms) and the same pressure (an independent check of the rest state: a spool
+    started at x = 0 instead of on its stop makes the plates touch 3.6 ms early here)."""
     def contact(initial_state):
         inst = fmu.instance(f"fill{initial_state}")
         inst.initialize(initial_state=initial_state, solenoid_current=0.0)

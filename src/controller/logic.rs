@@ -154,7 +154,7 @@ pub struct Controller {
     time_trigger_done: bool,
     samples: u64,
     /// Torque restoration after lock-up: (lock-up time, engine torque of the throttle at lock-up).
-    throttle_return: Option<(f64, f64)>,
+    torque_restoration: Option<(f64, f64)>,
     last_good: Inputs,
     warned: Warned,
     out: Outputs,
@@ -168,7 +168,7 @@ pub struct Controller {
     /// cost). [`Self::check`] verifies it against the parameters.
     full_current_pressure: f64,
 }
-crate::clone_reuse::clone_reusing_buffers!(Controller { params, map, gear, phase, shift, last_requested_gear, time_trigger_done, samples, throttle_return, last_good, warned, out, history, full_current_pressure });
+crate::clone_reuse::clone_reusing_buffers!(Controller { params, map, gear, phase, shift, last_requested_gear, time_trigger_done, samples, torque_restoration, last_good, warned, out, history, full_current_pressure });
 
 /// Samples in the least-squares acceleration window.
 fn history_len(p: &ControllerParams) -> usize {
@@ -243,7 +243,7 @@ impl Controller {
             last_requested_gear: gear,
             time_trigger_done: false,
             samples: 0,
-            throttle_return: None,
+            torque_restoration: None,
             last_good: Inputs { requested_gear: gear, ..Inputs::default() },
             warned: Warned::default(),
             out: Outputs {
@@ -485,7 +485,7 @@ impl Controller {
             balancing: false,
         });
         self.history.clear();
-        self.throttle_return = None;
+        self.torque_restoration = None;
         self.out.shift_command_time = t;
         self.out.torque_phase_start_time = -1.0;
         self.out.inertia_phase_start_time = -1.0;
@@ -588,7 +588,7 @@ impl Controller {
                     self.out.lockup_start_time = t;
                     self.out.shift_duration = t - s.command_time;
                     self.out.shift_count += 1;
-                    self.throttle_return = Some((t, self.map.torque(self.out.throttle, u.engine_speed)));
+                    self.torque_restoration = Some((t, self.map.torque(self.out.throttle, u.engine_speed)));
                     self.enter(Phase::LockUp, t, log);
                 }
                 Phase::LockUp if since >= p.lockup_time - eps => {
@@ -622,13 +622,13 @@ impl Controller {
                 let full = self.full();
                 self.apply(k, full);
                 self.apply(1 - k, Self::open());
-                if let Some((t4, torque4)) = self.throttle_return {
+                if let Some((t4, torque4)) = self.torque_restoration {
                     // Torque restoration: the engine torque moves from its value at lock-up to
                     // the driver's at no more than torque_restoration_rate (0: at once).
                     let driver = self.map.torque(u.accelerator_pedal, u.engine_speed);
                     let step = p.torque_restoration_rate * (t - t4);
                     if p.torque_restoration_rate <= 0.0 || (driver - torque4).abs() <= step {
-                        self.throttle_return = None;
+                        self.torque_restoration = None;
                     } else {
                         let torque = torque4 + step.copysign(driver - torque4);
                         throttle = throttle_for_torque(&self.map, torque, u.engine_speed);
@@ -692,7 +692,7 @@ impl Controller {
 
     /// Has the off-going clutch handed its torque over? Its torque estimate has fallen to
     /// `offgoing_release_torque`, or the ramps are done (it is released by its pressure).
-    fn handed_over(&mut self, since: f64, u: &Inputs, eps: f64) -> bool {
+    fn handed_over(&self, since: f64, u: &Inputs, eps: f64) -> bool {
         let p = &self.params;
         let s = self.shift.as_ref().unwrap();
         let carried = u.torque_estimate[s.off];

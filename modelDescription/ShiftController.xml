@@ -9,7 +9,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="ShiftController"
-  guid="{6d789077-0a29-f2b9-cb15-d30d987af9e3}"
+  guid="{01b4f2a6-fa76-7408-68fa-967d854dfddf}"
   description="3-4 clutch-to-clutch upshift controller of Walker, Zhang, Tamba (2011) Fig. 8: preparation, torque phase, inertia phase with engine speed control (optionally torque balancing), lock-up; hydraulic (solenoid currents) or ideal (clamp forces) actuation"
   author="dct-fmu"
   version="0.1.0"
@@ -165,7 +165,7 @@
     <ScalarVariable name="required_torque" valueReference="112" causality="output" variability="continuous" initial="calculated" description="T_req = (gamma_off/gamma_on) T_avg,off + the extra inertia-deceleration torque, fixed at the shift start">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="sampled_offgoing_torque" valueReference="113" causality="output" variability="continuous" initial="calculated" description="T_avg,off: the off-going clutch's torque estimate sampled at the shift start">
+    <ScalarVariable name="sampled_offgoing_torque" valueReference="113" causality="output" variability="continuous" initial="calculated" description="T_avg,off: the off-going clutch's torque estimate at the shift start, low-pass filtered (torque_estimate_filter_time) while steady">
       <Real unit="N.m"/>
     </ScalarVariable>
     <ScalarVariable name="oncoming_slip_speed" valueReference="114" causality="output" variability="continuous" initial="calculated" description="Slip of the on-coming clutch omega_D - gamma_on omega_T at the last sample (0 while no shift)">
@@ -201,7 +201,7 @@
     <ScalarVariable name="warning_count" valueReference="124" causality="output" variability="discrete" initial="calculated" description="Warnings logged since the start (bad inputs, refused requests, timeouts)">
       <Integer/>
     </ScalarVariable>
-    <!-- Parameters (index 38-91) -->
+    <!-- Parameters (index 38-92) -->
     <ScalarVariable name="shift_start_time" valueReference="200" causality="parameter" variability="fixed" initial="exact" description="Time of the time-triggered 3-4 upshift command; a negative value disables it">
       <Real unit="s" min="-10000000000.0" max="10000000000.0" start="2.0"/>
     </ScalarVariable>
@@ -364,7 +364,10 @@
     <ScalarVariable name="handover_tracking_time" valueReference="254" causality="parameter" variability="fixed" initial="exact" description="Torque phase: the on-coming torque rises no faster than the off-going clutch's remaining torque divided by this time, so that the off-going torque decays smoothly to zero (0 = the plain ramp; estimate)">
       <Real unit="s" min="0" max="10" start="0.01"/>
     </ScalarVariable>
-    <!-- Calculated parameters (index 92-96) -->
+    <ScalarVariable name="torque_estimate_filter_time" valueReference="257" causality="parameter" variability="fixed" initial="exact" description="Time constant of the first-order low-pass of the engaged clutch's torque estimate while steady; its value at the shift command is T_avg,off, so that the driveline's ringing (the almost undamped 5.6 Hz mode in 3rd) does not set the shift's torques (0 = the estimate at the command; estimate)">
+      <Real unit="s" min="0" max="100" start="0.2"/>
+    </ScalarVariable>
+    <!-- Calculated parameters (index 93-97) -->
     <ScalarVariable name="clutch_effective_radius" valueReference="300" causality="calculatedParameter" variability="fixed" initial="calculated" description="R_eff = (2/3)(r_o^3 - r_i^3)/(r_o^2 - r_i^2)">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
@@ -436,11 +439,11 @@
       <Unknown index="35"/>
       <Unknown index="36"/>
       <Unknown index="37"/>
-      <Unknown index="92"/>
       <Unknown index="93"/>
       <Unknown index="94"/>
       <Unknown index="95"/>
       <Unknown index="96"/>
+      <Unknown index="97"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

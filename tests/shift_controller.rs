@@ -408,7 +408,7 @@ fn samples_are_placed_inside_large_and_odd_steps() {
     assert!((v.real(var::SHIFT_COMMAND_TIME) - 0.011).abs() < 1e-12, "{}", v.real(var::SHIFT_COMMAND_TIME));
     assert!((v.real(var::TORQUE_PHASE_START_TIME) - 0.111).abs() < 1e-12);
     assert!((v.real(var::INERTIA_PHASE_START_TIME) - 0.161).abs() < 1e-12);
-    // A 1e-4 host step: a 25 ms fast-fill current lasts exactly 25 samples (pinned: the default is 45 ms).
+    // A 1e-4 host step: a 25 ms fast-fill current lasts exactly 25 samples (pinned: the default is 38 ms).
     let (mut c, mut v, mut log) = controller(|v| {
         v.set_real(var::SHIFT_START_TIME, 0.0);
         v.set_real(var::FAST_FILL_TIME, 0.025);
@@ -425,6 +425,35 @@ fn samples_are_placed_inside_large_and_odd_steps() {
         }
     }
     assert_eq!(fill_steps, 250, "25 ms of fast fill at 1e-4 host steps");
+}
+
+/// T_avg,off is the engaged clutch's torque estimate low-pass filtered while steady: a driveline
+/// ringing at 5.6 Hz (the 3rd-gear mode) with ±100 N.m around 165 N.m does not set the shift's
+/// torques (the first-order filter's gain at 5.6 Hz is 1/7.1 for 0.2 s); with the filter off the
+/// estimate at the command is taken as it is.
+#[test]
+fn offgoing_torque_is_filtered_against_driveline_ringing() {
+    let ringing = |t: f64| 165.0 + 100.0 * (2.0 * std::f64::consts::PI * 5.6 * t).sin();
+    let sampled = |filter: f64| {
+        let (mut c, mut v, mut log) = controller(|v| {
+            v.set_real(var::SHIFT_START_TIME, 2.0);
+            v.set_real(var::TORQUE_ESTIMATE_FILTER_TIME, filter);
+        });
+        let h = 1e-3;
+        for i in 0..2001 {
+            let t = i as f64 * h;
+            v.set_real(var::TRANSMISSION_SPEED, 69.4);
+            v.set_real(var::DRUM_SPEED, 308.5);
+            v.set_real(var::ENGINE_SPEED, 308.5);
+            v.set_real(var::CLUTCH1_TORQUE_ESTIMATE, ringing(t));
+            c.do_step(&mut v, t, h, &SETTINGS, &mut log).unwrap();
+        }
+        assert!((v.real(var::SHIFT_COMMAND_TIME) - 2.0).abs() < 1e-9);
+        v.real(var::SAMPLED_OFFGOING_TORQUE)
+    };
+    let filtered = sampled(0.2);
+    assert!((filtered - 165.0).abs() < 100.0 / 7.1 + 1.0, "filtered T_avg,off {filtered}");
+    assert_eq!(sampled(0.0), ringing(2.0), "no filter: the estimate at the command");
 }
 
 #[test]

@@ -104,6 +104,7 @@ pub fn read_params(values: &Values) -> Result<ControllerParams, String> {
         target_ramp_time: r(var::TARGET_RAMP_TIME),
         offgoing_release_torque: r(var::OFFGOING_RELEASE_TORQUE),
         handover_tracking_time: r(var::HANDOVER_TRACKING_TIME),
+        torque_estimate_filter_time: r(var::TORQUE_ESTIMATE_FILTER_TIME),
     };
     p.validate()?;
     Ok(p)

@@ -167,8 +167,12 @@ pub struct Controller {
     /// computed once (an 80-step bisection that every sample needed twice, ≈ 87 % of a sample's
     /// cost). [`Self::check`] verifies it against the parameters.
     full_current_pressure: f64,
+    /// The engaged clutch's torque estimate, low-pass filtered (`torque_estimate_filter_time`)
+    /// while steady: T_avg,off of the next shift, free of the driveline's ringing. None until
+    /// the first steady sample in a gear.
+    engaged_torque: Option<f64>,
 }
-crate::clone_reuse::clone_reusing_buffers!(Controller { params, map, gear, phase, shift, last_requested_gear, time_trigger_done, samples, torque_restoration, last_good, warned, out, history, full_current_pressure });
+crate::clone_reuse::clone_reusing_buffers!(Controller { params, map, gear, phase, shift, last_requested_gear, time_trigger_done, samples, torque_restoration, last_good, warned, out, history, full_current_pressure, engaged_torque });
 
 /// Samples in the least-squares acceleration window.
 fn history_len(p: &ControllerParams) -> usize {
@@ -271,6 +275,7 @@ impl Controller {
             },
             history: CapacityVec(Vec::with_capacity(history_len(&params) + 1)),
             full_current_pressure: params.pressure_for_current(params.max_current),
+            engaged_torque: None,
             params,
         };
         c.steady_outputs(&Inputs::default());
@@ -432,13 +437,28 @@ impl Controller {
         log(Message::Event(format_args!("phase {} ({}) at t={t:.3} s", phase as i32, phase.name())));
     }
 
+    /// One sample of the first-order low-pass of the engaged clutch's torque estimate (started at
+    /// the first sample in the gear; a non-finite estimate leaves it unchanged).
+    fn filter_engaged_torque(&mut self, u: &Inputs) {
+        let p = &self.params;
+        let x = u.torque_estimate[Self::clutch_of(self.gear)];
+        if !x.is_finite() {
+            return;
+        }
+        let a = if p.torque_estimate_filter_time > 0.0 { p.sample_period / (p.torque_estimate_filter_time + p.sample_period) } else { 1.0 };
+        self.engaged_torque = Some(match self.engaged_torque {
+            Some(y) => y + a * (x - y),
+            None => x,
+        });
+    }
+
     /// Start a 3→4 upshift at sample time `t`.
     fn start_upshift(&mut self, t: f64, u: &Inputs, reason: &str, log: &mut dyn FnMut(Message<'_>)) {
         let p = self.params.clone();
         let off = Self::clutch_of(self.gear);
         let on = 1 - off;
         let ratio = p.gear_ratio[off] / p.gear_ratio[on];
-        let estimate = u.torque_estimate[off];
+        let estimate = self.engaged_torque.unwrap_or(u.torque_estimate[off]);
         let t_avg_off = if estimate.is_finite() && estimate > 1.0 {
             estimate
         } else if u.engine_torque.is_finite() && u.engine_torque > 1.0 {
@@ -548,6 +568,9 @@ impl Controller {
             self.warn(log, format_args!("t={t:.3} s: engine, drum and transmission speeds are all 0 (inputs not connected or not yet valid?)"));
         }
         self.samples += 1;
+        if self.phase == Phase::Steady {
+            self.filter_engaged_torque(&u);
+        }
         self.requests(t, &u, eps, log);
 
         // Phase transitions (several may happen at one sample when a duration is 0).
@@ -585,6 +608,7 @@ impl Controller {
                         ));
                     }
                     self.gear += 1;
+                    self.engaged_torque = None;
                     self.out.lockup_start_time = t;
                     self.out.shift_duration = t - s.command_time;
                     self.out.shift_count += 1;

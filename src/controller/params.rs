@@ -97,6 +97,7 @@ pub struct ControllerParams {
     pub target_ramp_time: f64,
     pub offgoing_release_torque: f64,
     pub handover_tracking_time: f64,
+    pub torque_estimate_filter_time: f64,
 }
 
 impl Default for ControllerParams {
@@ -155,6 +156,7 @@ impl Default for ControllerParams {
             target_ramp_time: 0.05,
             offgoing_release_torque: 5.0,
             handover_tracking_time: 0.01,
+            torque_estimate_filter_time: 0.2,
         }
     }
 }
@@ -327,6 +329,7 @@ impl ControllerParams {
             ("target_ramp_time", self.target_ramp_time),
             ("offgoing_release_torque", self.offgoing_release_torque),
             ("handover_tracking_time", self.handover_tracking_time),
+            ("torque_estimate_filter_time", self.torque_estimate_filter_time),
             ("radial_clearance", self.radial_clearance),
         ];
         checks::non_negative(&non_negative)?;

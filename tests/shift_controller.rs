@@ -212,6 +212,19 @@ fn check_completed(name: &str, r: &Run) {
     assert_eq!(r.events_after_lock, 0, "{name}: lock-flag chatter after lock-up");
 }
 
+/// Torque balancing acts before lock-up, lengthens the inertia phase and at least halves the
+/// post-lock-up oscillation of the speed strategy.
+fn balancing_pays(speed: &Run, balanced: &Run) {
+    assert!(balanced.balancing_samples > 200, "balancing must act before lock-up ({} host steps)", balanced.balancing_samples);
+    assert!(balanced.plant_lock > speed.plant_lock, "balancing lengthens the inertia phase");
+    assert!(
+        balanced.pp_after_lock < 0.5 * speed.pp_after_lock,
+        "speed_torque p-p {} must be below half the speed p-p {}",
+        balanced.pp_after_lock,
+        speed.pp_after_lock
+    );
+}
+
 #[test]
 fn ideal_shift_with_the_real_powertrain() {
     let speed = closed_loop(1e-4, 3.0, |_| {});
@@ -242,14 +255,7 @@ fn ideal_shift_with_the_real_powertrain() {
     let balanced = closed_loop(1e-4, 3.0, |v| v.set_integer(var::STRATEGY, enums::strategy::SPEED_TORQUE));
     report("ideal speed_torque, estimate", &balanced);
     check_completed("speed_torque", &balanced);
-    assert!(balanced.balancing_samples > 200, "balancing must act before lock-up ({} host steps)", balanced.balancing_samples);
-    assert!(balanced.plant_lock > speed.plant_lock, "balancing lengthens the inertia phase");
-    assert!(
-        balanced.pp_after_lock < 0.5 * speed.pp_after_lock,
-        "speed_torque p-p {} must be below half the speed p-p {}",
-        balanced.pp_after_lock,
-        speed.pp_after_lock
-    );
+    balancing_pays(&speed, &balanced);
 
     // The on-coming active damping (ideal actuation only) takes the remaining 38 Hz ripple out of
     // the inertia phase; balancing still cuts the post-lock-up oscillation.
@@ -263,13 +269,7 @@ fn ideal_shift_with_the_real_powertrain() {
     });
     report("ideal speed_torque, estimate, damping 2", &balanced_d);
     check_completed("speed_torque damped", &balanced_d);
-    assert!(balanced_d.plant_lock > speed_d.plant_lock, "balancing lengthens the inertia phase");
-    assert!(
-        balanced_d.pp_after_lock < 0.5 * speed_d.pp_after_lock,
-        "speed_torque p-p {} must be below half the speed p-p {}",
-        balanced_d.pp_after_lock,
-        speed_d.pp_after_lock
-    );
+    balancing_pays(&speed_d, &balanced_d);
 
     // W2011 Fig. 10: the 300 N.m fixed target, no preparation, the torque stepped back at lock-up.
     let fig10 = |v: &mut Values| {

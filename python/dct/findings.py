@@ -102,7 +102,8 @@ def sweeps(samples, seed, out_dir, preset=None, stop_time=3.0, step=1e-4, fmu_di
         fixed["powertrain.parameter_preset"] = preset
     out = {}
     for case in ORDER:
-        own = {n: v for n, v in fixed.items() if CASES[case].system == "hydraulic" or n.partition(".")[0] not in CLUTCHES}
+        own = {n: v for n, v in fixed.items()
+               if CASES[case].system == "hydraulic" or n.partition(".")[0] not in CLUTCHES}
         out[case] = sw.Sweep(case, points_for(case, points), pathlib.Path(out_dir) / case, fixed=own,
                              stop_time=stop_time, step=step, fmu_dir=fmu_dir)
     return out
@@ -164,7 +165,8 @@ def findings(rows: dict) -> list[tuple[str, bool, str]]:
                 ", ".join(f"{c} {n}" for c, n in chatter.items())))
     ripple = {c: float(np.max(values(rows[c], "engine_torque_ripple_inertia"), initial=-math.inf)) for c in ORDER}
     out.append(("no engine-torque chatter: > 20 Hz part ≤ 20 N·m p-p in the inertia phase of every sample",
-                all(r <= 20.0 for r in ripple.values()), "largest: " + ", ".join(f"{c} {r:.1f}" for c, r in ripple.items())))
+                all(r <= 20.0 for r in ripple.values()),
+                "largest: " + ", ".join(f"{c} {r:.1f}" for c, r in ripple.items())))
     return out
 
 
@@ -242,7 +244,8 @@ def update_docs(text: str, preset=None, path=DOCS):
     """Replace the block between `<!-- findings:<preset>:begin -->` and `...:end -->` in `path`."""
     tag = preset or "table1"
     doc = path.read_text()
-    pattern = re.compile(rf"(<!-- findings:{re.escape(tag)}:begin -->\n).*?(<!-- findings:{re.escape(tag)}:end -->)", re.S)
+    begin, end = (re.escape(f"<!-- findings:{tag}:{m} -->") for m in ("begin", "end"))
+    pattern = re.compile(rf"({begin}\n).*?({end})", re.S)
     if not pattern.search(doc):
         raise ValueError(f"{path}: no <!-- findings:{tag}:begin --> ... <!-- findings:{tag}:end --> block")
     path.write_text(pattern.sub(lambda m: m.group(1) + text + m.group(2), doc))
@@ -250,7 +253,8 @@ def update_docs(text: str, preset=None, path=DOCS):
 
 def run(args) -> dict:
     """Runs the study the way the execution arguments say; returns case -> rows."""
-    out = pathlib.Path(args.out or REPO / "results" / "studies" / ("findings" + (f"-{args.preset}" if args.preset else "")))
+    default = REPO / "results" / "studies" / ("findings" + (f"-{args.preset}" if args.preset else ""))
+    out = pathlib.Path(args.out or default)
     from .runner import parse_set
 
     studies = sweeps(args.samples, args.seed, out, args.preset, args.stop, args.step, args.fmu_dir,
@@ -261,12 +265,14 @@ def run(args) -> dict:
 
 def main(args) -> int:
     if args.update_docs and getattr(args, "set", None):
-        print("dct study findings: --update-docs writes the shipped controller's tables; not with --set", file=sys.stderr)
+        print("dct study findings: --update-docs writes the shipped controller's tables; not with --set",
+              file=sys.stderr)
         return 2
     rows, out = run(args)
     preset = args.preset
+    variant = "".join(f" --set {s}" for s in getattr(args, "set", None) or [])
     command = (f"python -m dct study findings --samples {args.samples} --seed {args.seed}"
-               + (f" --preset {preset}" if preset else "") + "".join(f" --set {s}" for s in getattr(args, "set", None) or []))
+               + (f" --preset {preset}" if preset else "") + variant)
     text = report(rows, args.samples, args.seed, preset, command)
     (out / "findings.md").write_text(text)
     plot(out / "findings.png", rows, f"W2011 Figs. 10–13 over {args.samples} Monte Carlo samples per case "

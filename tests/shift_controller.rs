@@ -391,6 +391,14 @@ fn zero_order_hold_independent_of_the_host_step() {
     assert_eq!(phases.into_iter().collect::<Vec<_>>(), vec![0, 1, 2, 3, 4], "the scripted run covers every phase");
 }
 
+/// Scripted plant inputs of steady driving in 3rd at 80 km/h, clutch 1 carrying `clutch1_estimate`.
+fn steady_in_3rd(v: &mut Values, clutch1_estimate: f64) {
+    v.set_real(var::TRANSMISSION_SPEED, 69.4);
+    v.set_real(var::DRUM_SPEED, 308.5);
+    v.set_real(var::ENGINE_SPEED, 308.5);
+    v.set_real(var::CLUTCH1_TORQUE_ESTIMATE, clutch1_estimate);
+}
+
 #[test]
 fn samples_are_placed_inside_large_and_odd_steps() {
     // Host step 2.5 ms (not a multiple of the sample period): phase starts stay on the 1 ms grid.
@@ -398,10 +406,7 @@ fn samples_are_placed_inside_large_and_odd_steps() {
     let h = 2.5e-3;
     for i in 0..100 {
         let t = i as f64 * h;
-        v.set_real(var::TRANSMISSION_SPEED, 69.4);
-        v.set_real(var::DRUM_SPEED, 308.5);
-        v.set_real(var::ENGINE_SPEED, 308.5);
-        v.set_real(var::CLUTCH1_TORQUE_ESTIMATE, 172.0);
+        steady_in_3rd(&mut v, 172.0);
         c.do_step(&mut v, t, h, &SETTINGS, &mut log).unwrap();
     }
     assert_eq!(c.controller().unwrap().samples(), 250);
@@ -416,9 +421,7 @@ fn samples_are_placed_inside_large_and_odd_steps() {
     let mut fill_steps = 0;
     for i in 0..2000 {
         let t = i as f64 * 1e-4;
-        v.set_real(var::TRANSMISSION_SPEED, 69.4);
-        v.set_real(var::DRUM_SPEED, 308.5);
-        v.set_real(var::CLUTCH1_TORQUE_ESTIMATE, 172.0);
+        steady_in_3rd(&mut v, 172.0);
         c.do_step(&mut v, t, 1e-4, &SETTINGS, &mut log).unwrap();
         if v.real(var::CLUTCH2_SOLENOID_CURRENT) == 1.0 && v.integer(var::SHIFT_PHASE) == 1 {
             fill_steps += 1;
@@ -442,10 +445,7 @@ fn offgoing_torque_is_filtered_against_driveline_ringing() {
         let h = 1e-3;
         for i in 0..2001 {
             let t = i as f64 * h;
-            v.set_real(var::TRANSMISSION_SPEED, 69.4);
-            v.set_real(var::DRUM_SPEED, 308.5);
-            v.set_real(var::ENGINE_SPEED, 308.5);
-            v.set_real(var::CLUTCH1_TORQUE_ESTIMATE, ringing(t));
+            steady_in_3rd(&mut v, ringing(t));
             c.do_step(&mut v, t, h, &SETTINGS, &mut log).unwrap();
         }
         assert!((v.real(var::SHIFT_COMMAND_TIME) - 2.0).abs() < 1e-9);

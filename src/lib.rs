@@ -9,6 +9,14 @@
 //! * [`hydraulics`]: the clutch hydraulic circuit (VFS spool valve + piston) and its FMU binding.
 //! * [`controller`]: the shift controller (plain Rust) and its FMU binding.
 //! * [`solver`]: integrators used inside fmi2DoStep.
+//!
+//! # The same bits on every platform
+//! The FMUs give bit-identical results on linux64, aarch64-linux and win64 (docs/CONFORMANCE.md).
+//! Arithmetic and `sqrt` are correctly rounded IEEE-754 everywhere and rustc never fuses a
+//! multiply and an add into an FMA on its own; `powi` with a constant exponent is expanded into
+//! multiplications by the compiler. What differs between C runtimes is the last bit of `pow`,
+//! `cbrt`, `sin`, `cos`, `exp`: the physics and solvers call those from the pure-Rust `libm`
+//! crate (`libm::pow(x, y)`, never `x.powf(y)`).
 
 // `dct_fmu::` paths in code shared between the unit tests and tests/ (tests/common/standard.rs).
 #[cfg(test)]

@@ -205,7 +205,7 @@ pub fn throttle_for_torque(map: &EngineMap, torque: f64, omega: f64) -> f64 {
 /// transmission-vehicle mode behind: its residual falls as 1/(f T)² against 1/(f T) of a linear ramp).
 fn oncoming_torque(s: &Shift, since: f64, ramp_time: f64) -> f64 {
     let x = if ramp_time > 0.0 { (since / ramp_time).clamp(0.0, 1.0) } else { 1.0 };
-    let w = 0.5 - 0.5 * (std::f64::consts::PI * x).cos();
+    let w = 0.5 - 0.5 * libm::cos(std::f64::consts::PI * x);
     s.handover + w * (s.target - s.handover)
 }
 

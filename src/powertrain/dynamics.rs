@@ -94,7 +94,7 @@ struct Grade {
 
 impl Grade {
     fn new(p: &PowertrainParams, grade: f64) -> Self {
-        Grade { climbing: p.m_v * p.g * grade.sin(), rolling: p.m_v * p.g * p.c_r * grade.cos() }
+        Grade { climbing: p.m_v * p.g * libm::sin(grade), rolling: p.m_v * p.g * p.c_r * libm::cos(grade) }
     }
 
     /// T_V at ω_V, the terms added in the order of the formula (bit-identical to it).

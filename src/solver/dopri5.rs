@@ -315,10 +315,10 @@ impl Dopri5 {
             if !err.is_finite() {
                 err = 1e10;
             }
-            let fac11 = err.powf(expo1);
+            let fac11 = libm::pow(err, expo1);
             if err <= 1.0 {
                 // Accepted: PI controller (Gustafsson), Hairer's form.
-                let fac = (fac11 / self.err_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+                let fac = (fac11 / libm::pow(self.err_old, BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
                 let mut h_new = (h / fac).min(self.h_max);
                 if last_rejected {
                     h_new = h_new.min(h);

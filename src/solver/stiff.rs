@@ -414,7 +414,7 @@ where
         for i in 0..N {
             d = d.max((f0[i] / (atol[i] + settings.rtol * y[i].abs())).abs());
         }
-        *h = if d > 0.0 { (settings.rtol.cbrt() / d).clamp(1e-10, settings.h_max) } else { settings.h_max };
+        *h = if d > 0.0 { (libm::cbrt(settings.rtol) / d).clamp(1e-10, settings.h_max) } else { settings.h_max };
     }
     // The Jacobian (evaluated at jac_y) and the factorised iteration matrix with the step it was
     // made for: kept while the step and the Jacobian are kept (a W-method keeps its order with an
@@ -479,7 +479,7 @@ where
         let ok = ok && err_norm.is_finite();
         if !ok || err_norm > 1.0 {
             stats.rejected_steps += 1;
-            let factor = if ok { (0.9 * err_norm.powf(-1.0 / 3.0)).clamp(0.2, 0.9) } else { 0.25 };
+            let factor = if ok { (0.9 * libm::pow(err_norm, -1.0 / 3.0)).clamp(0.2, 0.9) } else { 0.25 };
             *h = hs * factor;
             after_rejection = true;
             if jac_reused {
@@ -499,7 +499,7 @@ where
         stats.steps += 1;
         let fac_max = if after_rejection { 1.0 } else { 5.0 };
         after_rejection = false;
-        let factor = if err_norm > 0.0 { (0.9 * err_norm.powf(-1.0 / 3.0)).clamp(0.2, fac_max) } else { fac_max };
+        let factor = if err_norm > 0.0 { (0.9 * libm::pow(err_norm, -1.0 / 3.0)).clamp(0.2, fac_max) } else { fac_max };
         // Keep the step (and with it the Jacobian and the factorisation) when the controller
         // would enlarge it by less than 20 % (Hairer–Wanner II, IV.8, as in RADAU5).
         let keep = (1.0..1.2).contains(&factor) && hs == proposed;

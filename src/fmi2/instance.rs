@@ -22,6 +22,10 @@
 //! and changes nothing.
 //!
 //! # Errors and phases
+//! * Every call that does what was asked returns fmi2OK, also when the model warned about a
+//!   condition it handles (unconnected inputs, a refused gear request, ...): the warning goes to
+//!   the logger as fmi2Warning / `logStatusWarning`, rate-limited (`logger::MODEL_WARNING_LIMIT`).
+//!   fmi2Warning is never returned: importers (fmusim, OMSimulator) end a run at it.
 //! * Bad arguments, rejected values, illegal call sequences, foreign FMU states, unsupported
 //!   functions: fmi2Error, logged, *nothing changed* (the instance stays in its phase).
 //! * A model failure (`ModelError::Error` from `initialize` / `do_step`) or a panic anywhere in
@@ -52,7 +56,7 @@ use super::logger::{c_string, Logger, LOG_CALLS};
 use super::model::{InstanceContext, Model, ModelError, StepSettings};
 use super::state::{self, Experiment, Snapshot, StateBox};
 
-use fmi2Status::{fmi2Discard as DISCARD, fmi2Error as ERROR, fmi2OK as OK, fmi2Warning as WARNING};
+use fmi2Status::{fmi2Discard as DISCARD, fmi2Error as ERROR, fmi2OK as OK};
 
 /// The phases of the co-simulation state machine (FMI 2.0 §4.2.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -434,14 +438,6 @@ impl<M: Model> Instance<M> {
         Ok(out)
     }
 
-    fn status_ok(&mut self) -> fmi2Status {
-        if self.logger.take_warnings() > 0 {
-            WARNING
-        } else {
-            OK
-        }
-    }
-
     fn enter_error(&mut self) {
         if !matches!(self.phase, Phase::Error | Phase::Fatal) {
             self.phase_before_error = match self.phase {
@@ -510,7 +506,7 @@ impl<M: Model> Instance<M> {
         }
         self.resolved = variables;
         match prepared {
-            Ok(()) => self.status_ok(),
+            Ok(()) => OK,
             Err(s) => s,
         }
     }
@@ -568,7 +564,7 @@ impl<M: Model> Instance<M> {
                 _ => {}
             }
         }
-        self.status_ok()
+        OK
     }
 
     fn snapshot(&self) -> Snapshot<M> {
@@ -704,7 +700,6 @@ impl<M: Model> FmuInstance for Instance<M> {
 
     fn begin(&mut self, function: Function) -> bool {
         self.function = function;
-        self.logger.take_warnings();
         if function.allowed_in(self.phase) {
             return true;
         }
@@ -788,7 +783,7 @@ impl<M: Model> FmuInstance for Instance<M> {
         self.phase = Phase::StepComplete;
         // Allocate the rollback copy here, so that fmi2DoStep only refreshes it in place.
         self.refresh_step_backup();
-        self.status_ok()
+        OK
     }
 
     fn terminate(&mut self) -> fmi2Status {
@@ -806,6 +801,7 @@ impl<M: Model> FmuInstance for Instance<M> {
             }
         };
         self.model = model;
+        self.logger.reset_model_warnings();
         self.values = Values::from_start(self.description);
         self.phase = Phase::Instantiated;
         self.phase_before_error = Phase::Instantiated;
@@ -848,7 +844,7 @@ impl<M: Model> FmuInstance for Instance<M> {
             self.string_out.push(text);
         }
         self.resolved = variables;
-        self.status_ok()
+        OK
     }
 
     fn set_real(&mut self, vr: &[u32], values: &[f64]) -> fmi2Status {
@@ -998,7 +994,7 @@ impl<M: Model> FmuInstance for Instance<M> {
                 self.last_step_size = Some(h);
                 self.needs_update = false;
                 self.phase = Phase::StepComplete;
-                self.status_ok()
+                OK
             }
             Err(ModelError::Discard(message)) => {
                 self.restore_step_backup();

@@ -39,9 +39,14 @@ pub struct Logger {
     /// call (logCalls) and every step (logEvents), where the name comparisons showed.
     events_on: bool,
     calls_on: bool,
-    /// Warnings logged since the last `take_warnings` (a call that logged one returns fmi2Warning).
-    warnings: usize,
+    /// Model warnings forwarded so far (see [`MODEL_WARNING_LIMIT`]).
+    model_warnings: usize,
 }
+
+/// Model warnings forwarded per instance; the next one says that further ones are dropped. A
+/// model warns about conditions it handles (e.g. every step of a run with unconnected inputs),
+/// and an importer's log must not grow with the run's length.
+pub const MODEL_WARNING_LIMIT: usize = 50;
 
 /// `text` as a C string, interior NULs replaced.
 pub fn c_string(text: &str) -> CString {
@@ -63,7 +68,7 @@ impl Logger {
             categories: categories.iter().map(|c| (*c, logging_on)).collect(),
             events_on: false,
             calls_on: false,
-            warnings: 0,
+            model_warnings: 0,
         };
         logger.refresh_flags();
         logger
@@ -111,9 +116,6 @@ impl Logger {
 
     /// Forward one message unconditionally.
     pub fn emit(&mut self, status: fmi2Status, category: &str, message: &str) {
-        if status == fmi2Status::fmi2Warning {
-            self.warnings += 1;
-        }
         let Some(callback) = self.callback else { return };
         let category = c_string(category);
         let message = c_string(message);
@@ -148,26 +150,39 @@ impl Logger {
         self.emit(fmi2Status::fmi2Fatal, LOG_STATUS_ERROR, message);
     }
 
-    /// Number of warnings logged since the last call, reset to zero.
-    pub fn take_warnings(&mut self) -> usize {
-        std::mem::take(&mut self.warnings)
+    /// fmi2Reset: the instance starts over, and so does its warning count.
+    pub fn reset_model_warnings(&mut self) {
+        self.model_warnings = 0;
+    }
+
+    /// A warning about a condition the model handles: logged with status fmi2Warning in
+    /// `logStatusWarning`, at most [`MODEL_WARNING_LIMIT`] times per instance. The call itself
+    /// returns fmi2OK: the model handled the condition and the result is what was asked for,
+    /// while importers such as fmusim and OMSimulator end a co-simulation at any other status.
+    pub fn model_warning(&mut self, message: &str) {
+        self.model_warnings = self.model_warnings.saturating_add(1);
+        if self.model_warnings <= MODEL_WARNING_LIMIT {
+            self.warning(message);
+        } else if self.model_warnings == MODEL_WARNING_LIMIT + 1 {
+            self.warning(&format!("{MODEL_WARNING_LIMIT} warnings logged; further warnings of this instance are not logged"));
+        }
     }
 }
 
 /// `ModelLog` for a model: events go to `logEvents` (when enabled), warnings to
-/// `logStatusWarning` (always; the call then returns fmi2Warning).
+/// `logStatusWarning` (always, up to the limit; the call still returns fmi2OK).
 impl ModelLog for Logger {
     fn log(&mut self, category: LogCategory, message: &str) {
         match category {
             LogCategory::Events => self.debug(LOG_EVENTS, message),
-            LogCategory::Warning => self.warning(message),
+            LogCategory::Warning => self.model_warning(message),
         }
     }
     fn enabled(&self, category: LogCategory) -> bool {
         match category {
             LogCategory::Events => self.events_on,
-            // warnings are delivered whatever the debug-logging settings (and counted)
-            LogCategory::Warning => true,
+            // warnings are delivered whatever the debug-logging settings, up to the limit
+            LogCategory::Warning => self.model_warnings <= MODEL_WARNING_LIMIT,
         }
     }
 }

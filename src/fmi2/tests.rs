@@ -377,7 +377,7 @@ fn format_is_always_percent_s_and_percent_in_names_is_harmless() {
     let f = Fmu::with(name, GUID, Some("file:///tmp/%25n"), true);
     f.init();
     assert_eq!(f.set_r(vr::THROTTLE, 1.0), fmi2OK);
-    assert_eq!(f.step(0.0, 0.01), fmi2Warning, "the model's warning makes the step return fmi2Warning");
+    assert_eq!(f.step(0.0, 0.01), fmi2OK, "a warning about a handled condition is logged; the step is fmi2OK");
     assert_eq!(f.set_r(vr::THROTTLE, 7.0), fmi2Error);
     assert_eq!(f.step(0.5, 0.01), fmi2Error);
     let records = f.records();
@@ -389,6 +389,34 @@ fn format_is_always_percent_s_and_percent_in_names_is_harmless() {
     assert!(records.iter().any(|r| r.status == fmi2Warning && r.category == "logStatusWarning" && r.message == "full throttle (100%s%n)"));
     assert!(records.iter().any(|r| r.category == "logEvents" && r.message.contains("100% done %n%s")));
     assert!(records.iter().any(|r| r.category == "logCalls" && r.message.starts_with("fmi2DoStep(currentCommunicationPoint=0")));
+}
+
+#[test]
+fn model_warnings_are_rate_limited_and_never_a_status() {
+    use crate::fmi2::logger::MODEL_WARNING_LIMIT;
+    let f = Fmu::with("warn", GUID, None, false);
+    f.init();
+    assert_eq!(f.set_r(vr::THROTTLE, 1.0), fmi2OK);
+    let steps = MODEL_WARNING_LIMIT + 20;
+    for k in 0..steps {
+        assert_eq!(f.step(k as f64 * 1e-3, 1e-3), fmi2OK, "step {k}");
+    }
+    let warnings: Vec<String> = f
+        .records()
+        .into_iter()
+        .filter(|r| r.status == fmi2Warning && r.category == "logStatusWarning" && !r.message.contains("fmuResourceLocation"))
+        .map(|r| r.message)
+        .collect();
+    assert_eq!(warnings.len(), MODEL_WARNING_LIMIT + 1, "{warnings:?}");
+    assert!(warnings[..MODEL_WARNING_LIMIT].iter().all(|m| m == "full throttle (100%s%n)"));
+    assert!(warnings[MODEL_WARNING_LIMIT].contains("further warnings of this instance are not logged"));
+    // fmi2Reset starts the count again.
+    assert_eq!(unsafe { fmi2Reset(f.c) }, fmi2OK);
+    f.init();
+    assert_eq!(f.set_r(vr::THROTTLE, 1.0), fmi2OK);
+    let before = f.records().len();
+    assert_eq!(f.step(0.0, 1e-3), fmi2OK);
+    assert!(f.records()[before..].iter().any(|r| r.status == fmi2Warning && r.message == "full throttle (100%s%n)"));
 }
 
 #[test]
@@ -529,7 +557,7 @@ fn null_pointers_and_lengths() {
         let s = f.get_state();
         f.expect_error(fmi2SerializedFMUstateSize(f.c, s, null_mut()), &["size is NULL"]);
         f.expect_error(fmi2SerializeFMUstate(f.c, s, null_mut(), 10), &["serializedState is NULL"]);
-        let mut small = [0i8; 4];
+        let mut small = [0 as fmi2Byte; 4];
         f.expect_error(fmi2SerializeFMUstate(f.c, s, small.as_mut_ptr(), 4), &["size is 4 but the serialized FMU state has"]);
         f.expect_error(fmi2DeSerializeFMUstate(f.c, null(), 10, &mut p), &["serializedState is NULL"]);
         f.free_state(s);

@@ -84,6 +84,9 @@ class Scenario:
     #: which every declared dependency responds
     perturb: dict = field(default_factory=dict)
     responsive_start: dict = field(default_factory=dict)
+    #: inputs set before initialization mode so that every initial unknown responds to the inputs
+    #: ModelStructure lists for it
+    operating_point: dict = field(default_factory=dict)
     #: observed outputs that must change after the rollback/serialization checkpoints (events
     #: the continuation has to cross)
     crossed: tuple = ()
@@ -127,6 +130,8 @@ SCENARIOS = {
         other_inputs={"accelerator_pedal": lambda t: 0.6 + 0.2 * math.sin(20 * t)},
         # In steady state (phase 0) the controller reads only the pedal; the others matter in a shift.
         perturb={"accelerator_pedal": 0.5},
+        # 80 km/h in 3rd: the engine map's torque depends on both the pedal and the engine speed
+        operating_point={"engine_speed": 308.5, "drum_speed": 308.5, "transmission_speed": 69.44},
         crossed=("shift_phase",),
     ),
 }

@@ -65,6 +65,8 @@ def variables(md, causality, types=None, variability=None):
 
 def other_value(v):
     """A value of `v` inside its range, different from its start value."""
+    if v.type == "Boolean":
+        return v.start != "true"
     if v.type == "Enumeration":
         items = [int(i.value) for i in v.declaredType.items]
         return next(i for i in items if i != int(v.start))
@@ -279,6 +281,33 @@ def test_direct_feedthrough_matches_model_structure(fmu, scenario):
         else:
             assert after == before, f"{name} has no declared dependents but changes outputs"
     inst.free()
+
+
+def test_initial_unknowns_depend_on_the_inputs_model_structure_lists(fmu, scenario):
+    """In initialization mode, perturbing an input changes only the initial unknowns that
+    ModelStructure/InitialUnknowns lists as depending on it (no attribute: on every input), and
+    each listed input dependency is real. Importers that do not iterate in initialization mode
+    (OMSimulator) cut the system's algebraic loops where the XML says there is none."""
+    md = fmu.md
+    unknowns = [u for u in md.initialUnknowns if u.variable.causality == "output"]
+    names = [u.variable.name for u in unknowns]
+    every_input = {v.name for v in variables(md, "input")}
+    declared = {u.variable.name: (every_input if u.dependencies is None else {d.name for d in u.dependencies})
+                for u in unknowns}
+    for v in variables(md, "input"):
+        inst = fmu.instance("initial-unknowns")
+        inst.slave.setupExperiment(startTime=0.0)
+        inst.set(**scenario.operating_point)
+        inst.slave.enterInitializationMode()
+        before = inst.get_all(names)
+        inst.set(**{v.name: other_value(v)})
+        after = inst.get_all(names)
+        inst.free()
+        changed = {n for n in names if after[n] != before[n]}
+        undeclared = {n for n in changed if v.name not in declared[n]}
+        assert not undeclared, f"{v.name} changes initial unknowns that do not list it: {undeclared}"
+        listed = {u.variable.name for u in unknowns if u.dependencies is not None and v.name in declared[u.variable.name]}
+        assert listed <= changed, f"{v.name} is listed but does not change {listed - changed}"
 
 
 def test_illegal_calls_and_bad_values_are_rejected_with_a_message(fmu):

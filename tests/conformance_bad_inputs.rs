@@ -13,6 +13,7 @@
 mod common;
 
 use std::ffi::c_char;
+use std::path::Path;
 use std::ptr::{null, null_mut};
 
 use common::*;
@@ -363,7 +364,7 @@ fn engine_map_file_missing_empty_non_numeric_non_monotonic() {
         let path = dir.path().join(name);
         std::fs::write(&path, text).unwrap();
         // As the parameter (a path, and a file: URI).
-        for spec in [path.display().to_string(), format!("file://{}", path.display())] {
+        for spec in [path.display().to_string(), file_uri(&path)] {
             let f = Fmu::new(md, "map");
             assert_eq!(f.set_string(f.var("engine_map_file").value_reference, Some(&spec)), fmi2OK);
             check(&f, name, expected);
@@ -373,7 +374,7 @@ fn engine_map_file_missing_empty_non_numeric_non_monotonic() {
         let resources = dir.path().join(format!("res-{name}"));
         std::fs::create_dir_all(&resources).unwrap();
         std::fs::write(resources.join("engine_map.csv"), text).unwrap();
-        let f = Fmu::with_uri(md, "map-resource", Some(&format!("file://{}", resources.display())), false);
+        let f = Fmu::with_uri(md, "map-resource", Some(&file_uri(&resources)), false);
         assert_eq!(f.init(), fmi2Error, "{name} in resources");
         assert!(f.errors().join("; ").contains("engine_map.csv") && f.errors().join("; ").contains(expected), "{:?}", f.errors());
         n += 1;
@@ -383,9 +384,10 @@ fn engine_map_file_missing_empty_non_numeric_non_monotonic() {
     let f = Fmu::new(md, "missing");
     assert_eq!(f.set_string(f.var("engine_map_file").value_reference, Some(&missing.display().to_string())), fmi2OK);
     check(&f, "no_such_map.csv", "cannot be read");
-    let f = Fmu::with_uri(md, "missing-resource", Some(&format!("file://{}/empty-resources", dir.path().display())), false);
+    let f = Fmu::with_uri(md, "missing-resource", Some(&file_uri(&dir.path().join("empty-resources"))), false);
     assert_eq!(f.init(), fmi2Error);
-    assert!(f.errors().join("; ").contains("empty-resources/engine_map.csv"), "{:?}", f.errors());
+    let expected = Path::new("empty-resources").join("engine_map.csv").display().to_string();
+    assert!(f.errors().join("; ").contains(&expected), "{:?}", f.errors());
     // A directory, a remote URI and a broken %-escape.
     for (spec, expected) in [
         (dir.path().display().to_string(), "cannot be read"),

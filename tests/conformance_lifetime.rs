@@ -8,8 +8,8 @@
 
 mod common;
 
-use std::path::PathBuf;
-use std::process::Command;
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+use std::{path::PathBuf, process::Command};
 
 use common::*;
 use dct_fmu::fmi2::description::{Causality, ModelDescription, VarType};
@@ -102,14 +102,17 @@ fn instances_on_several_threads_are_bit_identical_to_serial_runs() {
     write_summary("lifetime_threads", &summary);
 }
 
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
 fn library() -> PathBuf {
     let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(REPO).join("target"));
     let target = if target.is_absolute() { target } else { PathBuf::from(REPO).join(target) };
     target.join("release").join("libdct_fmu.so")
 }
 
+/// Native x86_64 Linux only: the host is compiled with the build machine's C compiler and loads
+/// the native release library (the cross runs under Wine and qemu test the exports in-process).
 #[test]
-#[cfg(target_os = "linux")]
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
 fn repeated_dlopen_dlclose_by_a_c_importer_with_stable_memory() {
     let lib = library();
     assert!(lib.is_file(), "{} missing: run `cargo run --release --bin package` first", lib.display());

@@ -2,7 +2,9 @@
 //! unpacks the archive, loads the shared library with libloading and calls it through bindgen
 //! bindings of the official headers), running the open-loop clutch handover.
 //!
-//! Needs `fmus/Powertrain.fmu`: the test command packages before it runs `cargo test`.
+//! Needs `fmus/Powertrain.fmu`: the test command packages before it runs `cargo test`. Native
+//! x86_64 Linux only, like the `fmi` dev-dependency (Cargo.toml).
+#![cfg(all(target_os = "linux", target_arch = "x86_64"))]
 
 use std::path::PathBuf;
 

@@ -297,7 +297,8 @@ mod tests {
         assert_eq!(load_engine_map("", Some(&resources())).unwrap(), EngineMap::default_map());
         // Resource folder without the file → error naming the file.
         let e = load_engine_map("", Some(Path::new("/no/such/res"))).unwrap_err();
-        assert!(e.contains("/no/such/res/engine_map.csv"), "{e}");
+        let expected = Path::new("/no/such/res").join("engine_map.csv").display().to_string();
+        assert!(e.contains(&expected), "{e}");
         // Path and file: URIs (with a %-escaped space).
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("my map.csv");
@@ -305,10 +306,13 @@ mod tests {
         let e = load_engine_map(f.to_str().unwrap(), None).unwrap_err();
         assert!(e.contains("my map.csv") && e.contains("line 3"), "{e}");
         std::fs::write(&f, "throttle_percent,1000,2000\n0,10,20\n100,30,40\n").unwrap();
-        let uri = format!("file://{}", f.to_str().unwrap().replace(' ', "%20"));
+        // As an importer writes it: file:///tmp/x on Unix, file:///C:/x on Windows (RFC 8089).
+        let absolute = f.to_str().unwrap().replace('\\', "/").replace(' ', "%20");
+        let absolute = if absolute.starts_with('/') { absolute } else { format!("/{absolute}") };
+        let uri = format!("file://{absolute}");
         let m = load_engine_map(&uri, None).unwrap();
         assert_eq!(m.torque(1.0, 2000.0 * std::f64::consts::PI / 30.0), 40.0);
-        let uri = format!("file:{}", f.to_str().unwrap().replace(' ', "%20"));
+        let uri = format!("file:{absolute}");
         assert_eq!(load_engine_map(&uri, None).unwrap(), m);
         assert!(load_engine_map("file://server/x.csv", None).unwrap_err().contains("remote host"));
     }

@@ -28,6 +28,17 @@ pub fn resource_uri(md: &ModelDescription) -> String {
     format!("file://{}/resources/{}", REPO, md.model_identifier)
 }
 
+/// The `file:` URI of an absolute path, as an importer writes it (RFC 8089): `file:///tmp/x` on
+/// Unix, `file:///C:/Users/x` on Windows; '%' and spaces escaped.
+pub fn file_uri(path: &Path) -> String {
+    let text = path.display().to_string().replace('\\', "/").replace('%', "%25").replace(' ', "%20");
+    if text.starts_with('/') {
+        format!("file://{text}")
+    } else {
+        format!("file:///{text}")
+    }
+}
+
 /// One instance of a real model.
 pub struct Fmu {
     pub c: fmi2Component,

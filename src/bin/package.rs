@@ -23,29 +23,122 @@ use zip::{CompressionMethod, DateTime, System, ZipWriter};
 const REPO: &str = env!("CARGO_MANIFEST_DIR");
 
 const USAGE: &str = "\
-usage: cargo run --release --bin package [-- [--out DIR] [MODEL ...]]
+usage: cargo run --release --bin package [-- [--out DIR] [--binaries BIN] [MODEL ...]]
 
 Builds <DIR>/<modelIdentifier>.fmu (DIR defaults to fmus/ in the repository) for every
-modelDescription/*.xml, or only for the models named.";
+modelDescription/*.xml, or only for the models named. With --binaries, every FMU ships
+BIN/<platform>/dct_fmu.<so|dll|dylib> for each platform folder in BIN (what scripts/binaries
+builds: linux64, aarch64-linux, win64, darwin64); without it, the native release cdylib only.";
 
-/// FMI 2.0 platform folder of the binary for the platform this packager runs on.
-fn platform() -> Result<&'static str, String> {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") => Ok("linux64"),
-        ("linux", "x86") => Ok("linux32"),
-        ("macos", _) => Ok("darwin64"),
-        ("windows", "x86_64") => Ok("win64"),
-        (os, arch) => Err(format!("no FMI 2.0 platform folder for {os}/{arch}")),
+/// An FMI platform folder the packager knows: its name, the binary's file extension, and how to
+/// recognise a binary built for it from its first bytes.
+struct Platform {
+    folder: &'static str,
+    extension: &'static str,
+    format: fn(&[u8]) -> bool,
+}
+
+const ELF_X86_64: u16 = 62;
+const ELF_AARCH64: u16 = 183;
+
+/// A little-endian 64-bit ELF shared object for `machine`.
+fn is_elf64(bytes: &[u8], machine: u16) -> bool {
+    bytes.len() > 20 && bytes.starts_with(b"\x7fELF\x02\x01") && u16::from_le_bytes([bytes[18], bytes[19]]) == machine
+}
+
+/// A PE image for x86-64 (the "PE\0\0" header at the offset in the DOS header, machine 0x8664).
+fn is_pe_x86_64(bytes: &[u8]) -> bool {
+    let Some(offset) = bytes.get(0x3c..0x40).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize) else { return false };
+    bytes.starts_with(b"MZ") && bytes.get(offset..offset + 6).is_some_and(|h| h[..4] == *b"PE\0\0" && h[4..6] == [0x64, 0x86])
+}
+
+/// A universal Mach-O holding an x86_64 and an arm64 slice (fat header, big-endian).
+fn is_universal_macho(bytes: &[u8]) -> bool {
+    const CPU_X86_64: u32 = 0x0100_0007;
+    const CPU_ARM64: u32 = 0x0100_000c;
+    let word = |i: usize| bytes.get(i..i + 4).map(|b| u32::from_be_bytes([b[0], b[1], b[2], b[3]]));
+    if word(0) != Some(0xcafe_babe) {
+        return false;
+    }
+    let n = word(4).unwrap_or(0) as usize;
+    let cpus: Vec<u32> = (0..n.min(8)).filter_map(|k| word(8 + 20 * k)).collect();
+    cpus.contains(&CPU_X86_64) && cpus.contains(&CPU_ARM64)
+}
+
+/// The platforms an FMU ships (FMI 2.0.4 §2.1: linux64, win64, darwin64; aarch64 Linux under
+/// the FMI 3 tuple name that FMI 2.0.4 recommends for further platforms).
+const PLATFORMS: &[Platform] = &[
+    Platform { folder: "linux64", extension: "so", format: |b| is_elf64(b, ELF_X86_64) },
+    Platform { folder: "aarch64-linux", extension: "so", format: |b| is_elf64(b, ELF_AARCH64) },
+    Platform { folder: "win64", extension: "dll", format: is_pe_x86_64 },
+    Platform { folder: "darwin64", extension: "dylib", format: is_universal_macho },
+];
+
+/// The platform folder of the binary this packager was built for (packaging without
+/// `--binaries`: the native cdylib only).
+fn native_platform() -> Result<&'static Platform, String> {
+    let folder = match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => "linux64",
+        ("linux", "aarch64") => "aarch64-linux",
+        ("windows", "x86_64") => "win64",
+        (os, arch) => return Err(format!("no FMI 2.0 platform folder for a native {os}/{arch} build; use --binaries")),
+    };
+    Ok(PLATFORMS.iter().find(|p| p.folder == folder).expect("listed"))
+}
+
+/// One binary to ship: its platform and its bytes.
+struct Binary {
+    platform: &'static Platform,
+    bytes: Vec<u8>,
+}
+
+/// `dir/<platform>/dct_fmu.<extension>` for every known platform folder present in `dir`
+/// (what scripts/binaries writes), each checked to be built for its platform and not older
+/// than the library's sources. A folder the packager does not know is an error.
+fn read_binaries(dir: &Path, sources: &[PathBuf]) -> Result<Vec<Binary>, String> {
+    let entries = std::fs::read_dir(dir).map_err(|e| format!("--binaries {}: {e}", dir.display()))?;
+    let mut folders: Vec<String> = entries.flatten().filter(|e| e.path().is_dir()).filter_map(|e| e.file_name().into_string().ok()).collect();
+    folders.sort();
+    let mut binaries = Vec::new();
+    for folder in folders {
+        let platform = PLATFORMS.iter().find(|p| p.folder == folder).ok_or_else(|| {
+            let known: Vec<&str> = PLATFORMS.iter().map(|p| p.folder).collect();
+            format!("{}: unknown platform folder {folder} (known: {})", dir.display(), known.join(", "))
+        })?;
+        let path = dir.join(&folder).join(format!("dct_fmu.{}", platform.extension));
+        let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        if !(platform.format)(&bytes) {
+            return Err(format!("{} is not a binary for {folder}", path.display()));
+        }
+        check_fresh(&path, sources, "rebuild it with scripts/binaries")?;
+        binaries.push(Binary { platform, bytes });
+    }
+    if binaries.is_empty() {
+        return Err(format!("--binaries {}: no platform folder with a dct_fmu library", dir.display()));
+    }
+    // Ship in the order of PLATFORMS (the documentation lists them so).
+    binaries.sort_by_key(|b| PLATFORMS.iter().position(|p| p.folder == b.platform.folder));
+    Ok(binaries)
+}
+
+/// `path` must be at least as new as every file in `sources`.
+fn check_fresh(path: &Path, sources: &[PathBuf], hint: &str) -> Result<(), String> {
+    let built = modified(path).ok_or_else(|| format!("{} does not exist; {hint}", path.display()))?;
+    match sources.iter().find(|s| s.is_file() && modified(s).is_some_and(|t| t > built)) {
+        Some(source) => Err(format!("{} is older than {}; {hint}", path.display(), source.display())),
+        None => Ok(()),
     }
 }
 
 struct Options {
     out: PathBuf,
+    binaries: Option<PathBuf>,
     models: Vec<String>,
 }
 
 fn parse_args() -> Result<Options, String> {
     let mut out = Path::new(REPO).join("fmus");
+    let mut binaries = None;
     let mut models = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
@@ -56,11 +149,13 @@ fn parse_args() -> Result<Options, String> {
             }
             "--out" | "-o" => out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
             _ if arg.starts_with("--out=") => out = PathBuf::from(&arg["--out=".len()..]),
+            "--binaries" => binaries = Some(PathBuf::from(args.next().ok_or("--binaries needs a directory")?)),
+            _ if arg.starts_with("--binaries=") => binaries = Some(PathBuf::from(&arg["--binaries=".len()..])),
             _ if arg.starts_with('-') => return Err(format!("unknown option {arg}\n\n{USAGE}")),
             _ => models.push(arg),
         }
     }
-    Ok(Options { out, models })
+    Ok(Options { out, binaries, models })
 }
 
 fn modified(path: &Path) -> Option<SystemTime> {
@@ -68,8 +163,17 @@ fn modified(path: &Path) -> Option<SystemTime> {
 }
 
 /// The source files the cdylib was built from: cargo's dep-info file beside it lists exactly the
-/// files rustc read; without it, everything under src/ except the binaries.
+/// files rustc read, less those build.rs generated into the target folder (rewritten by every
+/// build, whichever platform it is for); without it, everything under src/ except the binaries.
 fn library_sources(library: &Path) -> Vec<PathBuf> {
+    let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| PathBuf::from("target"), PathBuf::from);
+    let target = Path::new(REPO).join(target); // joining an absolute path gives that path
+    let mut files = dep_info_sources(library);
+    files.retain(|f| !f.starts_with(&target));
+    files
+}
+
+fn dep_info_sources(library: &Path) -> Vec<PathBuf> {
     if let Ok(text) = std::fs::read_to_string(library.with_extension("d")) {
         if let Some((_, deps)) = text.lines().next().and_then(|line| line.split_once(": ")) {
             let mut files = Vec::new();
@@ -136,12 +240,7 @@ fn find_library() -> Result<PathBuf, String> {
     }
     let name = format!("{}dct_fmu{}", std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX);
     let library = folder.join(name);
-    let built = modified(&library).ok_or_else(|| format!("{} does not exist; {hint}", library.display()))?;
-    for source in library_sources(&library).iter().filter(|s| s.is_file()) {
-        if modified(source).is_some_and(|t| t > built) {
-            return Err(format!("{} is older than {}; {hint}", library.display(), source.display()));
-        }
-    }
+    check_fresh(&library, &library_sources(&library), hint)?;
     Ok(library)
 }
 
@@ -259,7 +358,7 @@ fn zip_archive(mut entries: Vec<Entry>, extra_folders: &[&str]) -> Result<Vec<u8
     Ok(writer.finish().map_err(error)?.into_inner())
 }
 
-fn package(model: &Model, library: &Path, platform: &str, out: &Path) -> Result<String, String> {
+fn package(model: &Model, binaries: &[Binary], out: &Path) -> Result<String, String> {
     let id = &model.identifier;
     let guid = model.root.attr("guid").unwrap_or("");
     if !dct_fmu::generated::ALL.iter().any(|d| d.model_identifier == id.as_str() && d.guid == guid) {
@@ -268,7 +367,6 @@ fn package(model: &Model, library: &Path, platform: &str, out: &Path) -> Result<
              rebuild with `cargo run --release --bin package`"
         ));
     }
-    let binary = std::fs::read(library).map_err(|e| format!("{}: {e}", library.display()))?;
     let resources = read_tree(&Path::new(REPO).join("resources").join(id))?;
     let summary_path = Path::new(REPO).join("docs/fmu").join(format!("{id}.html"));
     let summary = match std::fs::read_to_string(&summary_path) {
@@ -278,7 +376,10 @@ fn package(model: &Model, library: &Path, platform: &str, out: &Path) -> Result<
             None
         }
     };
-    let binary_path = format!("binaries/{platform}/{id}{}", std::env::consts::DLL_SUFFIX);
+    let binary_entries: Vec<Entry> = binaries
+        .iter()
+        .map(|b| Entry { path: format!("binaries/{}/{id}.{}", b.platform.folder, b.platform.extension), data: b.bytes.clone(), mode: 0o755 })
+        .collect();
     let description = dct_fmu::generated::ALL.iter().copied().find(|d| d.model_identifier == id.as_str()).expect("checked above");
     let resource_dir = Path::new(REPO).join("resources").join(id);
     let resource_uri = resource_dir.is_dir().then(|| format!("file://{}", resource_dir.display()));
@@ -288,16 +389,17 @@ fn package(model: &Model, library: &Path, platform: &str, out: &Path) -> Result<
     if let Some(inputs) = reference.in_csv {
         reference_files.push((format!("documentation/{id}_in.csv"), inputs));
     }
-    let mut files_listed: Vec<String> = vec!["modelDescription.xml".into(), binary_path.clone()];
+    let mut files_listed: Vec<String> = vec!["modelDescription.xml".into()];
+    files_listed.extend(binary_entries.iter().map(|e| e.path.clone()));
     files_listed.extend(resources.iter().map(|(p, _)| format!("resources/{p}")));
     files_listed.extend(reference_files.iter().map(|(p, _)| p.clone()));
     let html = documentation::page(&model.root, summary.as_deref(), &files_listed);
 
     let mut entries = vec![
         Entry { path: "modelDescription.xml".into(), data: model.xml_bytes.clone(), mode: 0o644 },
-        Entry { path: binary_path, data: binary, mode: 0o755 },
         Entry { path: "documentation/index.html".into(), data: html.into_bytes(), mode: 0o644 },
     ];
+    entries.extend(binary_entries);
     entries.extend(reference_files.into_iter().map(|(path, text)| Entry { path, data: text.into_bytes(), mode: 0o644 }));
     let n_resources = resources.len();
     entries.extend(resources.into_iter().map(|(p, data)| Entry { path: format!("resources/{p}"), data, mode: 0o644 }));
@@ -312,24 +414,31 @@ fn package(model: &Model, library: &Path, platform: &str, out: &Path) -> Result<
     let n_variables = model.root.child("ModelVariables").map_or(0, |v| v.children_named("ScalarVariable").count());
     let shown = std::env::current_dir().ok().and_then(|d| target.strip_prefix(d).ok().map(Path::to_path_buf)).unwrap_or_else(|| target.clone());
     Ok(format!(
-        "{}: {} variables, {n_resources} resource file{}, {:.1} MiB, guid {guid}",
+        "{}: {} variables, {n_resources} resource file{}, binaries for {}, {:.1} MiB, guid {guid}",
         shown.display(),
         n_variables,
         if n_resources == 1 { "" } else { "s" },
+        binaries.iter().map(|b| b.platform.folder).collect::<Vec<_>>().join(", "),
         archive.len() as f64 / (1024.0 * 1024.0)
     ))
 }
 
 fn run() -> Result<(), String> {
     let options = parse_args()?;
-    let platform = platform()?;
     let library = find_library()?;
+    let binaries = match &options.binaries {
+        Some(dir) => read_binaries(dir, &library_sources(&library))?,
+        None => {
+            let bytes = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+            vec![Binary { platform: native_platform()?, bytes }]
+        }
+    };
     let models = read_models(&options.models)?;
     if models.is_empty() {
         return Err("no modelDescription/*.xml found".into());
     }
     for model in &models {
-        let line = package(model, &library, platform, &options.out).map_err(|e| format!("{}: {e}", model.identifier))?;
+        let line = package(model, &binaries, &options.out).map_err(|e| format!("{}: {e}", model.identifier))?;
         println!("{line}");
     }
     Ok(())
@@ -742,6 +851,28 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
 mod tests {
     use super::documentation::{escape, significant};
     use super::*;
+
+    #[test]
+    fn recognises_each_platform_binary_by_its_header() {
+        let mut elf = vec![0u8; 64];
+        elf[..6].copy_from_slice(b"\x7fELF\x02\x01");
+        elf[18..20].copy_from_slice(&ELF_AARCH64.to_le_bytes());
+        let mut pe = vec![0u8; 0x100];
+        pe[..2].copy_from_slice(b"MZ");
+        pe[0x3c..0x40].copy_from_slice(&0x80u32.to_le_bytes());
+        pe[0x80..0x86].copy_from_slice(b"PE\0\0\x64\x86");
+        let mut fat = vec![0u8; 64];
+        fat[..8].copy_from_slice(&[0xca, 0xfe, 0xba, 0xbe, 0, 0, 0, 2]);
+        fat[8..12].copy_from_slice(&0x0100_0007u32.to_be_bytes());
+        fat[28..32].copy_from_slice(&0x0100_000cu32.to_be_bytes());
+        let accepts = |folder: &str, bytes: &[u8]| (PLATFORMS.iter().find(|p| p.folder == folder).unwrap().format)(bytes);
+        assert!(accepts("aarch64-linux", &elf) && !accepts("linux64", &elf));
+        assert!(accepts("win64", &pe) && !accepts("win64", &pe[..0x84]));
+        assert!(accepts("darwin64", &fat) && !accepts("darwin64", &fat[..20]), "a fat file needs both slices");
+        for p in PLATFORMS {
+            assert!(!(p.format)(b"MZ") && !(p.format)(&[]), "{}", p.folder);
+        }
+    }
 
     #[test]
     fn escapes_markup() {

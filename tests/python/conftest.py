@@ -1,11 +1,12 @@
 """Shared fixtures of the Python tests. The FMUs are built before pytest runs (scripts/test runs
-`cargo run --release --bin package`); these fixtures only find them."""
+scripts/package); these fixtures only find them."""
 
 import os
 import subprocess
 from pathlib import Path
 
 import pytest
+from fmpy import platform
 
 REPO = Path(__file__).resolve().parents[2]
 FMU_DIR = REPO / "fmus"
@@ -44,25 +45,38 @@ def powertrain_fmu(fmu_paths):
     return fmu_paths["Powertrain"]
 
 
+EXTENSIONS = {"linux64": "so", "aarch64-linux": "so", "win64": "dll", "darwin64": "dylib"}
+
+
+def target_dir():
+    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    return target if target.is_absolute() else REPO / target
+
+
 @pytest.fixture(scope="session")
-def package():
-    """package(out_dir) runs the packager into out_dir and returns its stdout."""
+def binaries():
+    """{platform folder: library} of the binaries scripts/package shipped (target/fmu-binaries,
+    built by scripts/binaries); without that folder, the native release cdylib the packager
+    takes by default."""
+    folder = target_dir() / "fmu-binaries"
+    if not folder.is_dir():
+        return {platform: target_dir() / "release" / "libdct_fmu.so"}
+    return {p.name: p / f"dct_fmu.{EXTENSIONS[p.name]}" for p in sorted(folder.iterdir()) if p.is_dir()}
+
+
+@pytest.fixture(scope="session")
+def package(binaries):
+    """package(out_dir) runs the packager into out_dir, with the binaries fmus/ was packaged
+    with, and returns its stdout."""
+    folder = target_dir() / "fmu-binaries"
+    extra = ["--binaries", str(folder)] if folder.is_dir() else []
 
     def run(out_dir):
         result = subprocess.run(
-            ["cargo", "run", "--release", "--quiet", "--bin", "package", "--", "--out", str(out_dir)],
-            cwd=REPO, capture_output=True, text=True,
+            ["cargo", "run", "--release", "--quiet", "--bin", "package", "--", "--out", str(out_dir), *extra],
+            cwd=REPO, check=False, capture_output=True, text=True,
         )
         assert result.returncode == 0, result.stderr
         return result.stdout
 
     return run
-
-
-@pytest.fixture(scope="session")
-def library():
-    """The cdylib the packager copies into every FMU."""
-    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
-    if not target.is_absolute():
-        target = REPO / target
-    return target / "release" / "libdct_fmu.so"

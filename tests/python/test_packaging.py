@@ -8,14 +8,17 @@ import zipfile
 from fmpy import platform, read_model_description, supported_platforms
 from fmpy.validation import validate_fmu
 
+from conftest import EXTENSIONS
+
 
 def resource_files(repo, model):
     folder = repo / "resources" / model
     return sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()) if folder.is_dir() else []
 
 
-def expected_members(repo, model):
-    files = [f"binaries/{platform}/{model}.so", "documentation/index.html", "modelDescription.xml"]
+def expected_members(repo, model, binaries):
+    files = [f"binaries/{p}/{model}.{EXTENSIONS[p]}" for p in binaries]
+    files += ["documentation/index.html", "modelDescription.xml"]
     # Reference results in the FMI cross-check layout (test_reference_results.py); every model
     # here has inputs, so each has an input file.
     files += [f"documentation/{model}_{kind}" for kind in ("in.csv", "ref.csv", "ref.opt")]
@@ -27,10 +30,10 @@ def expected_members(repo, model):
     return sorted(files + list(folders))
 
 
-def test_member_list(repo, model, fmu_path):
+def test_member_list(repo, model, fmu_path, binaries):
     with zipfile.ZipFile(fmu_path) as z:
         names = z.namelist()
-    assert names == expected_members(repo, model)
+    assert names == expected_members(repo, model, binaries)
     for name in names:
         assert not name.startswith(("/", "./")) and "\\" not in name and "/./" not in name, name
 
@@ -45,11 +48,11 @@ def test_entries_have_fixed_metadata(fmu_path):
             assert info.compress_type == (zipfile.ZIP_STORED if info.is_dir() else zipfile.ZIP_DEFLATED)
 
 
-def test_binary_is_the_library(model, fmu_path, library):
+def test_binaries_are_the_libraries_built(model, fmu_path, binaries):
     with zipfile.ZipFile(fmu_path) as z:
-        binary = z.read(f"binaries/{platform}/{model}.so")
-    assert binary[:4] == b"\x7fELF"
-    assert binary == library.read_bytes(), "the FMU's binary is not the current target/release/libdct_fmu.so"
+        for folder, library in binaries.items():
+            binary = z.read(f"binaries/{folder}/{model}.{EXTENSIONS[folder]}")
+            assert binary == library.read_bytes(), f"the FMU's {folder} binary is not the current {library}"
 
 
 def test_model_description_is_verbatim(repo, model, fmu_path):

@@ -17,6 +17,20 @@ that the runner's initialization iteration finds (e.g. clutch1_hydraulics.soleno
 a master that does not iterate in initialization mode (fmpy.ssp) still starts from the
 consistent steady state.
 
+OMSimulator (3.0) needs, besides SSP 1.0, its own annotations (SSP allows tool annotations; fmpy
+and other readers ignore them): on the root system an `oms:SimulationInformation` with a
+fixed-step master at COMMUNICATION_STEP (without it OMSimulator cannot create the system:
+"[NewSystem] internal error"), and on the DefaultExperiment its result settings (without them it
+warns of "wrong/deprecated content"). Enumeration connectors are typed `<ssc:Enumeration
+name="T"/>`, T defined with the FMU's items in the SSD's `ssd:Enumerations` (OMSimulator refuses
+an untyped connector). OMSimulator applies the system's ParameterBinding (the .ssv) by itself,
+enumeration values as ssv:Integer included; fmpy.ssp needs the set passed (read_ssv(...,
+resource=...)). OMSimulator's command line always sets the stop time (default 1 s): run it with
+--stopTime=3 --stepSize=1e-4. It initializes along the FMUs' ModelStructure/InitialUnknowns; an
+initial unknown without `dependencies` depends on every input, and a loop of such dependencies
+through the Boolean clutchK_locked connections stops its (Real-only) loop solver:
+`[getReal] Unknown signal "...powertrain.clutch2_locked"` (tests/python/test_interop.py).
+
 Usage: python -m dct.ssp [--fmu-dir fmus] [--out fmus]
 """
 
@@ -35,6 +49,10 @@ from .system import CASES, FMU_DIR, SYSTEMS, SystemDef, case_parameters, fmu_pat
 NS = ('xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '
       'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
       'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"')
+OMS_NS = 'xmlns:oms="https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"'
+
+START_TIME, STOP_TIME = 0.0, 3.0  # s: the SSD's DefaultExperiment
+COMMUNICATION_STEP = 1e-4  # s: the runner's default, and the step the tests run fmpy.ssp with
 
 _DATE = (2011, 1, 1, 0, 0, 0)  # fixed timestamps: deterministic archives
 
@@ -48,7 +66,58 @@ def _type_element(var):
         return "<ssc:Boolean/>"
     if var.type == "String":
         return "<ssc:String/>"
-    return ""  # enumerations: the type comes from the FMU variable
+    if var.type == "Enumeration":  # the type is defined in the SSD's ssd:Enumerations (_enumerations)
+        return f"<ssc:Enumeration name={quoteattr(var.declaredType.name)}/>"
+    raise SystemExit(f"ssp: variable {var.name} has the unsupported type {var.type}")
+
+
+def _enumerations(variables) -> list[str]:
+    """ssd:Enumerations: the declared type (items and values as in the FMU) of every enumeration
+    connector, once per type name; two FMUs declaring one name with different items are refused."""
+    types = {}
+    for var in variables:
+        if var.type == "Enumeration":
+            items = [(i.name, int(i.value)) for i in var.declaredType.items]
+            if types.setdefault(var.declaredType.name, items) != items:
+                raise SystemExit(f"ssp: enumeration {var.declaredType.name} is declared with different items")
+    if not types:
+        return []
+    out = ["  <ssd:Enumerations>"]
+    for name, items in types.items():
+        out.append(f"    <ssc:Enumeration name={quoteattr(name)}>")
+        out += [f"      <ssc:Item name={quoteattr(item)} value=\"{value}\"/>" for item, value in items]
+        out.append("    </ssc:Enumeration>")
+    return out + ["  </ssd:Enumerations>"]
+
+
+def _oms_annotation(indent: str, body: list[str]) -> list[str]:
+    """An OMSimulator tool annotation (ssd:Annotations) holding the lines `body`."""
+    return [f"{indent}<ssd:Annotations>",
+            f'{indent}  <ssc:Annotation type="org.openmodelica">',
+            f"{indent}    <oms:Annotations>",
+            *(f"{indent}      {line}" for line in body),
+            f"{indent}    </oms:Annotations>",
+            f"{indent}  </ssc:Annotation>",
+            f"{indent}</ssd:Annotations>"]
+
+
+def _system_annotation() -> list[str]:
+    """OMSimulator's master of the root system: its fixed-step weakly coupled master ("oms-ma",
+    Jacobi like fmpy.ssp) at the communication step fmpy.ssp and the runner use."""
+    return _oms_annotation("    ", [
+        "<oms:SimulationInformation>",
+        (f'  <oms:FixedStepMaster description="oms-ma" stepSize="{COMMUNICATION_STEP!r}" '
+         'absoluteTolerance="0.0001" relativeTolerance="0.0001"/>'),
+        "</oms:SimulationInformation>"])
+
+
+def _default_experiment(system_name: str) -> list[str]:
+    """ssd:DefaultExperiment, with OMSimulator's result settings (every communication step)."""
+    info = (f"<oms:SimulationInformation resultFile={quoteattr(system_name + '_res.mat')} "
+            f'loggingInterval="{COMMUNICATION_STEP!r}" bufferSize="10" signalFilter=".*"/>')
+    return [f'  <ssd:DefaultExperiment startTime="{START_TIME!r}" stopTime="{STOP_TIME!r}">',
+            *_oms_annotation("    ", [info]),
+            "  </ssd:DefaultExperiment>"]
 
 
 def _ssv_value(var, value):
@@ -91,13 +160,14 @@ def system_structure(system: SystemDef, descriptions, default_set: str) -> str:
             inst, _, name = key.partition(".")
             used[inst].setdefault(name, "parameter")
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
-           f'<ssd:SystemStructureDescription {NS} version="1.0" name={quoteattr(system.name)}>',
+           f'<ssd:SystemStructureDescription {NS} {OMS_NS} version="1.0" name={quoteattr(system.name)}>',
            f'  <ssd:System name={quoteattr(system.name)} description='
            + quoteattr(f"W2011 dual-clutch transmission, {system.actuation} actuation (dct-fmu)") + ">",
            "    <ssd:ParameterBindings>",
            f'      <ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/{default_set}.ssv"/>',
            "    </ssd:ParameterBindings>",
            "    <ssd:Elements>"]
+    connector_vars = []
     for inst, model in system.instances.items():
         out.append(f'      <ssd:Component name="{inst}" type="application/x-fmu-sharedlibrary" '
                    f'source="resources/{model}.fmu">')
@@ -107,6 +177,7 @@ def system_structure(system: SystemDef, descriptions, default_set: str) -> str:
             var = md.get(name)
             if var is None:
                 raise SystemExit(f"ssp: {inst} ({model}) has no variable '{name}'")
+            connector_vars.append(var)
             out.append(f'          <ssd:Connector name="{name}" kind="{kind}">{_type_element(var)}</ssd:Connector>')
         out.append("        </ssd:Connectors>")
         out.append("      </ssd:Component>")
@@ -115,9 +186,12 @@ def system_structure(system: SystemDef, descriptions, default_set: str) -> str:
     for src, sv, dst, dv in system.connections:
         out.append(f'      <ssd:Connection startElement="{src}" startConnector="{sv}" '
                    f'endElement="{dst}" endConnector="{dv}"/>')
-    out += ["    </ssd:Connections>", "  </ssd:System>",
-            '  <ssd:DefaultExperiment startTime="0" stopTime="3"/>',
-            "</ssd:SystemStructureDescription>", ""]
+    out.append("    </ssd:Connections>")
+    out += _system_annotation()
+    out.append("  </ssd:System>")
+    out += _enumerations(connector_vars)
+    out += _default_experiment(system.name)
+    out += ["</ssd:SystemStructureDescription>", ""]
     return "\n".join(out)
 
 

@@ -4,7 +4,7 @@ python -m dct study gain|hydraulics (studies.py).
 
 Writes <out>/<case>.csv (time and every output of every instance, columns `instance.variable`),
 <out>/<case>.png (W2011 Figs. 10-13 style) and <out>/metrics.md (one table, every case run).
-Run from the repository with PYTHONPATH=python (scripts/main does).
+`dct` is this module's console script (pyproject.toml).
 """
 
 from __future__ import annotations
@@ -17,8 +17,20 @@ import sys
 from .system import CASES, REPO
 
 
+def _version():
+    """The installed distribution's version (pyproject.toml), or "source" for python/ on PYTHONPATH."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("dct-fmu")
+    except metadata.PackageNotFoundError:
+        return "source"
+
+
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m dct", description="DCT co-simulation (W2011)")
+    prog = "dct" if pathlib.Path(sys.argv[0]).name == "dct" else "python -m dct"
+    parser = argparse.ArgumentParser(prog=prog, description="DCT co-simulation (W2011)")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
     sim = sub.add_parser("simulate", help="run reference cases (MODEL.md §4)")
     sim.add_argument("case", nargs="?", default="all", choices=list(CASES) + ["all"])

@@ -77,11 +77,9 @@ from fmpy.fmi2 import FMU2Slave
 
 from .fmilog import Callbacks
 from .steploop import InputGroup, Stepped, common_names, compile_loop, pointer_arg, size_arg
-from .system import CASES, REPO, SYSTEMS, Case, SystemDef, case_parameters, fmu_path
+from .system import CASES, SYSTEMS, Case, SystemDef, case_parameters, fmu_path, own_model_description
 
 log = logging.getLogger("dct")
-
-SYSTEMS_XML_DIR = REPO / "modelDescription"
 
 STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 
@@ -377,7 +375,7 @@ def _external_value(model, variable, name, value):
     except ValueError:
         pass
     if model not in _OWN_ENUMS:
-        path = SYSTEMS_XML_DIR / f"{model}.xml"
+        path = own_model_description(model)
         md = read_model_description(str(path), validate=False) if path.is_file() else None
         _OWN_ENUMS[model] = {v.name: v for v in md.modelVariables} if md else {}
     own = _OWN_ENUMS[model].get(name)
@@ -471,10 +469,12 @@ class Runner:
     listed in Result.info["skipped_parameters"]); enumeration item names given for a plain Integer
     of the replacement are translated with the enumeration of our own modelDescription/<Model>.xml.
     extract_dir: where the FMUs are extracted and left (Model); default temporary folders that
-    close() removes (or garbage collection, or interpreter exit, for a Runner never closed)."""
+    close() removes (or garbage collection, or interpreter exit, for a Runner never closed).
+    files: optional {modelIdentifier: path} of our own FMUs in place of fmu_dir/<model>.fmu (a
+    sweep worker's cache, dct/fmustore.py)."""
 
     def __init__(self, system: SystemDef | str = "hydraulic", fmu_dir=None, components=None, logging_on=False,
-                 fmus=None, controller=None, extract_dir=None):
+                 fmus=None, controller=None, extract_dir=None, files=None):
         self.system = SYSTEMS[system] if isinstance(system, str) else system
         self.components = components or {}
         self.logging_on = logging_on
@@ -495,8 +495,8 @@ class Runner:
                 if inst in self.external and not pathlib.Path(self.external[inst]).is_file():
                     raise FileNotFoundError(f"{inst}: the external FMU {self.external[inst]} does not exist")
                 if key not in self.models:
-                    self.models[key] = Model(self.external[inst] if inst in self.external else fmu_path(model, fmu_dir),
-                                             extract_dir)
+                    own = files[model] if files and model in files else fmu_path(model, fmu_dir)
+                    self.models[key] = Model(self.external[inst] if inst in self.external else own, extract_dir)
         except Exception:
             self.close()
             raise

@@ -64,6 +64,8 @@ i.e. ≈ 42 k of the 44 k per step; cffi's ABI mode is no cheaper (≈ 3.4 k for
 from __future__ import annotations
 
 import ctypes
+import functools
+import hashlib
 import linecache
 import math
 import struct
@@ -250,17 +252,26 @@ def common_names(start_time, step, buses, rbus, ibus, records):
                 rows=memoryview(records).cast("B"), row_size=ctypes.sizeof(buses))
 
 
+@functools.lru_cache(maxsize=64)
+def _compiled(source):
+    """run_steps compiled from `source`, registered with linecache (for tracebacks) under a name
+    made from the text itself. A run of the same system and scheme generates the same text (the
+    buffers are in the namespace, not in the text), so a worker that runs thousands of points
+    compiles a handful of loops and keeps a handful of linecache entries: a name per run kept
+    every run's text in linecache for the life of the process (≈ 40 kB per run)."""
+    filename = f"<dct.steploop run_steps {hashlib.sha1(source.encode()).hexdigest()[:12]}>"
+    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+    scope = {}
+    exec(compile(source, filename, "exec"), scope)  # noqa: S102 (our own generated text, see generate())
+    return scope["run_steps"]
+
+
 def compile_loop(stepped, skip_unchanged, period, common):
     """The generated run_steps bound to its namespace (plus `common`: common_names()), and its
     source."""
     source, ns = generate(stepped, skip_unchanged, period)
     ns.update(common)
-    filename = f"<dct.steploop run_steps {id(ns):x}>"
-    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)  # for tracebacks
-    code = compile(source, filename, "exec")
-    scope = {}
-    exec(code, scope)  # noqa: S102 (our own generated text, see generate())
-    run_steps = scope["run_steps"]
+    run_steps = _compiled(source)
 
     def run(segments):
         return run_steps(ns, segments)

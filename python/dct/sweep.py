@@ -24,8 +24,9 @@ Files in the output folder:
                  the metrics, timings [s] (t_run: the whole run on the worker, t_cpu: its process
                  CPU time, t_sim: the step loop, t_metrics), worker, error;
   sweep.png      metric vs parameter, a heat map per metric for a two-parameter grid.
-CSV, not Parquet: it needs no package (pyarrow is a ~40 MB wheel in CI's venv), a few thousand
-rows of ~40 columns are small, and floats are written in round-trip repr (exact).
+  results.parquet the same table as Parquet, when pyarrow is installed (write_parquet).
+The CSV needs no package and writes floats in round-trip repr (exact); Parquet keeps the types
+(float64, bool, string, nulls for blanks) for pandas users of large sweeps.
 
 A failed run (an FMU error, a value outside [min, max], a non-converging initialization) becomes
 a row with status "error" and the message; the sweep goes on. Failed points count as finished (a
@@ -33,9 +34,12 @@ deterministic failure would fail again); `retry_failed` runs them again. A run t
 (its worker died, the connection broke, the scheduler could not unpickle the task) is a row with
 status "lost" and the error, and runs again at the next invocation.
 
-Execution. `run_task` is what a worker runs. Each worker process keeps one ReusingRunner per
-(system, FMU folder) in the module-level cache _RUNNERS: the FMUs are extracted and instantiated
-once per process and re-run after fmi2Reset. The cache is per process by construction (module
+Execution. `run_task` is what a worker runs. A task names its FMUs by SHA-256 only; their bytes,
+read once by the client, reach the workers through a Dask worker plugin that writes them into the
+worker's local directory (dct/fmustore.py: no worker opens a client path, no shared file system).
+Each worker process keeps one ReusingRunner per (system, FMU set) in the module-level cache
+_RUNNERS (the last few FMU sets only): the FMUs are extracted and instantiated once per process
+and re-run after fmi2Reset. The cache is per process by construction (module
 state of the worker's interpreter); Dask workers are processes with one thread each (the FMUs hold
 the GIL for most of a step's ctypes calls, and fmpy's logger proxy is process-global), so a
 runner is never used by two threads. Serial execution uses the same function in this process.
@@ -59,6 +63,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .fmustore import FmuSet, FmuShipment
 from .system import CASES, REPO, SYSTEMS, case_parameters, fmu_path
 
 log = logging.getLogger("dct.sweep")
@@ -92,8 +97,14 @@ class ParameterSpace:
                 if v.causality in ("parameter", "input"):
                     self.variables[f"{inst}.{v.name}"] = v
 
+    def shipment(self) -> FmuShipment:
+        """The FMU files' bytes and SHA-256, read once (what a sweep hashes and ships)."""
+        if not hasattr(self, "_shipment"):
+            self._shipment = FmuShipment.read(self.files)
+        return self._shipment
+
     def fmu_digest(self) -> str:
-        return fmu_digest(self.files)
+        return self.shipment().fmus.digest
 
     def variable(self, name):
         try:
@@ -130,14 +141,6 @@ class ParameterSpace:
         if name in params:
             return float(params[name])
         return float(self.variable(name).start)
-
-
-def fmu_digest(files: dict) -> str:
-    """SHA-256 over {model: FMU path}: the identity of the FMUs a run used."""
-    h = hashlib.sha256()
-    for model in sorted(files):
-        h.update(model.encode() + b"\0" + hashlib.sha256(pathlib.Path(files[model]).read_bytes()).digest())
-    return h.hexdigest()
 
 
 def _expand(name):
@@ -217,36 +220,36 @@ class Task:
     overrides: dict        # fixed overrides + point, applied over the case's parameters
     stop_time: float
     step: float
-    fmu_dir: str | None = None
-    fmus: str = ""         # fmu_digest of the client's FMUs: a worker with other FMUs refuses the task
+    fmus: FmuSet           # the FMU files by SHA-256 (their bytes are shipped apart: dct/fmustore.py)
 
 
-_RUNNERS: dict = {}  # (system, fmu_dir) -> (ReusingRunner, fmu_digest): this process's cache (module docstring)
+_RUNNERS: dict = {}  # (system, FmuSet digest) -> ReusingRunner: this process's cache (module docstring)
+#: FMU sets a worker keeps runners for: a long-lived worker that serves sweeps of rebuilt FMUs
+#: frees the oldest instead of holding every version for days.
+RUNNER_CACHE_SIZE = 4
 
 
-def _runner(system, fmu_dir, digest=""):
+def _runner(system, fmus: FmuSet):
     from .runner import ReusingRunner
 
-    key = (system, None if fmu_dir is None else str(fmu_dir))
+    key = (system, fmus.digest)
     if key not in _RUNNERS:
-        runner = ReusingRunner(system, fmu_dir=fmu_dir)
-        _RUNNERS[key] = (runner, fmu_digest({m.identifier: m.path for m in runner.models.values()}))
-    runner, have = _RUNNERS[key]
-    if digest and have != digest:
-        raise RuntimeError(f"this worker's FMUs ({', '.join(str(m.path) for m in runner.models.values())}) "
-                           f"differ from the client's (SHA-256 {have[:12]} against {digest[:12]})")
-    return runner
+        runner = ReusingRunner(system, files=fmus.paths())
+        while len(_RUNNERS) >= RUNNER_CACHE_SIZE:
+            _RUNNERS.pop(next(iter(_RUNNERS))).close()
+        _RUNNERS[key] = runner
+    return _RUNNERS[key]
 
 
 def close_runners():
     """Frees this process's cached runners (their instances and extracted FMUs)."""
     while _RUNNERS:
-        _RUNNERS.popitem()[1][0].close()
+        _RUNNERS.popitem()[1].close()
 
 
 def cache_info():
-    """{"system fmu_dir": instances created} of this process's cache (to check FMUs load once)."""
-    return {f"{s} {d}": r.instances_created for (s, d), (r, _) in _RUNNERS.items()}
+    """{"system fmu-digest": instances created} of this process's cache (to check FMUs load once)."""
+    return {f"{s} {d[:12]}": r.instances_created for (s, d), r in _RUNNERS.items()}
 
 
 def run_task(task: Task) -> dict:
@@ -257,7 +260,7 @@ def run_task(task: Task) -> dict:
     t0, cpu0 = time.perf_counter(), time.process_time()
     row = dict(key=task.key, case=task.case, status="ok", error="", point=task.point, metrics={})
     try:
-        runner = _runner(CASES[task.case].system, task.fmu_dir, task.fmus)
+        runner = _runner(CASES[task.case].system, task.fmus)
         res = simulate_case(task.case, task.overrides, stop_time=task.stop_time, step=task.step, runner=runner)
         t1 = time.perf_counter()
         row["metrics"] = shift_metrics(res)
@@ -297,7 +300,8 @@ class Sweep:
         self.points = [{n: self.space.canonical(n, v) for n, v in p.items()} for p in self.points]
         self.columns = list(dict.fromkeys(n for p in self.points for n in p))
         base = {n: self.space.canonical(n, v) for n, v in case_parameters(CASES[self.case]).items()}
-        digest = self.space.fmu_digest()
+        self.shipment = self.space.shipment()
+        digest = self.shipment.fmus.digest
         self.tasks, seen = [], set()
         for p in self.points:
             overrides = {**self.fixed, **p}
@@ -307,8 +311,7 @@ class Sweep:
             if key in seen:  # a design may repeat a point (e.g. a list design); run it once
                 continue
             seen.add(key)
-            self.tasks.append(Task(key, self.case, p, overrides, self.stop_time, self.step,
-                                   None if self.fmu_dir is None else str(self.fmu_dir), digest))
+            self.tasks.append(Task(key, self.case, p, overrides, self.stop_time, self.step, self.shipment.fmus))
 
     @property
     def journal(self):
@@ -354,7 +357,7 @@ class Sweep:
                     f.write("\n")
         try:
             with open(self.journal, "a") as journal, _progress(len(todo), progress, self.case) as bar:
-                for row in execute(todo, client):
+                for row in execute(todo, client, self.shipment):
                     journal.write(_canonical_json(row) + "\n")
                     journal.flush()
                     done[row["key"]] = row
@@ -381,15 +384,22 @@ def _progress(total, enabled, desc):
         bar.close()
 
 
-def execute(tasks, client=None):
+def execute(tasks, client=None, shipment: FmuShipment | None = None):
     """Yields the row of each task as it finishes: in order in this process without a client,
-    in completion order on a Dask client. A task the cluster lost (its worker died...) is a row
-    of status "lost"."""
+    in completion order on a Dask client. `shipment` holds the bytes of the tasks' FMUs: installed
+    in this process, or shipped to every worker of the cluster (dct/fmustore.py) before the first
+    task. A task the cluster lost (its worker died...) is a row of status "lost"."""
     if client is None:
+        if shipment is not None:
+            shipment.install_local()
         for t in tasks:
             yield run_task(t)
         return
     from dask.distributed import as_completed
+
+    if shipment is not None:
+        register = getattr(client, "register_plugin", None) or client.register_worker_plugin  # dask < 2023.9.2
+        register(shipment.plugin())
 
     nonce = uuid.uuid4().hex[:8]  # a fresh Dask key per submission: a long-lived cluster keeps none stale
     futures = {client.submit(run_task, t, key=f"dct-sweep-{t.key}-{nonce}", pure=False): t for t in tasks}
@@ -410,30 +420,53 @@ def execute(tasks, client=None):
 
 
 def _worker_env():
-    """The environment LocalCluster's worker processes inherit: python/ on PYTHONPATH, so that
-    they import dct.sweep for run_task even when this process put it on sys.path itself."""
+    """The environment LocalCluster's worker processes inherit: this package's folder on
+    PYTHONPATH, so that they import dct.sweep for run_task even when this process put it on
+    sys.path itself (an installed package needs nothing)."""
     here = str(pathlib.Path(__file__).resolve().parents[1])
     paths = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
     if here not in paths:
         os.environ["PYTHONPATH"] = os.pathsep.join([here] + paths)
 
 
+#: Dask settings for workers that run thousands of tasks (measured: docs/SWEEPS.md "Figures").
+#: Dask's statistical profiler samples each worker's stack every 10 ms and keeps the call trees:
+#: with it a worker grew ≈ 7.6 kB per short run, without it ≈ 1 kB (a sweep has no use for it;
+#: it costs CPU too). Dask also keeps a debugging log of every task's transitions per worker,
+#: bounded by log-length (default 10 000 entries, full only after ~2 000 tasks); 1 000 still
+#: serves `worker.story(key)`. LocalCluster's workers get these (the nanny hands them the
+#: config); a cluster's workers take them from their environment
+#: (DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False, DASK_DISTRIBUTED__ADMIN__LOG_LENGTH=1000,
+#: DASK_DISTRIBUTED__ADMIN__LOW_LEVEL_LOG_LENGTH=100) or a Dask config file.
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.log-length": 1000,
+                 "distributed.admin.low-level-log-length": 100}
+
+
+def worker_environment() -> dict:
+    """WORKER_CONFIG as the environment variables Dask reads (DASK_DISTRIBUTED__...)."""
+    return {"DASK_" + key.upper().replace(".", "__").replace("-", "_"): str(value)
+            for key, value in WORKER_CONFIG.items()}
+
+
 @contextlib.contextmanager
 def dask_client(scheduler=None, workers=None):
-    """A Dask client: on the running cluster at `scheduler` (its workers need python/ importable
-    and the FMUs at the same path: give --fmu-dir on a shared file system), else on a LocalCluster
-    of `workers` processes (default: the cores), one thread each."""
+    """A Dask client: on the running cluster at `scheduler` (its scheduler and workers need this
+    package installed, `pip install dct-fmu[sweep]`; the FMUs travel with the work), else on a
+    LocalCluster of `workers` processes (default: the cores), one thread each."""
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
         with Client(scheduler) as client:
             yield client
         return
+    import dask
+
     _worker_env()
     logging.getLogger("distributed").setLevel(logging.WARNING)  # the scheduler runs in this process
     n = workers or (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()) or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+    with dask.config.set(WORKER_CONFIG), \
+            LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                         silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         yield client
 
 
@@ -451,6 +484,7 @@ def flatten(row, columns):
 
 
 def write_table(path, rows, columns):
+    """results.csv at `path`, and results.parquet beside it when pyarrow is installed."""
     import csv
 
     flat = [flatten(r, columns) for r in rows]
@@ -461,6 +495,32 @@ def write_table(path, rows, columns):
         w.writeheader()
         for r in flat:
             w.writerow({k: ("" if v is None else v) for k, v in r.items()})
+    os.replace(tmp, path)
+    write_parquet(pathlib.Path(path).with_suffix(".parquet"), flat, header)
+
+
+def write_parquet(path, flat, header):
+    """The table as Parquet (pyarrow, the [parquet] extra; nothing without it). A column is
+    float64 when its values are numbers (Integers of a point included), bool when they are
+    booleans, else string; a blank (a parameter the point leaves at the case's value, a metric of
+    a failed run) is null, so pandas reads NaN/None where the CSV has an empty cell."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return
+    arrays = {}
+    for name in header:
+        values = [None if r.get(name) in ("", None) else r[name] for r in flat]
+        present = [v for v in values if v is not None]
+        if present and all(isinstance(v, bool) for v in present):
+            arrays[name] = pa.array(values, pa.bool_())
+        elif present and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in present):
+            arrays[name] = pa.array([None if v is None else float(v) for v in values], pa.float64())
+        else:
+            arrays[name] = pa.array([None if v is None else str(v) for v in values], pa.string())
+    tmp = pathlib.Path(str(path) + ".tmp")
+    pq.write_table(pa.table(arrays), tmp)
     os.replace(tmp, path)
 
 

@@ -1,6 +1,6 @@
 """Benchmark of the sweep execution (not a test; run on demand, ideally on a quiet machine):
 
-    PYTHONPATH=python .venv/bin/python -m dct.sweep_bench [--points 16] [--repeat 3] [--full] [--workers 2]
+    .venv/bin/python -m dct.sweep_bench [--points 16] [--repeat 3] [--full] [--workers 2] [--external]
 
 The same N points of the `balanced` case (torque_estimate_gain from 0.9 to 1.1), all in one
 invocation so that the ratios compare like with like:
@@ -23,6 +23,9 @@ invocation so that the ratios compare like with like:
    around it; the metrics (t_metrics of the full runs) and the Dask dispatch (wall x workers minus
    the workers' busy time, per run: scheduling latency and the batch's tail, when one worker
    waits for the other's last run) are added to that. Fresh and reused runs alternate run by run.
+--external instead compares the dispatch cost per run (the workers' time outside run_task) of a
+LocalCluster of W workers with that of `dask scheduler` + W `dask worker` programs started from
+this venv (dct.proc_cluster: what a cluster looks like to the client), batches alternating.
 Default scenario: shift command at 0.1 s, stop 0.95 s (as in tests/python/test_sweep.py);
 --full runs the 3 s reference scenario.
 """
@@ -31,7 +34,9 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import os
+import pathlib
 import statistics
 import sys
 import tempfile
@@ -47,7 +52,8 @@ def _load():
     return "load average %.2f/%.2f/%.2f" % os.getloadavg()
 
 
-def _warm(client, task):
+def _warm(client, task, shipment):
+    (getattr(client, "register_plugin", None) or client.register_worker_plugin)(shipment.plugin())
     addresses = list(client.scheduler_info()["workers"])
     client.gather([client.submit(sw.run_task, task, key=f"warm-{i}-{time.time_ns()}", workers=[a], pure=False)
                    for i, a in enumerate(addresses)])
@@ -91,7 +97,7 @@ def _timed_fmi_calls(acc):
 
 def fixed_cost(task, n=10):
     """(per-run wall, per-run time in FMI calls) of one-step runs of `task` on reused instances."""
-    one_step = sw.Task(task.key, task.case, task.point, task.overrides, task.step, task.step, task.fmu_dir, task.fmus)
+    one_step = dataclasses.replace(task, stop_time=task.step)
     sw.run_task(one_step)
     acc = {"fmu": 0.0}
     with _timed_fmi_calls(acc):
@@ -104,18 +110,61 @@ def fixed_cost(task, n=10):
     return wall / n, acc["fmu"] / n
 
 
+def _overhead(wall, rows, workers):
+    """Per run: the workers' time not spent in run_task (scheduling, transfers, the batch's tail)."""
+    return (wall * workers - sum(x["t_run"] for x in rows)) / len(rows)
+
+
+def external_comparison(tasks, shipment, workers, repeat):
+    """The same batch on a LocalCluster and on separate scheduler and worker programs, one client
+    at a time (a LocalCluster's scheduler runs in this process: a second client here slowed it
+    by 10-40 times). The programs stay up; the LocalCluster is started anew for each repeat."""
+    from dask.distributed import Client
+
+    from .proc_cluster import ProcessCluster
+
+    over = {"LocalCluster": [], "dask scheduler + dask worker": []}
+
+    def measure(name, client, r):
+        _warm(client, tasks[0], shipment)
+        wall, rows = _batch(tasks, client)
+        if any(x["status"] != "ok" for x in rows):
+            raise RuntimeError(next(x["error"] for x in rows if x["status"] != "ok"))
+        over[name].append(_overhead(wall, rows, workers))
+        print(f"  repeat {r + 1}: {name}: {wall:.2f} s, {1e3 * over[name][-1]:.1f} ms per run "
+              f"outside run_task ({_load()})", flush=True)
+
+    with tempfile.TemporaryDirectory() as base, \
+            ProcessCluster(pathlib.Path(sys.executable).parent, base, workers) as cluster:
+        for r in range(repeat):
+            with sw.dask_client(workers=workers) as local:
+                measure("LocalCluster", local, r)
+            with Client(cluster.address) as external:
+                external.wait_for_workers(workers, timeout=60)
+                measure("dask scheduler + dask worker", external, r)
+    print(f"\n| {workers} workers, {len(tasks)} runs | dispatch per run, median [ms] | min [ms] |")
+    print("|---|---:|---:|")
+    for name, values in over.items():
+        print(f"| {name} | {1e3 * statistics.median(values):.1f} | {1e3 * min(values):.1f} |")
+    return 0
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m dct.sweep_bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--points", type=int, default=16)
     p.add_argument("--repeat", type=int, default=3, help="alternate 1-worker and W-worker batches this often")
     p.add_argument("--workers", type=int, default=2, help="workers of the parallel configuration (default 2)")
     p.add_argument("--full", action="store_true", help="the 3 s reference scenario (shift at 2 s)")
+    p.add_argument("--external", action="store_true",
+                   help="instead: the dispatch cost per run on a LocalCluster of W workers against `dask scheduler` + "
+                        "W `dask worker` programs (dct.proc_cluster), alternating")
     args = p.parse_args(argv)
     fixed, stop = ({}, 3.0) if args.full else ({"controller.shift_start_time": 0.1}, 0.95)
     gains = [float(g) for g in np.linspace(0.9, 1.1, args.points)]
     with tempfile.TemporaryDirectory() as tmp:
-        tasks = sw.Sweep("balanced", sw.design_grid({"controller.torque_estimate_gain": gains}), tmp, fixed=fixed,
-                         stop_time=stop).tasks
+        sweep = sw.Sweep("balanced", sw.design_grid({"controller.torque_estimate_gain": gains}), tmp, fixed=fixed,
+                         stop_time=stop)
+    tasks, shipment = sweep.tasks, sweep.shipment
     n = len(tasks)
     print(f"{n} runs of balanced, stop {stop} s, step 1e-4 s; {os.cpu_count()} cores; {_load()}", flush=True)
 
@@ -123,9 +172,11 @@ def main(argv=None):
     W = args.workers
     walls = {1: [], W: []}
     rows = {1: [], W: []}
+    if args.external:
+        return external_comparison(tasks, shipment, W, args.repeat)
     with sw.dask_client(workers=1) as c1, sw.dask_client(workers=W) as cw:
-        _warm(c1, tasks[0])
-        _warm(cw, tasks[0])
+        _warm(c1, tasks[0], shipment)
+        _warm(cw, tasks[0], shipment)
         for r in range(args.repeat):
             for w, client in ((1, c1), (W, cw)):
                 wall, got = _batch(tasks, client)
@@ -141,10 +192,11 @@ def main(argv=None):
         return statistics.median(sum(x["t_cpu"] for x in b) / sum(x["t_run"] for x in b) for b in rows[w])
 
     def dispatch(w):  # per run: the workers' idle time within the batch
-        return statistics.median((wall * w - sum(x["t_run"] for x in b)) / n for wall, b in zip(walls[w], rows[w]))
+        return statistics.median(_overhead(wall, b, w) for wall, b in zip(walls[w], rows[w]))
 
     # ---- 2. per-run cost
     # fresh and reused instances alternately, run by run (a load change hits both)
+    shipment.install_local()
     sw.run_task(tasks[0])
     fresh_times, reused_rows = [], []
     with Runner("hydraulic") as runner:

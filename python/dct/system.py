@@ -7,11 +7,19 @@ the Python master cannot drift apart.
 
 from __future__ import annotations
 
+import os
 import pathlib
 from dataclasses import dataclass, field
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
-FMU_DIR = REPO / "fmus"
+_SOURCE_ROOT = pathlib.Path(__file__).resolve().parents[2]
+#: The dct-fmu checkout this package runs from (PYTHONPATH=python or an editable install), else
+#: None: an installed copy (`pip install .`), e.g. on a sweep worker.
+CHECKOUT = _SOURCE_ROOT if (_SOURCE_ROOT / "Cargo.toml").is_file() and (_SOURCE_ROOT / "modelDescription").is_dir() \
+    else None
+#: Where fmus/ and results/ are by default: the checkout, else the working directory.
+REPO = CHECKOUT or pathlib.Path.cwd()
+#: The default FMU folder: $DCT_FMU_DIR, else REPO/fmus (--fmu-dir overrides both).
+FMU_DIR = pathlib.Path(os.environ.get("DCT_FMU_DIR") or REPO / "fmus")
 
 # Instances in Gauss-Seidel order (see runner.py for why this order).
 HYDRAULIC_INSTANCES = {
@@ -125,11 +133,18 @@ def fmu_path(model: str, fmu_dir=None) -> pathlib.Path:
     return pathlib.Path(fmu_dir or FMU_DIR) / f"{model}.fmu"
 
 
+def own_model_description(model: str, fmu_dir=None) -> pathlib.Path:
+    """Our modelDescription/<model>.xml in the checkout, else the FMU that holds it verbatim (an
+    installed copy has no checkout); fmpy's read_model_description reads either."""
+    xml = REPO / "modelDescription" / f"{model}.xml"
+    return xml if xml.is_file() else fmu_path(model, fmu_dir)
+
+
 # ---- the controller contract (INTERFACES.md "ShiftController"; docs/CONTROLLER_CONTRACT.md) -------
 # The ShiftController variables a replacement controller FMU must provide. Causality, type and unit
 # come from modelDescription/ShiftController.xml (dct.check_controller reads them from there; a test
 # checks that every name below exists in it). The connected ones are the connections above.
-CONTROLLER_MODEL_DESCRIPTION = REPO / "modelDescription" / "ShiftController.xml"
+CONTROLLER_MODEL_DESCRIPTION = own_model_description("ShiftController")
 CONTROLLER_CONTRACT = {
     # name: the actuations that need it ("both" = hydraulic and ideal)
     "accelerator_pedal": "both",

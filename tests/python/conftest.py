@@ -80,3 +80,37 @@ def package(binaries):
         return result.stdout
 
     return run
+
+
+@pytest.fixture(scope="session")
+def installed(tmp_path_factory):
+    """A fresh venv outside the checkout with the Python side installed the way a user or a
+    worker image does it: `pip install <source>[sweep,parquet]` (not editable) from a copy of
+    pyproject.toml, README.md and python/dct, so that nothing in it points back into the checkout.
+    Returns (venv folder, its bin folder)."""
+    import shutil
+    import sys
+
+    base = tmp_path_factory.mktemp("installed")
+    source = base / "source"
+    shutil.copytree(REPO / "python" / "dct", source / "python" / "dct",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(REPO / name, source / name)
+    venv = base / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    result = subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet", "--no-input",
+                             "--disable-pip-version-check", f"{source}[sweep,parquet]"],
+                            check=False, capture_output=True, text=True, env=clean_env())
+    assert result.returncode == 0, result.stdout + result.stderr
+    shutil.rmtree(source)  # the installed copy must not need its source either
+    return venv, venv / "bin"
+
+
+def clean_env(**extra):
+    """This process's environment without what would make a child find the checkout's package
+    (PYTHONPATH, the venv's activation), plus `extra`."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV", "PYTHONHOME")}
+    env["PATH"] = os.pathsep.join(p for p in env.get("PATH", "").split(os.pathsep) if str(REPO) not in p)
+    env.update(extra)
+    return env

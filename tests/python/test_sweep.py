@@ -211,18 +211,53 @@ def test_command_line_writes_table_and_heat_map(tmp_path):
     assert bad.returncode == 2 and "not a parameter or input" in bad.stderr
 
 
-def test_a_worker_with_other_fmus_refuses_the_task(serial):
-    """The key holds the client's FMU hashes; a worker whose FMUs differ (a cluster node with a
-    stale build) records an error instead of results under that key."""
+def test_a_task_runs_only_on_the_fmus_it_names(serial):
+    """A task names its FMUs by SHA-256 (part of its key); a process that was not shipped those
+    bytes (a worker the plugin did not reach, a client that did not install them) records an
+    error instead of results from whatever FMUs it has; corrupted bytes are never installed."""
     import dataclasses
 
-    task = dataclasses.replace(serial[1].tasks[0], fmus="0" * 64)
+    from dct.fmustore import FmuSet, FmuShipment
+
+    task = serial[1].tasks[0]
+    stale = FmuSet(tuple((m, "0" * 64) for m, _ in task.fmus.files))
     try:
-        row = sw.run_task(task)
+        row = sw.run_task(dataclasses.replace(task, fmus=stale))
     finally:
         sw.close_runners()
-    assert row["status"] == "error" and "differ from the client's" in row["error"]
-    assert serial[1].tasks[0].fmus == sw.ParameterSpace("hydraulic").fmu_digest()
+    assert row["status"] == "error" and "the client did not ship it" in row["error"]
+    assert task.fmus.digest == sw.ParameterSpace("hydraulic").fmu_digest()
+    good = serial[1].shipment
+    sha = next(iter(good.blobs))
+    with pytest.raises(ValueError, match="do not match their SHA-256"):
+        FmuShipment(good.fmus, {sha: good.blobs[sha][:-1]}).install_local()
+
+
+def test_parquet_holds_the_csv_values(serial):
+    """results.parquet (pyarrow is in the dev venv): the CSV's table with types, floats equal to
+    the CSV's round-trip reprs bit for bit, blank cells as nulls."""
+    import csv
+
+    import pyarrow.parquet as pq
+
+    out = serial[0]
+    with open(out / "results.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    table = pq.read_table(out / "results.parquet").to_pylist()
+    assert len(table) == len(rows) == 8 and list(table[0]) == list(rows[0])
+    for got, want in zip(table, rows):
+        for name, text in want.items():
+            value = got[name]
+            if text == "":
+                assert value is None, name
+            elif isinstance(value, float):
+                assert value == float(text) or (math.isnan(value) and text == "nan"), name
+            elif isinstance(value, bool):
+                assert str(value) == text, name
+            else:
+                assert value == text, name
+    assert {type(r["controller.torque_estimate_gain"]) for r in table} == {float}
+    assert {r["controller.strategy"] for r in table} == {"speed", "speed_torque"}
 
 
 def test_points_the_cluster_lost_run_again(tmp_path):

@@ -17,6 +17,20 @@ import sys
 from .system import CASES, REPO
 
 
+def check_overrides(overrides, runners):
+    """Every --set name must exist in one of the systems run (an instance another system lacks,
+    e.g. clutch1_hydraulics in the ideal case, is left out there); raises ValueError naming the
+    first that does not, with the nearest valid name (Runner.check_parameters)."""
+    runners = list(runners)
+    for key in overrides:
+        inst = key.partition(".")[0]
+        having = [r for r in runners if inst in r.system.instances]
+        if not having:  # the error of the first system names its instances and the nearest one
+            runners[0].check_parameters([key])
+        for r in having:
+            r.check_parameters([key])
+
+
 def _version():
     """The installed distribution's version (pyproject.toml), or "source" for python/ on PYTHONPATH."""
     from importlib import metadata
@@ -59,10 +73,14 @@ def main(argv=None):
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if getattr(args, "verbose", False) else logging.WARNING,
                         format="%(name)s: %(message)s")
-    if args.command == "sweep":
-        return sweep.main(args)
-    if args.command == "study":
-        return studies.main(args)
+    try:
+        if args.command == "sweep":
+            return sweep.main(args)
+        if args.command == "study":
+            return studies.main(args)
+    except sweep.DaskMissing as e:
+        print(f"dct {args.command}: {e}", file=sys.stderr)
+        return 2
 
     from .metrics import markdown_table, shift_metrics
     from .runner import Runner, SimulationError, parse_rates, parse_set, simulate_case
@@ -78,18 +96,25 @@ def main(argv=None):
         rates = {}
     cases = list(CASES) if args.case == "all" else [args.case]
     out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     table = {}
     runners = {}
     try:
         for name in cases:
-            case = CASES[name]
-            if case.system not in runners:
+            system = CASES[name].system
+            if system not in runners:
                 try:
-                    runners[case.system] = Runner(case.system, fmu_dir=args.fmu_dir, controller=args.controller)
+                    runners[system] = Runner(system, fmu_dir=args.fmu_dir, controller=args.controller)
                 except (FileNotFoundError, ValueError) as e:
                     print(f"dct: {e}", file=sys.stderr)
                     return 1
+        try:
+            check_overrides(overrides, runners.values())
+        except ValueError as e:
+            print(f"dct simulate: --set {e}", file=sys.stderr)
+            return 2
+        out.mkdir(parents=True, exist_ok=True)
+        for name in cases:
+            case = CASES[name]
             # an override for an instance this system lacks (e.g. hydraulics in the ideal case) is skipped
             inst = set(runners[case.system].system.instances)
             ov = {k: v for k, v in overrides.items() if k.partition(".")[0] in inst}

@@ -77,7 +77,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from .fmilog import Callbacks
 from .steploop import InputGroup, Stepped, common_names, compile_loop, pointer_arg, size_arg
-from .system import CASES, SYSTEMS, Case, SystemDef, case_parameters, fmu_path, own_model_description
+from .system import CASES, SYSTEMS, Case, SystemDef, case_parameters, did_you_mean, fmu_path, own_model_description
 
 log = logging.getLogger("dct")
 
@@ -505,6 +505,24 @@ class Runner:
         for m in self.models.values():
             m.cleanup()
         self.models = {}
+
+    def check_parameters(self, names):
+        """Raises ValueError naming the first `instance.variable` of `names` that this system
+        cannot set: an unknown instance, or a variable that is not a parameter or input of our own
+        FMU (an external FMU's missing parameters are skipped at run time instead, with a
+        warning), with the nearest valid name."""
+        for key in names:
+            inst, _, var = key.partition(".")
+            if inst not in self.system.instances:
+                raise ValueError(f"'{key}': no instance '{inst}' in {self.system.name} (instances: "
+                                 f"{', '.join(self.system.instances)}){did_you_mean(inst, self.system.instances)}")
+            if inst in self.external or inst in self.components:
+                continue
+            model = self.models[self._model_key[inst]]
+            settable = [v.name for v in model.md.modelVariables if v.causality in ("parameter", "input")]
+            if var not in settable:
+                raise ValueError(f"'{key}': {inst} ({model.identifier}) has no parameter or input '{var}'"
+                                 f"{did_you_mean(var, settable)}")
 
     def __enter__(self):
         return self

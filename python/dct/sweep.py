@@ -64,7 +64,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .fmustore import FmuSet, FmuShipment
-from .system import CASES, REPO, SYSTEMS, case_parameters, fmu_path
+from .system import CASES, REPO, SYSTEMS, case_parameters, did_you_mean, fmu_path
 
 log = logging.getLogger("dct.sweep")
 
@@ -110,11 +110,14 @@ class ParameterSpace:
         try:
             return self.variables[name]
         except KeyError:
-            inst = name.partition(".")[0]
+            inst, _, var = name.partition(".")
             if inst not in self.system.instances:
-                raise KeyError(f"'{name}': no instance '{inst}' in {self.system.name} "
-                               f"(instances: {', '.join(self.system.instances)})") from None
-            raise KeyError(f"'{name}' is not a parameter or input of {inst} ({self.system.instances[inst]})") from None
+                known = self.system.instances
+                raise KeyError(f"'{name}': no instance '{inst}' in {self.system.name} (instances: "
+                               f"{', '.join(known)}){did_you_mean(inst, known)}") from None
+            own = [n.partition(".")[2] for n in self.variables if n.partition(".")[0] == inst]
+            raise KeyError(f"'{name}' is not a parameter or input of {inst} ({self.system.instances[inst]})"
+                           f"{did_you_mean(var, own)}") from None
 
     def canonical(self, name, value):
         """The value as it is keyed and stored. Range checks are left to the FMU (a value outside
@@ -429,6 +432,10 @@ def _worker_env():
         os.environ["PYTHONPATH"] = os.pathsep.join([here] + paths)
 
 
+class DaskMissing(ImportError):
+    """A sweep needs Dask (the [sweep] extra) and it is not installed."""
+
+
 #: Dask settings for workers that run thousands of tasks (measured: docs/SWEEPS.md "Figures").
 #: Dask's statistical profiler samples each worker's stack every 10 ms and keeps the call trees:
 #: with it a worker grew ≈ 7.6 kB per short run, without it ≈ 1 kB (a sweep has no use for it;
@@ -453,7 +460,10 @@ def dask_client(scheduler=None, workers=None):
     """A Dask client: on the running cluster at `scheduler` (its scheduler and workers need this
     package installed, `pip install dct-fmu[sweep]`; the FMUs travel with the work), else on a
     LocalCluster of `workers` processes (default: the cores), one thread each."""
-    from dask.distributed import Client, LocalCluster
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError as e:
+        raise DaskMissing(f"Dask is not installed ({e}): pip install 'dct-fmu[sweep]', or run with --serial") from e
 
     if scheduler:
         with Client(scheduler) as client:

@@ -129,6 +129,14 @@ def case_parameters(case: Case) -> dict:
     return p
 
 
+def did_you_mean(name: str, candidates) -> str:
+    """' (did you mean 'x'?)' for the candidate nearest to a mistyped name, else ''."""
+    import difflib
+
+    close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
 def fmu_path(model: str, fmu_dir=None) -> pathlib.Path:
     return pathlib.Path(fmu_dir or FMU_DIR) / f"{model}.fmu"
 

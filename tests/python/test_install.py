@@ -63,3 +63,16 @@ def test_dct_sweep_serial_writes_csv_and_parquet(installed, tmp_path):
     assert r.returncode == 0, r.stderr
     assert "2 of 2 points" in r.stdout
     assert (tmp_path / "sweep" / "results.csv").is_file() and (tmp_path / "sweep" / "results.parquet").is_file()
+
+
+def test_dct_sweep_without_dask_says_what_to_install(installed, tmp_path):
+    """The package without its [sweep] extra: `dct sweep` on a LocalCluster says what is missing
+    (simulated by a `dask` that cannot be imported ahead of the installed one)."""
+    _, bin_dir = installed
+    shadow = tmp_path / "shadow"
+    shadow.mkdir()
+    (shadow / "dask.py").write_text("raise ImportError('no dask here')\n")
+    r = run([bin_dir / "dct", *[a for a in SWEEP if a != "--serial"], "--fmu-dir", FMUS, "--out", tmp_path / "s"],
+            cwd=tmp_path, PYTHONPATH=str(shadow))
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "Dask is not installed" in r.stderr and "pip install 'dct-fmu[sweep]'" in r.stderr

@@ -61,10 +61,8 @@ fn snake_case(identifier: &str) -> String {
 }
 
 fn constant_name(name: &str) -> String {
-    let mut out: String = name
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_uppercase() } else { '_' })
-        .collect();
+    let mut out: String =
+        name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_uppercase() } else { '_' }).collect();
     if out.starts_with(|c: char| c.is_ascii_digit()) {
         out.insert(0, '_');
     }
@@ -84,9 +82,7 @@ fn default_initial(causality: &str, variability: &str) -> &'static str {
 }
 
 fn parse_f64(file: &str, what: &str, text: &str) -> f64 {
-    text.trim()
-        .parse::<f64>()
-        .unwrap_or_else(|_| fail(file, format!("{what}: '{text}' is not a number")))
+    text.trim().parse::<f64>().unwrap_or_else(|_| fail(file, format!("{what}: '{text}' is not a number")))
 }
 
 fn real_literal(x: f64) -> String {
@@ -179,7 +175,12 @@ fn read_model(file: &str, root: &Element) -> (String, Vec<Var>, String) {
             "String" => ("String", None),
             "Enumeration" => (
                 "Integer",
-                Some(type_element.attr("declaredType").unwrap_or_else(|| fail(file, at("Enumeration needs declaredType"))).to_owned()),
+                Some(
+                    type_element
+                        .attr("declaredType")
+                        .unwrap_or_else(|| fail(file, at("Enumeration needs declaredType")))
+                        .to_owned(),
+                ),
             ),
             other => fail(file, at(&format!("unknown type element <{other}>"))),
         };
@@ -202,9 +203,11 @@ fn read_model(file: &str, root: &Element) -> (String, Vec<Var>, String) {
             fail(file, at("every Real carries a unit (use \"1\" for dimensionless)"));
         }
         let mut enumeration_values = Vec::new();
-        let (mut min, mut max) = (type_element.attr("min").map(str::to_owned), type_element.attr("max").map(str::to_owned));
+        let (mut min, mut max) =
+            (type_element.attr("min").map(str::to_owned), type_element.attr("max").map(str::to_owned));
         if let Some(declared) = &declared_type {
-            let items = enumerations.get(declared).unwrap_or_else(|| fail(file, at(&format!("unknown type {declared}"))));
+            let items =
+                enumerations.get(declared).unwrap_or_else(|| fail(file, at(&format!("unknown type {declared}"))));
             enumeration_values = items.iter().map(|(_, v)| *v).collect();
             min.get_or_insert_with(|| enumeration_values.iter().min().unwrap().to_string());
             max.get_or_insert_with(|| enumeration_values.iter().max().unwrap().to_string());
@@ -233,7 +236,9 @@ fn read_model(file: &str, root: &Element) -> (String, Vec<Var>, String) {
                         fail(file, at("start outside [min, max]"));
                     }
                 }
-                "Boolean" if !matches!(s.as_str(), "true" | "false" | "1" | "0") => fail(file, at("Boolean start must be true or false")),
+                "Boolean" if !matches!(s.as_str(), "true" | "false" | "1" | "0") => {
+                    fail(file, at("Boolean start must be true or false"))
+                }
                 _ => {}
             }
         }
@@ -290,14 +295,25 @@ fn read_model(file: &str, root: &Element) -> (String, Vec<Var>, String) {
         writeln!(
             interface,
             "var {}|{}|{}|{:?}|{}|{}|{}|{:?}|{:?}|{:?}|{}",
-            v.name, v.vr, v.var_type, v.declared_type, v.causality, v.variability, v.initial, v.start, v.min, v.max, v.unit
+            v.name,
+            v.vr,
+            v.var_type,
+            v.declared_type,
+            v.causality,
+            v.variability,
+            v.initial,
+            v.start,
+            v.min,
+            v.max,
+            v.unit
         )
         .unwrap();
     }
     let structure = root.child("ModelStructure").unwrap();
     for section in &structure.children {
         for unknown in &section.children {
-            writeln!(interface, "{} {:?} {:?}", section.name, unknown.attr("index"), unknown.attr("dependencies")).unwrap();
+            writeln!(interface, "{} {:?} {:?}", section.name, unknown.attr("index"), unknown.attr("dependencies"))
+                .unwrap();
         }
     }
     let digest = Sha256::digest(interface.as_bytes());
@@ -340,10 +356,16 @@ fn check_model_structure(file: &str, root: &Element, vars: &[Var]) {
         for d in &dependencies {
             let i = d.parse::<usize>().unwrap_or(0);
             if !(1..=vars.len()).contains(&i) || vars[i - 1].causality != "input" {
-                fail(file, format!("output {output}: dependency {d} is not an input (co-simulation outputs depend on inputs only)"));
+                fail(
+                    file,
+                    format!(
+                        "output {output}: dependency {d} is not an input (co-simulation outputs depend on inputs only)"
+                    ),
+                );
             }
         }
-        let kinds = unknown.attr("dependenciesKind").map(|k| k.split_whitespace().count()).unwrap_or(dependencies.len());
+        let kinds =
+            unknown.attr("dependenciesKind").map(|k| k.split_whitespace().count()).unwrap_or(dependencies.len());
         if kinds != dependencies.len() {
             fail(file, format!("output {output}: dependenciesKind must have one entry per dependency"));
         }
@@ -421,7 +443,13 @@ fn generate(model_identifier: &str, guid: &str, root: &Element, vars: &[Var]) ->
             "Boolean" => "BooleanVar",
             _ => "StringVar",
         };
-        writeln!(handles, "        /// {}\n        pub const {}: {handle_type} = {handle_type}({index});", v.description, constant_name(&v.name)).unwrap();
+        writeln!(
+            handles,
+            "        /// {}\n        pub const {}: {handle_type} = {handle_type}({index});",
+            v.description,
+            constant_name(&v.name)
+        )
+        .unwrap();
         writeln!(references, "        pub const {}: u32 = {};", constant_name(&v.name), v.vr).unwrap();
         *index += 1;
     }
@@ -433,7 +461,13 @@ fn generate(model_identifier: &str, guid: &str, root: &Element, vars: &[Var]) ->
             if let Some(enumeration) = simple.child("Enumeration") {
                 writeln!(enums, "        pub mod {} {{", snake_case(simple.attr("name").unwrap_or_default())).unwrap();
                 for item in enumeration.children_named("Item") {
-                    writeln!(enums, "            pub const {}: i32 = {};", constant_name(item.attr("name").unwrap()), item.attr("value").unwrap()).unwrap();
+                    writeln!(
+                        enums,
+                        "            pub const {}: i32 = {};",
+                        constant_name(item.attr("name").unwrap()),
+                        item.attr("value").unwrap()
+                    )
+                    .unwrap();
                 }
                 writeln!(enums, "        }}").unwrap();
             }

@@ -50,7 +50,8 @@ struct ContactLog(f64);
 impl ModelLog for ContactLog {
     fn log(&mut self, category: LogCategory, message: &str) {
         if matches!(category, LogCategory::Events) && message.contains("piston contacts") && self.0.is_nan() {
-            if let Some(t) = message.strip_prefix("t = ").and_then(|s| s.split(' ').next()).and_then(|s| s.parse().ok()) {
+            if let Some(t) = message.strip_prefix("t = ").and_then(|s| s.split(' ').next()).and_then(|s| s.parse().ok())
+            {
                 self.0 = t;
             }
         }
@@ -101,8 +102,13 @@ fn model_run(dt: f64, tol: f64, t_end: f64) -> Run {
 fn c_abi_run(dt: f64, tol: f64, t_end: f64) -> Run {
     let name = CString::new("bench").unwrap();
     let guid = CString::new(DESCRIPTION.guid).unwrap();
-    let callbacks =
-        fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: null_mut() };
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    };
     let vr_i = [vr::SOLENOID_CURRENT];
     let vr_out = [vr::CLUTCH_PRESSURE, vr::CLAMP_FORCE, vr::PISTON_POSITION];
     let vr_stats = [vr::SOLVER_STEPS, vr::SOLVER_REJECTED_STEPS, vr::SOLVER_RHS_EVALUATIONS];
@@ -229,7 +235,14 @@ fn rk4_run(h: f64) -> Run {
             }
         }
         if !y.iter().all(|v| v.is_finite()) {
-            return Run { contact: f64::NAN, pk: vec![f64::NAN; SAMPLES + 1], wall: start.elapsed().as_secs_f64(), steps: k as i32, rejected: 0, rhs: 0 };
+            return Run {
+                contact: f64::NAN,
+                pk: vec![f64::NAN; SAMPLES + 1],
+                wall: start.elapsed().as_secs_f64(),
+                steps: k as i32,
+                rejected: 0,
+                rhs: 0,
+            };
         }
         if (k + 1) % every == 0 {
             pk.push(y[ix::PK]);
@@ -261,7 +274,9 @@ fn machine() -> String {
     let cpus = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0);
     let model = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_owned()))
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_owned())
+        })
         .unwrap_or_else(|| "unknown CPU".to_owned());
     format!("{cpus} logical CPUs (nproc), {model}; one core used")
 }
@@ -278,8 +293,14 @@ fn main() {
     println!("\nfast fill + hold, 1 s simulated, rtol 1e-6 (best of 5):");
     println!("  interface  comm step  sim s / wall s  steps/sim s (rejected)  RHS/sim s  P_k error  contact error");
     for dt in [1e-3, 1e-4] {
-        for (label, run) in [("Model", best_of(5, || model_run(dt, 1e-6, 1.0))), ("C ABI", best_of(5, || c_abi_run(dt, 1e-6, 1.0)))] {
-            let contact = if run.contact.is_nan() { "      -".to_owned() } else { format!("{:.1e} s", (run.contact - reference.contact).abs()) };
+        for (label, run) in
+            [("Model", best_of(5, || model_run(dt, 1e-6, 1.0))), ("C ABI", best_of(5, || c_abi_run(dt, 1e-6, 1.0)))]
+        {
+            let contact = if run.contact.is_nan() {
+                "      -".to_owned()
+            } else {
+                format!("{:.1e} s", (run.contact - reference.contact).abs())
+            };
             println!(
                 "  {label:9}  {dt:9.0e}  {:14.0}  {:>12} ({:>5})  {:>9}  {:9.1e}  {contact}",
                 1.0 / run.wall,
@@ -325,7 +346,9 @@ fn main() {
         }
     }
     match matched {
-        Some((h, ratio)) => println!("=> RK4 needs h = {h:.1e} s for the FMU's accuracy: the FMU is {ratio:.0}x faster"),
+        Some((h, ratio)) => {
+            println!("=> RK4 needs h = {h:.1e} s for the FMU's accuracy: the FMU is {ratio:.0}x faster")
+        }
         None => println!("=> no RK4 step in the list reaches the FMU's accuracy"),
     }
 }

@@ -20,7 +20,13 @@ fn print_modes(circuit: &Circuit, y: &State, inputs: &Inputs, mode: &Mode, label
     for l in eig.iter().filter(|l| l.norm() > 1e3 && l.im >= 0.0) {
         if l.im > 0.0 {
             let wn = l.norm();
-            println!("   λ = {:.4e} ± {:.4e}i /s: f = {:.2} kHz, damping ratio {:.4}", l.re, l.im, l.im / std::f64::consts::TAU * 1e-3, -l.re / wn);
+            println!(
+                "   λ = {:.4e} ± {:.4e}i /s: f = {:.2} kHz, damping ratio {:.4}",
+                l.re,
+                l.im,
+                l.im / std::f64::consts::TAU * 1e-3,
+                -l.re / wn
+            );
         } else {
             println!("   λ = {:.4e} /s (real)", l.re);
         }
@@ -31,7 +37,15 @@ fn print_modes(circuit: &Circuit, y: &State, inputs: &Inputs, mode: &Mode, label
 /// stroke begins); its own function so that `valgrind --tool=callgrind
 /// --toggle-collect='*worst_step*'` counts its instructions alone.
 #[inline(never)]
-fn worst_step(sim: &mut Simulator, circuit: &Circuit, inputs: &Inputs, t: f64, dt: f64, rtol: f64, events: &mut Vec<String>) {
+fn worst_step(
+    sim: &mut Simulator,
+    circuit: &Circuit,
+    inputs: &Inputs,
+    t: f64,
+    dt: f64,
+    rtol: f64,
+    events: &mut Vec<String>,
+) {
     sim.advance(circuit, inputs, t, t + dt, rtol, &mut |te, e| events.push(format!("{te:.7} s: {e}"))).unwrap();
 }
 
@@ -58,22 +72,29 @@ fn main() {
         let steps = sim.stats.steps - before.steps;
         let rej = sim.stats.rejected_steps - before.rejected_steps;
         if steps + rej > 60 || !events.is_empty() {
-            let (jac, lu) = (sim.stats.jacobian_evaluations - before.jacobian_evaluations, sim.stats.lu_decompositions - before.lu_decompositions);
+            let (jac, lu) = (
+                sim.stats.jacobian_evaluations - before.jacobian_evaluations,
+                sim.stats.lu_decompositions - before.lu_decompositions,
+            );
             println!("step ending {t:.3} s: {steps} steps ({rej} rejected), {jac} Jacobians, {lu} LU {events:?}");
         }
         if !printed_stroke && sim.mode.piston == PistonMode::Free {
             print_modes(&circuit, &sim.y, &fill, &sim.mode, "stroke (piston free, no contact)");
             // Which mass oscillates: the same state with the piston mass, then the spool mass, doubled.
-            for (label, tweak) in [("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p.clone() }),
-                                   ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p.clone() })] {
+            for (label, tweak) in [
+                ("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p.clone() }),
+                ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p.clone() }),
+            ] {
                 print_modes(&Circuit::new(tweak).unwrap(), &sim.y, &fill, &sim.mode, label);
             }
             printed_stroke = true;
         }
         if !printed_contact && sim.mode.contact {
             print_modes(&circuit, &sim.y, &fill, &sim.mode, "plate contact");
-            for (label, tweak) in [("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p.clone() }),
-                                   ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p.clone() })] {
+            for (label, tweak) in [
+                ("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p.clone() }),
+                ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p.clone() }),
+            ] {
                 print_modes(&Circuit::new(tweak).unwrap(), &sim.y, &fill, &sim.mode, label);
             }
             printed_contact = true;
@@ -92,7 +113,8 @@ fn main() {
         vp.push(fine.y[ix::VP]);
     }
     let period = 74;
-    let deviation = |s: &[f64], i: usize| s[i] - s[i - period / 2..i + period / 2].iter().sum::<f64>() / (period / 2 * 2) as f64;
+    let deviation =
+        |s: &[f64], i: usize| s[i] - s[i - period / 2..i + period / 2].iter().sum::<f64>() / (period / 2 * 2) as f64;
     println!("oscillation after the stroke begins (rtol·|P_k| ≈ {:.2} Pa):", rtol * pk[3500].abs());
     for w in 0..9 {
         let (a, b) = (3100 + 500 * w, 3600 + 500 * w);

@@ -186,8 +186,10 @@ struct Plan {
     skip_unchanged: bool,
 }
 
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(step > 0.0)` refuses a NaN step too
 fn parse_plan(text: &str) -> Result<Plan, String> {
-    let mut plan = Plan { start: 0.0, stop: 0.0, step: 0.0, instances: Vec::new(), n_real: 0, n_int: 0, skip_unchanged: false };
+    let mut plan =
+        Plan { start: 0.0, stop: 0.0, step: 0.0, instances: Vec::new(), n_real: 0, n_int: 0, skip_unchanged: false };
     for (n, line) in text.lines().enumerate() {
         let f: Vec<&str> = line.split('\t').collect();
         let bad = |what: &str| format!("plan line {}: {what}: {line:?}", n + 1);
@@ -223,7 +225,8 @@ fn parse_plan(text: &str) -> Result<Plan, String> {
                     "param" => inst.params.push((k, vr, rest.to_string())),
                     _ => {
                         let bus = index(rest)?;
-                        let group = if *what == "out" { &mut inst.outputs[k as usize] } else { &mut inst.inputs[k as usize] };
+                        let group =
+                            if *what == "out" { &mut inst.outputs[k as usize] } else { &mut inst.inputs[k as usize] };
                         group.vr.push(vr);
                         group.bus.push(bus);
                         if *what == "out" {
@@ -284,9 +287,24 @@ impl Instance {
         let resources = CString::new(plan.resources.as_str()).map_err(|e| e.to_string())?;
         // No logger: a stable-Rust master cannot define the variadic callback; our FMUs accept
         // NULL (they then log nothing). Nothing else differs from fmpy's call.
-        let callbacks =
-            fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: null_mut() };
-        let c = unsafe { (api.instantiate)(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), resources.as_ptr(), &callbacks, fmi2False, fmi2False) };
+        let callbacks = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: null_mut(),
+        };
+        let c = unsafe {
+            (api.instantiate)(
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &callbacks,
+                fmi2False,
+                fmi2False,
+            )
+        };
         if c.is_null() {
             return Err(format!("{}: fmi2Instantiate returned NULL", plan.name));
         }
@@ -358,21 +376,38 @@ impl Instance {
                     *dst = rbus[src];
                 }
                 self.set_calls += 1;
-                check((self.api.set_real)(self.c, r.vr.as_ptr(), r.vr.len(), self.real_in.as_ptr()), &self.name, "fmi2SetReal", t)?;
+                check(
+                    (self.api.set_real)(self.c, r.vr.as_ptr(), r.vr.len(), self.real_in.as_ptr()),
+                    &self.name,
+                    "fmi2SetReal",
+                    t,
+                )?;
             }
-            if !i.vr.is_empty() && !unchanged(&mut self.last_set[1], &mut i.bus.iter().map(|&s| ibus[s] as u32 as u64)) {
+            if !i.vr.is_empty() && !unchanged(&mut self.last_set[1], &mut i.bus.iter().map(|&s| ibus[s] as u32 as u64))
+            {
                 for (dst, &src) in self.int_in.iter_mut().zip(&i.bus) {
                     *dst = ibus[src];
                 }
                 self.set_calls += 1;
-                check((self.api.set_integer)(self.c, i.vr.as_ptr(), i.vr.len(), self.int_in.as_ptr()), &self.name, "fmi2SetInteger", t)?;
+                check(
+                    (self.api.set_integer)(self.c, i.vr.as_ptr(), i.vr.len(), self.int_in.as_ptr()),
+                    &self.name,
+                    "fmi2SetInteger",
+                    t,
+                )?;
             }
-            if !b.vr.is_empty() && !unchanged(&mut self.last_set[2], &mut b.bus.iter().map(|&s| ibus[s] as u32 as u64)) {
+            if !b.vr.is_empty() && !unchanged(&mut self.last_set[2], &mut b.bus.iter().map(|&s| ibus[s] as u32 as u64))
+            {
                 for (dst, &src) in self.bool_in.iter_mut().zip(&b.bus) {
                     *dst = (ibus[src] != 0) as i32;
                 }
                 self.set_calls += 1;
-                check((self.api.set_boolean)(self.c, b.vr.as_ptr(), b.vr.len(), self.bool_in.as_ptr()), &self.name, "fmi2SetBoolean", t)?;
+                check(
+                    (self.api.set_boolean)(self.c, b.vr.as_ptr(), b.vr.len(), self.bool_in.as_ptr()),
+                    &self.name,
+                    "fmi2SetBoolean",
+                    t,
+                )?;
             }
         }
         Ok(())
@@ -384,13 +419,28 @@ impl Instance {
         let [r, i, b] = &self.plan.outputs;
         unsafe {
             if let Some(&at) = r.bus.first() {
-                check((self.api.get_real)(self.c, r.vr.as_ptr(), r.vr.len(), rbus[at..].as_mut_ptr()), &self.name, "fmi2GetReal", t)?;
+                check(
+                    (self.api.get_real)(self.c, r.vr.as_ptr(), r.vr.len(), rbus[at..].as_mut_ptr()),
+                    &self.name,
+                    "fmi2GetReal",
+                    t,
+                )?;
             }
             if let Some(&at) = i.bus.first() {
-                check((self.api.get_integer)(self.c, i.vr.as_ptr(), i.vr.len(), ibus[at..].as_mut_ptr()), &self.name, "fmi2GetInteger", t)?;
+                check(
+                    (self.api.get_integer)(self.c, i.vr.as_ptr(), i.vr.len(), ibus[at..].as_mut_ptr()),
+                    &self.name,
+                    "fmi2GetInteger",
+                    t,
+                )?;
             }
             if let Some(&at) = b.bus.first() {
-                check((self.api.get_boolean)(self.c, b.vr.as_ptr(), b.vr.len(), ibus[at..].as_mut_ptr()), &self.name, "fmi2GetBoolean", t)?;
+                check(
+                    (self.api.get_boolean)(self.c, b.vr.as_ptr(), b.vr.len(), ibus[at..].as_mut_ptr()),
+                    &self.name,
+                    "fmi2GetBoolean",
+                    t,
+                )?;
             }
         }
         Ok(())
@@ -424,7 +474,12 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
     let mut rbus = vec![0.0; plan.n_real];
     let mut ibus = vec![0i32; plan.n_int];
     for inst in &insts {
-        check(unsafe { (inst.api.setup_experiment)(inst.c, fmi2False, 0.0, t0, fmi2True, plan.stop) }, &inst.name, "fmi2SetupExperiment", t0)?;
+        check(
+            unsafe { (inst.api.setup_experiment)(inst.c, fmi2False, 0.0, t0, fmi2True, plan.stop) },
+            &inst.name,
+            "fmi2SetupExperiment",
+            t0,
+        )?;
     }
     for inst in &mut insts {
         inst.set_parameters()?;
@@ -565,7 +620,8 @@ fn main_inner() -> Result<(), String> {
         if linked {
             apis.push(Api::linked());
         } else {
-            let lib = unsafe { libloading::Library::new(&inst.library) }.map_err(|e| format!("{}: {e}", inst.library))?;
+            let lib =
+                unsafe { libloading::Library::new(&inst.library) }.map_err(|e| format!("{}: {e}", inst.library))?;
             apis.push(Api::load(&lib)?);
             libraries.push(lib);
         }
@@ -594,7 +650,8 @@ fn main_inner() -> Result<(), String> {
             format!("{}:{n}:{calls}:{}", p.name, times.join("/"))
         })
         .collect();
-    let set_calls: Vec<String> = plan.instances.iter().zip(&best.set_calls).map(|(p, n)| format!("{}:{n}", p.name)).collect();
+    let set_calls: Vec<String> =
+        plan.instances.iter().zip(&best.set_calls).map(|(p, n)| format!("{}:{n}", p.name)).collect();
     println!(
         "wall={:.6e} real_time_factor={:.6e} linked={linked} do_step_allocations={} set_calls={}",
         best.wall,

@@ -42,7 +42,9 @@ fn main() {
     sim.advance(&circuit, &fill, 0.0, 0.02, 1e-6, &mut |_, _| {}).expect("fast fill");
     println!("| model | state | call | ns per call |");
     println!("|---|---|---|---|");
-    for (label, y, mode, inputs) in [("steady", y_steady, mode_steady, rest), ("shift (fast fill, 20 ms)", sim.y, sim.mode, fill)] {
+    for (label, y, mode, inputs) in
+        [("steady", y_steady, mode_steady, rest), ("shift (fast fill, 20 ms)", sim.y, sim.mode, fill)]
+    {
         let mut f = State::zeros();
         let rhs = ns_per_call(|| circuit.rhs(black_box(&y), black_box(&inputs), black_box(&mode), &mut f));
         let mut j = SMatrix::<f64, 13, 13>::zeros();
@@ -60,7 +62,9 @@ fn main() {
     let x = *pt.state();
     let handover = Inputs { throttle: 0.5, clamp_force: [4000.0, 6000.0], road_grade: 0.0 };
     let slipping = [ClutchMode::Slipping(SlipDir::Positive), ClutchMode::Slipping(SlipDir::Positive)];
-    for (label, inputs, modes) in [("steady (clutch 1 locked)", steady_inputs, pt.modes()), ("shift (both slipping)", handover, slipping)] {
+    for (label, inputs, modes) in
+        [("steady (clutch 1 locked)", steady_inputs, pt.modes()), ("shift (both slipping)", handover, slipping)]
+    {
         let rhs = ns_per_call(|| {
             black_box(evaluate(black_box(&params), black_box(&map), black_box(&inputs), modes, black_box(&x)));
         });

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Interface contract of the ClutchHydraulics FMU (MODEL.md §2, INTERFACES.md "ClutchHydraulics"):
+  Interface contract of the ClutchHydraulics FMU (docs/MODEL.md §2, docs/INTERFACES.md "ClutchHydraulics"):
   one clutch circuit of W2011 §2.4 (direct-acting VFS pressure-reducing valve and clutch piston).
   The system instantiates it once per clutch. Every output is a function of the state only
   (no direct feedthrough: dependencies=""). All parameter defaults are engineering estimates.
@@ -50,7 +50,7 @@
   </UnitDefinitions>
 
   <TypeDefinitions>
-    <SimpleType name="InitialState" description="How the circuit starts (MODEL.md §2, issue: steady start)">
+    <SimpleType name="InitialState" description="How the circuit starts (docs/MODEL.md §2, issue: steady start)">
       <Enumeration>
         <Item name="steady" value="1" description="Steady state of the inputs at initialization: no start-up transient"/>
         <Item name="empty" value="2" description="At rest with no oil pressure: every pressure 0 (gauge), piston on its stop, spool on its exhaust stop x = -spool_travel"/>
@@ -155,109 +155,109 @@
     </ScalarVariable>
 
     <!-- Parameters (from index 28) -->
-    <ScalarVariable name="fluid_density" valueReference="200" causality="parameter" variability="fixed" initial="exact" description="Fluid density rho (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="fluid_density" valueReference="200" causality="parameter" variability="fixed" initial="exact" description="Fluid density rho (estimate, docs/MODEL.md §2.4)">
       <Real unit="kg/m3" min="500" max="1500" start="850"/>
     </ScalarVariable>
-    <ScalarVariable name="bulk_modulus" valueReference="201" causality="parameter" variability="fixed" initial="exact" description="Effective bulk modulus beta of the fluid (no entrained air) (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="bulk_modulus" valueReference="201" causality="parameter" variability="fixed" initial="exact" description="Effective bulk modulus beta of the fluid (no entrained air) (estimate, docs/MODEL.md §2.4)">
       <Real unit="Pa" displayUnit="bar" min="1e7" max="1e10" start="1.5e9"/>
     </ScalarVariable>
-    <ScalarVariable name="discharge_coefficient" valueReference="202" causality="parameter" variability="fixed" initial="exact" description="Discharge coefficient C_d of every orifice and metering edge (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="discharge_coefficient" valueReference="202" causality="parameter" variability="fixed" initial="exact" description="Discharge coefficient C_d of every orifice and metering edge (estimate, docs/MODEL.md §2.4)">
       <Real unit="1" min="0.01" max="1" start="0.65"/>
     </ScalarVariable>
-    <ScalarVariable name="laminar_transition_pressure" valueReference="203" causality="parameter" variability="fixed" initial="exact" description="Pressure drop p_tr below which the orifice law blends C1 into a laminar (linear-like) law (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="laminar_transition_pressure" valueReference="203" causality="parameter" variability="fixed" initial="exact" description="Pressure drop p_tr below which the orifice law blends C1 into a laminar (linear-like) law (estimate, docs/MODEL.md §2.4)">
       <Real unit="Pa" displayUnit="bar" min="1" max="1e6" start="1e4"/>
     </ScalarVariable>
     <ScalarVariable name="vapour_pressure" valueReference="204" causality="parameter" variability="fixed" initial="exact" description="Vapour limit (gauge): pressures are clamped at it instead of falling to negative absolute pressure">
       <Real unit="Pa" displayUnit="bar" min="-1e6" max="0" start="-1e5"/>
     </ScalarVariable>
-    <ScalarVariable name="spool_diameter" valueReference="205" causality="parameter" variability="fixed" initial="exact" description="Spool diameter D_s; the closing-end feedback area is A1 = pi D_s^2/4 (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="spool_diameter" valueReference="205" causality="parameter" variability="fixed" initial="exact" description="Spool diameter D_s; the closing-end feedback area is A1 = pi D_s^2/4 (estimate, docs/MODEL.md §2.4)">
       <Real unit="m" displayUnit="mm" min="1e-3" max="0.05" start="7e-3"/>
     </ScalarVariable>
-    <ScalarVariable name="spool_mass" valueReference="206" causality="parameter" variability="fixed" initial="exact" description="Spool (and armature) mass m_s (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="spool_mass" valueReference="206" causality="parameter" variability="fixed" initial="exact" description="Spool (and armature) mass m_s (estimate, docs/MODEL.md §2.4)">
       <Real unit="kg" min="1e-4" max="1" start="0.02"/>
     </ScalarVariable>
-    <ScalarVariable name="spool_damping" valueReference="207" causality="parameter" variability="fixed" initial="exact" description="Viscous spool damping c_s (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="spool_damping" valueReference="207" causality="parameter" variability="fixed" initial="exact" description="Viscous spool damping c_s (estimate, docs/MODEL.md §2.4)">
       <Real unit="N.s/m" min="0" max="1e4" start="5"/>
     </ScalarVariable>
-    <ScalarVariable name="spool_spring_stiffness" valueReference="208" causality="parameter" variability="fixed" initial="exact" description="Spool spring stiffness k_v (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="spool_spring_stiffness" valueReference="208" causality="parameter" variability="fixed" initial="exact" description="Spool spring stiffness k_v (estimate, docs/MODEL.md §2.4)">
       <Real unit="N/m" min="0" max="1e7" start="3000"/>
     </ScalarVariable>
-    <ScalarVariable name="spool_spring_preload" valueReference="209" causality="parameter" variability="fixed" initial="exact" description="Spool spring preload F_v0 (closing) (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="spool_spring_preload" valueReference="209" causality="parameter" variability="fixed" initial="exact" description="Spool spring preload F_v0 (closing) (estimate, docs/MODEL.md §2.4)">
       <Real unit="N" min="0" max="1000" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="spool_travel" valueReference="210" causality="parameter" variability="fixed" initial="exact" description="Spool end-stop travel x_max either side of null (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="spool_travel" valueReference="210" causality="parameter" variability="fixed" initial="exact" description="Spool end-stop travel x_max either side of null (estimate, docs/MODEL.md §2.4)">
       <Real unit="m" displayUnit="mm" min="1e-6" max="0.01" start="0.4e-3"/>
     </ScalarVariable>
-    <ScalarVariable name="radial_clearance" valueReference="211" causality="parameter" variability="fixed" initial="exact" description="Radial clearance c_r between spool and bore: leakage of a closed edge (W2011 Eqs. 18-19) (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="radial_clearance" valueReference="211" causality="parameter" variability="fixed" initial="exact" description="Radial clearance c_r between spool and bore: leakage of a closed edge (W2011 Eqs. 18-19) (estimate, docs/MODEL.md §2.4)">
       <Real unit="m" displayUnit="mm" min="1e-8" max="1e-4" start="5e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="feedback_area_difference" valueReference="212" causality="parameter" variability="fixed" initial="exact" description="Feedback area difference A1 - A2 (8 mm2): sets the static gain (K_i i - F_v0)/(A1 - A2) (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="feedback_area_difference" valueReference="212" causality="parameter" variability="fixed" initial="exact" description="Feedback area difference A1 - A2 (8 mm2): sets the static gain (K_i i - F_v0)/(A1 - A2) (estimate, docs/MODEL.md §2.4)">
       <Real unit="m2" displayUnit="mm2" min="1e-9" max="1e-3" start="8e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="solenoid_force_gain" valueReference="213" causality="parameter" variability="fixed" initial="exact" description="Solenoid force gain K_i, F_M = K_i i (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="solenoid_force_gain" valueReference="213" causality="parameter" variability="fixed" initial="exact" description="Solenoid force gain K_i, F_M = K_i i (estimate, docs/MODEL.md §2.4)">
       <Real unit="N/A" min="0.01" max="1e4" start="18"/>
     </ScalarVariable>
-    <ScalarVariable name="max_current" valueReference="214" causality="parameter" variability="fixed" initial="exact" description="Largest solenoid current i_max (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="max_current" valueReference="214" causality="parameter" variability="fixed" initial="exact" description="Largest solenoid current i_max (estimate, docs/MODEL.md §2.4)">
       <Real unit="A" min="0.01" max="100" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="coil_time_constant" valueReference="215" causality="parameter" variability="fixed" initial="exact" description="Coil lag tau_i, tau_i di/dt = i_cmd - i (adds a 12th state); 0 = no lag (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="coil_time_constant" valueReference="215" causality="parameter" variability="fixed" initial="exact" description="Coil lag tau_i, tau_i di/dt = i_cmd - i (adds a 12th state); 0 = no lag (estimate, docs/MODEL.md §2.4)">
       <Real unit="s" min="0" max="1" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="inlet_orifice_diameter" valueReference="216" causality="parameter" variability="fixed" initial="exact" description="Inlet orifice d_in, line to supply gallery (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="inlet_orifice_diameter" valueReference="216" causality="parameter" variability="fixed" initial="exact" description="Inlet orifice d_in, line to supply gallery (estimate, docs/MODEL.md §2.4)">
       <Real unit="m" displayUnit="mm" min="1e-5" max="0.05" start="3e-3"/>
     </ScalarVariable>
-    <ScalarVariable name="exhaust_orifice_diameter" valueReference="217" causality="parameter" variability="fixed" initial="exact" description="Exhaust orifice d_ex, exhaust gallery to tank (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="exhaust_orifice_diameter" valueReference="217" causality="parameter" variability="fixed" initial="exact" description="Exhaust orifice d_ex, exhaust gallery to tank (estimate, docs/MODEL.md §2.4)">
       <Real unit="m" displayUnit="mm" min="1e-5" max="0.05" start="3e-3"/>
     </ScalarVariable>
-    <ScalarVariable name="damping_orifice_diameter" valueReference="218" causality="parameter" variability="fixed" initial="exact" description="Damping orifice d_f between the control gallery and each feedback chamber (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="damping_orifice_diameter" valueReference="218" causality="parameter" variability="fixed" initial="exact" description="Damping orifice d_f between the control gallery and each feedback chamber (estimate, docs/MODEL.md §2.4)">
       <Real unit="m" displayUnit="mm" min="1e-5" max="0.05" start="0.6e-3"/>
     </ScalarVariable>
-    <ScalarVariable name="outlet_orifice_diameter" valueReference="219" causality="parameter" variability="fixed" initial="exact" description="Outlet orifice d_o, control gallery to outlet line (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="outlet_orifice_diameter" valueReference="219" causality="parameter" variability="fixed" initial="exact" description="Outlet orifice d_o, control gallery to outlet line (estimate, docs/MODEL.md §2.4)">
       <Real unit="m" displayUnit="mm" min="1e-5" max="0.05" start="4e-3"/>
     </ScalarVariable>
-    <ScalarVariable name="feed_orifice_diameter" valueReference="220" causality="parameter" variability="fixed" initial="exact" description="Feed orifice d_l, outlet line to clutch chamber (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="feed_orifice_diameter" valueReference="220" causality="parameter" variability="fixed" initial="exact" description="Feed orifice d_l, outlet line to clutch chamber (estimate, docs/MODEL.md §2.4)">
       <Real unit="m" displayUnit="mm" min="1e-5" max="0.05" start="4e-3"/>
     </ScalarVariable>
-    <ScalarVariable name="supply_gallery_volume" valueReference="221" causality="parameter" variability="fixed" initial="exact" description="Supply gallery volume V_s (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="supply_gallery_volume" valueReference="221" causality="parameter" variability="fixed" initial="exact" description="Supply gallery volume V_s (estimate, docs/MODEL.md §2.4)">
       <Real unit="m3" displayUnit="cm3" min="1e-9" max="1e-3" start="0.5e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="control_gallery_volume" valueReference="222" causality="parameter" variability="fixed" initial="exact" description="Control gallery volume V_c (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="control_gallery_volume" valueReference="222" causality="parameter" variability="fixed" initial="exact" description="Control gallery volume V_c (estimate, docs/MODEL.md §2.4)">
       <Real unit="m3" displayUnit="cm3" min="1e-9" max="1e-3" start="1e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="exhaust_gallery_volume" valueReference="223" causality="parameter" variability="fixed" initial="exact" description="Exhaust gallery volume V_e (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="exhaust_gallery_volume" valueReference="223" causality="parameter" variability="fixed" initial="exact" description="Exhaust gallery volume V_e (estimate, docs/MODEL.md §2.4)">
       <Real unit="m3" displayUnit="cm3" min="1e-9" max="1e-3" start="0.5e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="feedback_chamber_volume" valueReference="224" causality="parameter" variability="fixed" initial="exact" description="Volume V_f of each feedback chamber at x = 0 (V_f - A1 x and V_f + A2 x); must exceed A1 spool_travel (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="feedback_chamber_volume" valueReference="224" causality="parameter" variability="fixed" initial="exact" description="Volume V_f of each feedback chamber at x = 0 (V_f - A1 x and V_f + A2 x); must exceed A1 spool_travel (estimate, docs/MODEL.md §2.4)">
       <Real unit="m3" displayUnit="cm3" min="1e-9" max="1e-3" start="0.2e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="outlet_line_volume" valueReference="225" causality="parameter" variability="fixed" initial="exact" description="Outlet line volume V_o (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="outlet_line_volume" valueReference="225" causality="parameter" variability="fixed" initial="exact" description="Outlet line volume V_o (estimate, docs/MODEL.md §2.4)">
       <Real unit="m3" displayUnit="cm3" min="1e-9" max="1e-3" start="2e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="clutch_dead_volume" valueReference="226" causality="parameter" variability="fixed" initial="exact" description="Clutch chamber volume V_k0 at x_p = 0 (chamber volume V_k0 + A_p x_p) (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="clutch_dead_volume" valueReference="226" causality="parameter" variability="fixed" initial="exact" description="Clutch chamber volume V_k0 at x_p = 0 (chamber volume V_k0 + A_p x_p) (estimate, docs/MODEL.md §2.4)">
       <Real unit="m3" displayUnit="cm3" min="1e-9" max="1e-2" start="15e-6"/>
     </ScalarVariable>
-    <ScalarVariable name="piston_area" valueReference="227" causality="parameter" variability="fixed" initial="exact" description="Clutch piston area A_p (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="piston_area" valueReference="227" causality="parameter" variability="fixed" initial="exact" description="Clutch piston area A_p (estimate, docs/MODEL.md §2.4)">
       <Real unit="m2" displayUnit="mm2" min="1e-5" max="1" start="6.5e-3"/>
     </ScalarVariable>
-    <ScalarVariable name="piston_mass" valueReference="228" causality="parameter" variability="fixed" initial="exact" description="Piston mass m_p (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="piston_mass" valueReference="228" causality="parameter" variability="fixed" initial="exact" description="Piston mass m_p (estimate, docs/MODEL.md §2.4)">
       <Real unit="kg" min="1e-3" max="100" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="piston_damping" valueReference="229" causality="parameter" variability="fixed" initial="exact" description="Viscous piston damping c_p (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="piston_damping" valueReference="229" causality="parameter" variability="fixed" initial="exact" description="Viscous piston damping c_p (estimate, docs/MODEL.md §2.4)">
       <Real unit="N.s/m" min="0" max="1e6" start="500"/>
     </ScalarVariable>
-    <ScalarVariable name="return_spring_preload" valueReference="230" causality="parameter" variability="fixed" initial="exact" description="Return spring preload F_s0 (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="return_spring_preload" valueReference="230" causality="parameter" variability="fixed" initial="exact" description="Return spring preload F_s0 (estimate, docs/MODEL.md §2.4)">
       <Real unit="N" min="0" max="1e5" start="600"/>
     </ScalarVariable>
-    <ScalarVariable name="return_spring_stiffness" valueReference="231" causality="parameter" variability="fixed" initial="exact" description="Return spring stiffness k_s (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="return_spring_stiffness" valueReference="231" causality="parameter" variability="fixed" initial="exact" description="Return spring stiffness k_s (estimate, docs/MODEL.md §2.4)">
       <Real unit="N/m" min="0" max="1e9" start="1.5e5"/>
     </ScalarVariable>
-    <ScalarVariable name="contact_travel" valueReference="232" causality="parameter" variability="fixed" initial="exact" description="Piston travel X_0 at which the plates touch (W2011 §2.2 contact model) (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="contact_travel" valueReference="232" causality="parameter" variability="fixed" initial="exact" description="Piston travel X_0 at which the plates touch (W2011 §2.2 contact model) (estimate, docs/MODEL.md §2.4)">
       <Real unit="m" displayUnit="mm" min="1e-6" max="0.05" start="1.5e-3"/>
     </ScalarVariable>
-    <ScalarVariable name="plate_pack_stiffness" valueReference="233" causality="parameter" variability="fixed" initial="exact" description="Plate-pack stiffness k_pack once in contact (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="plate_pack_stiffness" valueReference="233" causality="parameter" variability="fixed" initial="exact" description="Plate-pack stiffness k_pack once in contact (estimate, docs/MODEL.md §2.4)">
       <Real unit="N/m" min="0" max="1e11" start="2e7"/>
     </ScalarVariable>
-    <ScalarVariable name="plate_pack_damping" valueReference="234" causality="parameter" variability="fixed" initial="exact" description="Plate-pack damping c_pack once in contact (estimate, MODEL.md §2.4)">
+    <ScalarVariable name="plate_pack_damping" valueReference="234" causality="parameter" variability="fixed" initial="exact" description="Plate-pack damping c_pack once in contact (estimate, docs/MODEL.md §2.4)">
       <Real unit="N.s/m" min="0" max="1e7" start="2e3"/>
     </ScalarVariable>
     <ScalarVariable name="initial_state" valueReference="235" causality="parameter" variability="fixed" initial="exact" description="steady: start at the steady state of the inputs given at initialization (locked clutch pressurised, open one exhausted, no start-up transient); empty: at rest with no oil pressure: every pressure 0 (gauge), piston on its stop, spool on its exhaust stop x = -spool_travel (the spring preload holds it there: spool_spring_preload/spool_spring_stiffness exceeds spool_travel, so x = 0 is not a rest position)">

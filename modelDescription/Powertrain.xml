@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Interface contract of the Powertrain FMU (MODEL.md §1, INTERFACES.md "Powertrain").
+  Interface contract of the Powertrain FMU (docs/MODEL.md §1, docs/INTERFACES.md "Powertrain").
   build.rs reads this file: value references, types, causality, variability, start values and
   min/max of the Rust code are generated from it, and the guid must equal the hash of the
   interface (build.rs prints the expected value when it does not).
@@ -50,7 +50,7 @@
   </UnitDefinitions>
 
   <TypeDefinitions>
-    <SimpleType name="ParameterPreset" description="Which values the transmission inertia and drive-shaft stiffness take (MODEL.md §1.8)">
+    <SimpleType name="ParameterPreset" description="Which values the transmission inertia and drive-shaft stiffness take (docs/MODEL.md §1.8)">
       <Enumeration>
         <Item name="table1" value="1" description="W2011 Table 1 as printed (I_T = 0.28 kg.m2, K_T = 16000 N.m/rad)"/>
         <Item name="table2-fit" value="2" description="dct-fmu's least-squares fit to W2011 Table 2's closed-clutch modes (I_T = 2.47 kg.m2, K_T = 1.17e5 N.m/rad); our fit, not the paper's data"/>

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Interface contract of the ShiftController FMU (MODEL.md §3, INTERFACES.md "ShiftController").
+  Interface contract of the ShiftController FMU (docs/MODEL.md §3, docs/INTERFACES.md "ShiftController").
   A discrete-time controller: every output changes only at the samples t0 + k sample_period
   inside fmi2DoStep and is held between them, so no output depends directly on an input
   (dependencies="" throughout). build.rs generates the Rust constants from this file and checks
@@ -51,7 +51,7 @@
   </UnitDefinitions>
 
   <TypeDefinitions>
-    <SimpleType name="Strategy" description="Engine control during the inertia phase (MODEL.md §3)">
+    <SimpleType name="Strategy" description="Engine control during the inertia phase (docs/MODEL.md §3)">
       <Enumeration>
         <Item name="speed" value="1" description="Throttle reduced so that the engine speed follows the synchronous speed of the new gear (PI with feed-forward; W2011 Fig. 11)"/>
         <Item name="speed_torque" value="2" description="As speed, and near synchronisation the engine torque is set to match the clutch torque (torque balancing, W2011 Fig. 12)"/>
@@ -268,7 +268,7 @@
     <ScalarVariable name="acceleration_window" valueReference="249" causality="parameter" variability="fixed" initial="exact" description="Window of the least-squares estimate of the transmission acceleration (feed-forward of the drum acceleration gamma_on alpha_T in the engine torque demand); it averages out the 38 Hz ripple (about 6 periods)">
       <Real unit="s" min="0" max="10" start="0.15"/>
     </ScalarVariable>
-    <ScalarVariable name="oncoming_damping_gain" valueReference="250" causality="parameter" variability="fixed" initial="exact" description="Inertia phase: the on-coming torque is lowered by this gain times gamma_on (omega_T - its least-squares line over acceleration_window), which damps the 38 Hz transmission-vehicle mode excited by the handover (ideal actuation only, ignored with hydraulic: through the valve lag it destabilises the mode); 0 = MODEL.md's constant target torque (an extension, not in W2011; 2 is a good value for ideal actuation)">
+    <ScalarVariable name="oncoming_damping_gain" valueReference="250" causality="parameter" variability="fixed" initial="exact" description="Inertia phase: the on-coming torque is lowered by this gain times gamma_on (omega_T - its least-squares line over acceleration_window), which damps the 38 Hz transmission-vehicle mode excited by the handover (ideal actuation only, ignored with hydraulic: through the valve lag it destabilises the mode); 0 = docs/MODEL.md's constant target torque (an extension, not in W2011; 2 is a good value for ideal actuation)">
       <Real unit="N.m.s/rad" min="0" max="10000.0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="balancing_slip_threshold" valueReference="221" causality="parameter" variability="fixed" initial="exact" description="speed_torque: torque balancing starts when the on-coming slip falls below this; the slip-reference rate then falls along a smoothstep from the ramp rate to balancing_min_slip_rate at zero slip, which brings the engine torque up to the clutch torque before lock-up">

@@ -46,8 +46,18 @@ def check_binary(unzipdir, model_identifier):
         )
 
 
-def simulate(fmu_path, stop_time=3.0, step=None, throttle=0.3, speed_kmh=80.0, t_shift=1.0, ramp=0.05,
-             handover_torque=300.0, slave_class=None, unzipdir=None):
+def simulate(
+    fmu_path,
+    stop_time=3.0,
+    step=None,
+    throttle=0.3,
+    speed_kmh=80.0,
+    t_shift=1.0,
+    ramp=0.05,
+    handover_torque=300.0,
+    slave_class=None,
+    unzipdir=None,
+):
     """Runs the handover and returns (columns, info): columns maps name -> numpy array (time, the
     inputs and every output); info holds the parameters the plot needs."""
     from fmpy import extract, read_model_description
@@ -65,23 +75,33 @@ def simulate(fmu_path, stop_time=3.0, step=None, throttle=0.3, speed_kmh=80.0, t
         unzipdir = extract(fmu_path)
     if slave_class is None:
         from fmpy.fmi2 import FMU2Slave as slave_class
+
         check_binary(unzipdir, model_identifier)
 
     outputs = [v for v in md.modelVariables if v.causality == "output"]
     by_type = {t: [v for v in outputs if v.type == t] for t in ("Real", "Integer", "Enumeration", "Boolean")}
-    fmu = slave_class(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=model_identifier,
-                      instanceName="powertrain")
+    fmu = slave_class(
+        guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=model_identifier, instanceName="powertrain"
+    )
     try:
         fmu.instantiate()
         fmu.setupExperiment(startTime=0.0, stopTime=stop_time)
         fmu.setReal([vr["initial_vehicle_speed"]], [speed_kmh / 3.6])
         fmu.setInteger([vr["initial_gear"]], [3])
-        fmu.setReal([vr["throttle"], vr["clutch1_clamp_force"], vr["clutch2_clamp_force"], vr["road_grade"]],
-                    [throttle, f1_start, 0.0, 0.0])
+        fmu.setReal(
+            [vr["throttle"], vr["clutch1_clamp_force"], vr["clutch2_clamp_force"], vr["road_grade"]],
+            [throttle, f1_start, 0.0, 0.0],
+        )
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
-        r_eff, mu_d, gamma1, gamma2 = fmu.getReal([vr["clutch_effective_radius"], vr["kinetic_friction_coefficient"],
-                                                   vr["clutch1_gear_ratio"], vr["clutch2_gear_ratio"]])
+        r_eff, mu_d, gamma1, gamma2 = fmu.getReal(
+            [
+                vr["clutch_effective_radius"],
+                vr["kinetic_friction_coefficient"],
+                vr["clutch1_gear_ratio"],
+                vr["clutch2_gear_ratio"],
+            ]
+        )
         (n_surfaces,) = fmu.getInteger([vr["friction_surfaces"]])
         f2_target = handover_torque / (n_surfaces * mu_d * r_eff)
 
@@ -117,9 +137,20 @@ def simulate(fmu_path, stop_time=3.0, step=None, throttle=0.3, speed_kmh=80.0, t
     names += [v.name for v in by_type["Real"] + by_type["Integer"] + by_type["Enumeration"] + by_type["Boolean"]]
     data = np.array(rows, dtype=float)
     columns = {name: data[:, i] for i, name in enumerate(names)}
-    info = dict(r_eff=r_eff, mu_d=mu_d, n_surfaces=n_surfaces, f1_start=f1_start, f2_target=f2_target,
-                gamma1=gamma1, gamma2=gamma2, t_shift=t_shift, ramp=ramp, step=step, throttle=throttle,
-                handover_torque=handover_torque)
+    info = dict(
+        r_eff=r_eff,
+        mu_d=mu_d,
+        n_surfaces=n_surfaces,
+        f1_start=f1_start,
+        f2_target=f2_target,
+        gamma1=gamma1,
+        gamma2=gamma2,
+        t_shift=t_shift,
+        ramp=ramp,
+        step=step,
+        throttle=throttle,
+        handover_torque=handover_torque,
+    )
     return columns, info
 
 
@@ -153,8 +184,10 @@ def plot(path, columns, info):
     ax.plot(t, info["gamma2"] * columns["transmission_speed"] * rpm, "--", label="$\\gamma_2\\omega_T$ (4th)")
     ax.set_ylabel("speed [rpm]")
     ax.legend(loc="best", fontsize=9)
-    ax.set_title(f"Powertrain FMU, open-loop clutch-to-clutch handover at t = {info['t_shift']:g} s "
-                 f"(throttle {info['throttle']:g}, clutch 2 to {info['handover_torque']:g} N·m kinetic)")
+    ax.set_title(
+        f"Powertrain FMU, open-loop clutch-to-clutch handover at t = {info['t_shift']:g} s "
+        f"(throttle {info['throttle']:g}, clutch 2 to {info['handover_torque']:g} N·m kinetic)"
+    )
 
     ax = axes[1]
     ax.plot(t, columns["vehicle_acceleration"], color="C4")
@@ -184,7 +217,12 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--fmu", default=os.path.join(REPO, "fmus", "Powertrain.fmu"))
     parser.add_argument("--out", default=os.path.join(REPO, "results"), help="folder for the CSV and the PNG")
-    parser.add_argument("--step", type=float, default=None, help="communication step [s] (default: the FMU's DefaultExperiment stepSize)")
+    parser.add_argument(
+        "--step",
+        type=float,
+        default=None,
+        help="communication step [s] (default: the FMU's DefaultExperiment stepSize)",
+    )
     parser.add_argument("--stop-time", type=float, default=3.0)
     args = parser.parse_args(argv)
     if not os.path.isfile(args.fmu):
@@ -197,9 +235,11 @@ def main(argv=None):
     write_csv(csv_path, columns)
     plot(png_path, columns, info)
     end = {k: v[-1] for k, v in columns.items()}
-    print(f"open-loop handover: R_eff = {info['r_eff'] * 1000:.2f} mm, clutch 2 force {info['f2_target']:.0f} N; "
-          f"at t = {end['time']:g} s clutch1_locked = {bool(end['clutch1_locked'])}, "
-          f"clutch2_locked = {bool(end['clutch2_locked'])}, engine {end['engine_speed'] * 30 / np.pi:.0f} rpm")
+    print(
+        f"open-loop handover: R_eff = {info['r_eff'] * 1000:.2f} mm, clutch 2 force {info['f2_target']:.0f} N; "
+        f"at t = {end['time']:g} s clutch1_locked = {bool(end['clutch1_locked'])}, "
+        f"clutch2_locked = {bool(end['clutch2_locked'])}, engine {end['engine_speed'] * 30 / np.pi:.0f} rpm"
+    )
     print(f"wrote {os.path.relpath(csv_path)} and {os.path.relpath(png_path)}")
     return 0
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Sensitivity study of the clutch hydraulics (MODEL.md §2.6, W2011 §2.5 and Fig. 7), run through
+"""Sensitivity study of the clutch hydraulics (docs/MODEL.md §2.6, W2011 §2.5 and Fig. 7), run through
 the ClutchHydraulics FMU with fmpy.
 
 For the nominal clutch torques 250 and 350 N.m and torque errors e = -10 % ... +10 % in 1 % steps,
@@ -10,13 +10,13 @@ T = n mu_D R_eff F_A is compared with the commanded one.
 
 Torque -> current map (steady state, from the FMU's own parameters and calculated parameters):
   clamp force   F_A = T / (n mu_D R_eff)            (Powertrain defaults n = 8, mu_D = 0.12,
-                                                     R_eff = 0.0881 m, MODEL.md §1.4)
+                                                     R_eff = 0.0881 m, docs/MODEL.md §1.4)
   piston        x_p = X_0 + F_A / k_pack            (plate pack compressed by F_A)
   pressure      P_k = (F_A + F_s0 + k_s x_p) / A_p  = kiss_point_pressure + F_A (1 + k_s/k_pack) / A_p
                 P_c = P_k                            (no flow to a dead-end chamber at rest)
   spool         x: the null offset where the supply-edge leakage equals the exhaust-edge leakage
                 (edges pi D_s sqrt(x_open^2 + c_r^2), in series with the inlet and exhaust
-                orifices, blended orifice law of MODEL.md §2.1)
+                orifices, blended orifice law of docs/MODEL.md §2.1)
   valve balance K_i i = F_v0 + k_v x + P_c (A1 - A2)  (P_f1 = P_f2 = P_c at rest), i.e.
                 i = P_c / pressure_per_current + (F_v0 + k_v x) / K_i
 The study also runs the "near-null" map that drops the k_v x term (the FMU's kiss_point_current
@@ -39,7 +39,7 @@ import tempfile
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-# Powertrain defaults (MODEL.md §1.4; parameters friction_surfaces, kinetic_friction_coefficient
+# Powertrain defaults (docs/MODEL.md §1.4; parameters friction_surfaces, kinetic_friction_coefficient
 # and the calculated clutch_effective_radius of the Powertrain FMU).
 FRICTION_SURFACES = 8
 MU_D = 0.12
@@ -48,23 +48,39 @@ R_EFF = 0.0881
 NOMINAL_TORQUES = (250.0, 350.0)
 ERRORS_PERCENT = tuple(range(-10, 11))
 
-PARAMETERS = ("fluid_density", "discharge_coefficient", "laminar_transition_pressure", "spool_diameter",
-              "radial_clearance", "spool_spring_stiffness", "spool_spring_preload", "solenoid_force_gain",
-              "max_current", "inlet_orifice_diameter", "exhaust_orifice_diameter", "piston_area",
-              "return_spring_stiffness", "contact_travel", "plate_pack_stiffness",
-              "pressure_per_current", "kiss_point_pressure", "supply_pressure")
+PARAMETERS = (
+    "fluid_density",
+    "discharge_coefficient",
+    "laminar_transition_pressure",
+    "spool_diameter",
+    "radial_clearance",
+    "spool_spring_stiffness",
+    "spool_spring_preload",
+    "solenoid_force_gain",
+    "max_current",
+    "inlet_orifice_diameter",
+    "exhaust_orifice_diameter",
+    "piston_area",
+    "return_spring_stiffness",
+    "contact_travel",
+    "plate_pack_stiffness",
+    "pressure_per_current",
+    "kiss_point_pressure",
+    "supply_pressure",
+)
 
 
 # ------------------------------------------------------------------------------------------
 # The static map
 # ------------------------------------------------------------------------------------------
 
+
 def root_law(dp, p_tr):
-    """sign(dp) sqrt|dp| with the C1 laminar blend below p_tr (MODEL.md §2.1)."""
+    """sign(dp) sqrt|dp| with the C1 laminar blend below p_tr (docs/MODEL.md §2.1)."""
     if abs(dp) >= p_tr:
         return math.copysign(math.sqrt(abs(dp)), dp)
     u = dp / p_tr
-    return math.sqrt(p_tr) * (5 * u - u ** 3) / 4
+    return math.sqrt(p_tr) * (5 * u - u**3) / 4
 
 
 def _bisect(f, lo, hi, n=200):
@@ -106,7 +122,9 @@ def spool_offset(p, control_pressure):
     p_tr = p["laminar_transition_pressure"]
 
     def net(x):
-        q_sup = _series_flow(k_orifice(p["inlet_orifice_diameter"]), edge(x), p["supply_pressure"], control_pressure, p_tr, True)
+        q_sup = _series_flow(
+            k_orifice(p["inlet_orifice_diameter"]), edge(x), p["supply_pressure"], control_pressure, p_tr, True
+        )
         q_exh = _series_flow(k_orifice(p["exhaust_orifice_diameter"]), edge(-x), control_pressure, 0.0, p_tr, False)
         return q_sup - q_exh
 
@@ -117,9 +135,15 @@ def spool_offset(p, control_pressure):
 def torque_to_current(p, torque, spool_term=True):
     """(current, clamp force, clutch pressure, spool offset) for the steady clutch torque `torque`."""
     clamp = torque / (FRICTION_SURFACES * MU_D * R_EFF)
-    pressure = p["kiss_point_pressure"] + clamp * (1.0 + p["return_spring_stiffness"] / p["plate_pack_stiffness"]) / p["piston_area"]
+    pressure = (
+        p["kiss_point_pressure"]
+        + clamp * (1.0 + p["return_spring_stiffness"] / p["plate_pack_stiffness"]) / p["piston_area"]
+    )
     x = spool_offset(p, pressure) if spool_term else 0.0
-    current = pressure / p["pressure_per_current"] + (p["spool_spring_preload"] + p["spool_spring_stiffness"] * x) / p["solenoid_force_gain"]
+    current = (
+        pressure / p["pressure_per_current"]
+        + (p["spool_spring_preload"] + p["spool_spring_stiffness"] * x) / p["solenoid_force_gain"]
+    )
     return current, clamp, pressure, x
 
 
@@ -130,6 +154,7 @@ def clamp_to_torque(clamp):
 # ------------------------------------------------------------------------------------------
 # The FMU
 # ------------------------------------------------------------------------------------------
+
 
 class Hydraulics:
     """The ClutchHydraulics FMU, unpacked once; `settle(current)` runs one fresh instance."""
@@ -149,8 +174,12 @@ class Hydraulics:
     def _instance(self, name, current=0.0):
         from fmpy.fmi2 import FMU2Slave
 
-        slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                          modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        slave = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
         slave.instantiate()
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()
@@ -197,22 +226,32 @@ def study(hyd, nominal_torques=NOMINAL_TORQUES, errors_percent=ERRORS_PERCENT, n
     for t_nom in nominal_torques:
         for e in errors_percent:
             commanded = (1.0 + e / 100.0) * t_nom
-            current, clamp, pressure, x = torque_to_current(hyd.params, commanded)
+            current, _clamp, pressure, x = torque_to_current(hyd.params, commanded)
             f_a, p_k, p_c, x_fmu, t_settle = hyd.settle(current)
             resulting = clamp_to_torque(f_a)
             row = {
-                "nominal_torque": t_nom, "error_percent": e, "commanded_torque": commanded,
-                "current": current, "map_pressure": pressure, "map_spool_position": x,
-                "clutch_pressure": p_k, "control_pressure": p_c, "spool_position": x_fmu,
-                "clamp_force": f_a, "resulting_torque": resulting,
+                "nominal_torque": t_nom,
+                "error_percent": e,
+                "commanded_torque": commanded,
+                "current": current,
+                "map_pressure": pressure,
+                "map_spool_position": x,
+                "clutch_pressure": p_k,
+                "control_pressure": p_c,
+                "spool_position": x_fmu,
+                "clamp_force": f_a,
+                "resulting_torque": resulting,
                 "torque_error_percent": 100.0 * (resulting - commanded) / commanded,
                 "settle_time": t_settle,
             }
             if near_null:
                 current0 = torque_to_current(hyd.params, commanded, spool_term=False)[0]
                 resulting0 = clamp_to_torque(hyd.settle(current0)[0])
-                row.update(near_null_current=current0, near_null_resulting_torque=resulting0,
-                           near_null_error_percent=100.0 * (resulting0 - commanded) / commanded)
+                row.update(
+                    near_null_current=current0,
+                    near_null_resulting_torque=resulting0,
+                    near_null_error_percent=100.0 * (resulting0 - commanded) / commanded,
+                )
             rows.append(row)
     return rows
 
@@ -220,6 +259,7 @@ def study(hyd, nominal_torques=NOMINAL_TORQUES, errors_percent=ERRORS_PERCENT, n
 # ------------------------------------------------------------------------------------------
 # Output
 # ------------------------------------------------------------------------------------------
+
 
 def write_csv(rows, path):
     with open(path, "w", newline="") as f:
@@ -230,14 +270,18 @@ def write_csv(rows, path):
 
 
 def markdown_table(rows):
-    lines = ["| T_nom (N·m) | e (%) | commanded (N·m) | current (A) | P_k (bar) | resulting (N·m) | error (%) "
-             "| near-null map: resulting (N·m) | error (%) |",
-             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [
+        "| T_nom (N·m) | e (%) | commanded (N·m) | current (A) | P_k (bar) | resulting (N·m) | error (%) "
+        "| near-null map: resulting (N·m) | error (%) |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
     for r in rows:
         lines.append(
             f"| {r['nominal_torque']:.0f} | {r['error_percent']:+d} | {r['commanded_torque']:.1f} | {r['current']:.5f} "
             f"| {r['clutch_pressure'] * 1e-5:.4f} | {r['resulting_torque']:.4f} | {r['torque_error_percent']:+.1e} "
-            f"| {r.get('near_null_resulting_torque', float('nan')):.3f} | {r.get('near_null_error_percent', float('nan')):+.3f} |")
+            f"| {r.get('near_null_resulting_torque', float('nan')):.3f} "
+            f"| {r.get('near_null_error_percent', float('nan')):+.3f} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -264,13 +308,26 @@ def plot(rows, path):
     for t_nom, color in zip(sorted({r["nominal_torque"] for r in rows}), ("tab:blue", "tab:red")):
         sel = [r for r in rows if r["nominal_torque"] == t_nom]
         e = [r["error_percent"] for r in sel]
-        ax1.plot([r["commanded_torque"] for r in sel], [r["resulting_torque"] for r in sel], "o", color=color,
-                 ms=4, label=f"FMU, T_nom = {t_nom:.0f} N·m")
-        ax2.plot(e, [r["torque_error_percent"] for r in sel], "o-", color=color, ms=4,
-                 label=f"{t_nom:.0f} N·m, full map")
+        ax1.plot(
+            [r["commanded_torque"] for r in sel],
+            [r["resulting_torque"] for r in sel],
+            "o",
+            color=color,
+            ms=4,
+            label=f"FMU, T_nom = {t_nom:.0f} N·m",
+        )
+        ax2.plot(
+            e, [r["torque_error_percent"] for r in sel], "o-", color=color, ms=4, label=f"{t_nom:.0f} N·m, full map"
+        )
         if "near_null_error_percent" in sel[0]:
-            ax2.plot(e, [r["near_null_error_percent"] for r in sel], "x--", color=color, ms=4,
-                     label=f"{t_nom:.0f} N·m, near-null map (k_v x dropped)")
+            ax2.plot(
+                e,
+                [r["near_null_error_percent"] for r in sel],
+                "x--",
+                color=color,
+                ms=4,
+                label=f"{t_nom:.0f} N·m, near-null map (k_v x dropped)",
+            )
     lo = min(r["commanded_torque"] for r in rows)
     hi = max(r["commanded_torque"] for r in rows)
     ax1.plot([lo, hi], [lo, hi], "k-", lw=0.8, label="ideal (resulting = commanded)")

@@ -122,14 +122,9 @@ def elf_sections(data: bytes) -> dict[str, tuple[int, int, int, int, int]]:
     """name -> (type, offset, size, link, entsize) of every section."""
     (shoff,) = struct.unpack_from("<Q", data, 0x28)
     shentsize, shnum, shstrndx = struct.unpack_from("<HHH", data, 0x3A)
-    headers = [
-        struct.unpack_from("<IIQQQQIIQQ", data, shoff + i * shentsize)
-        for i in range(shnum)
-    ]
+    headers = [struct.unpack_from("<IIQQQQIIQQ", data, shoff + i * shentsize) for i in range(shnum)]
     strtab_off = headers[shstrndx][4]
-    return {
-        cstr(data, strtab_off + h[0]): (h[1], h[4], h[5], h[6], h[9]) for h in headers
-    }
+    return {cstr(data, strtab_off + h[0]): (h[1], h[4], h[5], h[6], h[9]) for h in headers}
 
 
 def elf_dynsym_exports(data: bytes, sections: dict) -> set[str]:
@@ -139,9 +134,7 @@ def elf_dynsym_exports(data: bytes, sections: dict) -> set[str]:
     for pos in range(off + entsize, off + size, entsize):  # entry 0 is the null symbol
         name, info, other, shndx = struct.unpack_from("<IBBH", data, pos)
         binding, visibility = info >> 4, other & 3
-        if (
-            shndx != 0 and binding in (1, 2) and visibility in (0, 3)
-        ):  # defined, global/weak
+        if shndx != 0 and binding in (1, 2) and visibility in (0, 3):  # defined, global/weak
             names.add(cstr(data, strtab_off + name))
     return names
 
@@ -212,9 +205,7 @@ def inspect_elf(platform: str, data: bytes) -> Report:
 @dataclass
 class Pe:
     data: bytes
-    sections: list[
-        tuple[str, int, int, int, int]
-    ]  # name, vaddr, vsize, raw offset, raw size
+    sections: list[tuple[str, int, int, int, int]]  # name, vaddr, vsize, raw offset, raw size
     directories: list[tuple[int, int]]  # (rva, size) per data directory
 
     def offset(self, rva: int) -> int:
@@ -232,17 +223,13 @@ def parse_pe(data: bytes) -> tuple[Pe, int, int]:
     (pe_off,) = struct.unpack_from("<I", data, 0x3C)
     if data[pe_off : pe_off + 4] != b"PE\0\0":
         raise ValueError("no PE signature")
-    machine, nsections, _, symptr, _, optsize, _ = struct.unpack_from(
-        "<HHIIIHH", data, pe_off + 4
-    )
+    machine, nsections, _, symptr, _, optsize, _ = struct.unpack_from("<HHIIIHH", data, pe_off + 4)
     opt = pe_off + 24
     (magic,) = struct.unpack_from("<H", data, opt)
     if magic != 0x20B:
         raise ValueError("not PE32+")
     (ndirs,) = struct.unpack_from("<I", data, opt + 108)
-    directories = [
-        struct.unpack_from("<II", data, opt + 112 + 8 * i) for i in range(ndirs)
-    ]
+    directories = [struct.unpack_from("<II", data, opt + 112 + 8 * i) for i in range(ndirs)]
     sections = []
     for i in range(nsections):
         raw = struct.unpack_from("<8sIIII", data, opt + optsize + 40 * i)
@@ -257,10 +244,7 @@ def pe_exports(pe: Pe) -> set[str]:
     off = pe.offset(rva)
     nnames, _, names_rva = struct.unpack_from("<III", pe.data, off + 24)
     names_off = pe.offset(names_rva) if nnames else 0
-    return {
-        pe.string(struct.unpack_from("<I", pe.data, names_off + 4 * i)[0])
-        for i in range(nnames)
-    }
+    return {pe.string(struct.unpack_from("<I", pe.data, names_off + 4 * i)[0]) for i in range(nnames)}
 
 
 def pe_imports(pe: Pe) -> list[str]:
@@ -287,9 +271,7 @@ def pe_debug_entries(pe: Pe) -> list[int]:
         return []
     rva, size = pe.directories[6]
     off = pe.offset(rva)
-    return [
-        struct.unpack_from("<I", pe.data, off + i + 12)[0] for i in range(0, size, 28)
-    ]
+    return [struct.unpack_from("<I", pe.data, off + i + 12)[0] for i in range(0, size, 28)]
 
 
 def inspect_pe(platform: str, data: bytes) -> Report:
@@ -299,28 +281,20 @@ def inspect_pe(platform: str, data: bytes) -> Report:
     except (ValueError, struct.error) as err:
         report.problems.append(f"not a PE32+ DLL: {err}")
         return report
-    report.arch = {0x8664: "x86_64", 0xAA64: "aarch64"}.get(
-        machine, f"machine {machine:#x}"
-    )
+    report.arch = {0x8664: "x86_64", 0xAA64: "aarch64"}.get(machine, f"machine {machine:#x}")
     if report.arch != "x86_64":
         report.problems.append(f"architecture {report.arch}, wanted x86_64")
     if symptr:
         report.problems.append("not stripped: has a COFF symbol table")
     debug = [s[0] for s in pe.sections if s[0].startswith((".debug", "/"))]
     if debug or 2 in pe_debug_entries(pe):
-        report.problems.append(
-            f"debug info: {', '.join(debug) or 'CodeView (PDB) entry'}"
-        )
+        report.problems.append(f"debug info: {', '.join(debug) or 'CodeView (PDB) entry'}")
     report.check_exports(pe_exports(pe))
     report.deps = pe_imports(pe)
     foreign = [d for d in report.deps if not WINDOWS_SYSTEM_DLLS.fullmatch(d)]
     if foreign:
         report.problems.append(f"non-system DLLs: {', '.join(foreign)}")
-    crt = (
-        "UCRT"
-        if any(d.lower().startswith("api-ms-win-crt") for d in report.deps)
-        else "msvcrt"
-    )
+    crt = "UCRT" if any(d.lower().startswith("api-ms-win-crt") for d in report.deps) else "msvcrt"
     report.requires = f"{crt}, PE time stamp {struct.unpack_from('<I', data, pe_stamp_offset(data))[0]:#x}"
     return report
 
@@ -360,9 +334,7 @@ def fat_slices(data: bytes) -> list[tuple[int, int, int]]:
         raise ValueError("not a universal (fat) Mach-O file")
     return [
         (cpu, off, size)
-        for cpu, _, off, size, _ in (
-            struct.unpack_from(">iiIII", data, 8 + 20 * i) for i in range(count)
-        )
+        for cpu, _, off, size, _ in (struct.unpack_from(">iiIII", data, 8 + 20 * i) for i in range(count))
     ]
 
 
@@ -446,10 +418,7 @@ def code_signature_problem(s: bytes, off: int) -> str | None:
         page = 1 << page_log
         for n in range(ncode):
             stored = s[cd + hash_off + 32 * n : cd + hash_off + 32 * (n + 1)]
-            if (
-                hashlib.sha256(s[n * page : min((n + 1) * page, limit)]).digest()
-                != stored
-            ):
+            if hashlib.sha256(s[n * page : min((n + 1) * page, limit)]).digest() != stored:
                 return f"code signature page {n} hash mismatch (modified after signing)"
         return None
     return "code signature has no code directory"
@@ -483,18 +452,12 @@ def read_slice(s: bytes) -> Slice:
             minos, sdk = struct.unpack_from("<II", s, off + 8)
             info.minos, info.sdk = version(minos), version(sdk)
         elif cmd in (LC_DYLD_INFO_ONLY, LC_DYLD_EXPORTS_TRIE):
-            trie_off, trie_size = struct.unpack_from(
-                "<II", s, off + (40 if cmd == LC_DYLD_INFO_ONLY else 8)
-            )
-            info.trie |= (
-                trie_names(s[trie_off : trie_off + trie_size]) if trie_size else set()
-            )
+            trie_off, trie_size = struct.unpack_from("<II", s, off + (40 if cmd == LC_DYLD_INFO_ONLY else 8))
+            info.trie |= trie_names(s[trie_off : trie_off + trie_size]) if trie_size else set()
         elif cmd == LC_SYMTAB:
             info.symtab, local, stabs = macho_symbols(s, off)
             if local or stabs:
-                info.problems.append(
-                    f"not stripped: {local} local symbols, {stabs} debug entries"
-                )
+                info.problems.append(f"not stripped: {local} local symbols, {stabs} debug entries")
         elif cmd == LC_SEGMENT_64 and s[off + 8 : off + 24].rstrip(b"\0") == b"__DWARF":
             info.problems.append("debug info: __DWARF segment")
         elif cmd == LC_CODE_SIGNATURE:
@@ -522,20 +485,14 @@ def inspect_slice(arch: str, s: bytes) -> Report:
     if foreign:
         report.problems.append(f"non-system dylibs: {', '.join(foreign)}")
     if not info.install_name or info.install_name.startswith("/"):
-        report.problems.append(
-            f"install name {info.install_name!r} is not @rpath/... or similar"
-        )
+        report.problems.append(f"install name {info.install_name!r} is not @rpath/... or similar")
     wanted = MACHO_SLICES[arch][1]
     shown = ".".join(map(str, info.minos)) if info.minos else "?"
     report.requires = f"macOS {shown} (SDK {'.'.join(map(str, info.sdk or ()))}), id {info.install_name}"
     if info.minos != wanted:
-        report.problems.append(
-            f"minimum macOS {shown}, wanted {'.'.join(map(str, wanted))}"
-        )
+        report.problems.append(f"minimum macOS {shown}, wanted {'.'.join(map(str, wanted))}")
     if arch == "arm64" and not info.signed:
-        report.problems.append(
-            "arm64 slice has no LC_CODE_SIGNATURE (macOS refuses to load it)"
-        )
+        report.problems.append("arm64 slice has no LC_CODE_SIGNATURE (macOS refuses to load it)")
     report.requires += ", signed ad hoc" if info.signed and not info.problems else ""
     return report
 
@@ -546,11 +503,7 @@ def inspect_macho(platform: str, data: bytes) -> list[Report]:
     except (ValueError, struct.error) as err:
         return [Report(platform, size=len(data), problems=[str(err)])]
     names = {cpu: arch for arch, (cpu, _) in MACHO_SLICES.items()}
-    reports = [
-        inspect_slice(names[cpu], data[off : off + size])
-        for cpu, off, size in slices
-        if cpu in names
-    ]
+    reports = [inspect_slice(names[cpu], data[off : off + size]) for cpu, off, size in slices if cpu in names]
     found = {r.arch for r in reports}
     if found != set(MACHO_SLICES) or len(slices) != len(MACHO_SLICES):
         reports.append(
@@ -561,9 +514,7 @@ def inspect_macho(platform: str, data: bytes) -> list[Report]:
         )
     reports.insert(
         0,
-        Report(
-            platform, arch="universal", size=len(data), requires=f"{len(slices)} slices"
-        ),
+        Report(platform, arch="universal", size=len(data), requires=f"{len(slices)} slices"),
     )
     return reports
 
@@ -587,8 +538,7 @@ def short_deps(deps: list[str]) -> str:
     return (
         ", ".join(names)
         if len(", ".join(names)) <= 60
-        else f"{len(names)}: "
-        + ", ".join(sorted({re.sub(r"-l\d.*", "-*", n.lower()) for n in names}))
+        else f"{len(names)}: " + ", ".join(sorted({re.sub(r"-l\d.*", "-*", n.lower()) for n in names}))
     )
 
 
@@ -598,9 +548,7 @@ def print_table(reports: list[Report]) -> None:
     print("-" * len(header))
     for r in reports:
         result = "FAIL" if r.problems else "ok"
-        print(
-            f"{r.platform:<14} {r.arch:<10} {r.size:>9} {r.exports:>7}  {result:<6} {short_deps(r.deps)}"
-        )
+        print(f"{r.platform:<14} {r.arch:<10} {r.size:>9} {r.exports:>7}  {result:<6} {short_deps(r.deps)}")
         if r.requires:
             print(f"{'':<50}{r.requires}")
         for problem in r.problems:

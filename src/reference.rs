@@ -70,13 +70,26 @@ fn check(status: fmi2Status, what: &str) -> Result<(), String> {
 
 impl Run {
     fn new(md: &'static ModelDescription, resource_uri: Option<&str>, tolerance: f64) -> Result<Run, String> {
-        let callbacks =
-            fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: null_mut() };
+        let callbacks = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: null_mut(),
+        };
         let name = CString::new("reference").unwrap();
         let guid = CString::new(md.guid).unwrap();
         let uri = resource_uri.map(|u| CString::new(u).unwrap());
         let c = unsafe {
-            fmi2Instantiate(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), uri.as_ref().map_or(null(), |u| u.as_ptr()), &callbacks, 0, 0)
+            fmi2Instantiate(
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                uri.as_ref().map_or(null(), |u| u.as_ptr()),
+                &callbacks,
+                0,
+                0,
+            )
         };
         if c.is_null() {
             return Err(format!("{}: fmi2Instantiate failed", md.model_name));
@@ -168,32 +181,42 @@ pub fn scenario(md: &'static ModelDescription, resource_uri: Option<&str>) -> Re
     let probe = Run::new(md, resource_uri, options.rel_tol)?;
     let hold = |name: &'static str, value: f64| Signal { name, points: vec![(0.0, value)] };
     let signals = match md.model_identifier {
-        // Clutch handover (MODEL.md §1.4): from 0.1 s clutch 1 releases over 50 ms while clutch 2
+        // Clutch handover (docs/MODEL.md §1.4): from 0.1 s clutch 1 releases over 50 ms while clutch 2
         // applies to the clamp force of 300 N·m kinetic torque, T = n μ_D R_eff F; it locks at
         // ≈ 0.52 s (and slips again while its capacity is marginal).
         "Powertrain" => {
             let f1 = probe.get("clutch1_clamp_force")?;
-            let f300 = 300.0 / (probe.get("friction_surfaces")? * probe.get("kinetic_friction_coefficient")? * probe.get("clutch_effective_radius")?);
+            let f300 = 300.0
+                / (probe.get("friction_surfaces")?
+                    * probe.get("kinetic_friction_coefficient")?
+                    * probe.get("clutch_effective_radius")?);
             vec![
                 Signal { name: "clutch1_clamp_force", points: vec![(0.0, f1), (0.1, f1), (0.15, 0.0)] },
                 // Like a shift controller, the full clamp force once clutch 2 has locked.
-                Signal { name: "clutch2_clamp_force", points: vec![(0.0, 0.0), (0.1, 0.0), (0.15, f300), (0.6, f300), (0.65, f1)] },
+                Signal {
+                    name: "clutch2_clamp_force",
+                    points: vec![(0.0, 0.0), (0.1, 0.0), (0.15, f300), (0.6, f300), (0.65, f1)],
+                },
                 hold("throttle", probe.get("throttle")?),
                 hold("road_grade", probe.get("road_grade")?),
             ]
         }
         // From the steady state at 0 A: at 10 ms a fast fill at the maximum current for 45 ms, then
         // within one step down to the current whose static valve balance gives ≈ 6.7 bar
-        // (MODEL.md §2.2/§2.4).
+        // (docs/MODEL.md §2.2/§2.4).
         "ClutchHydraulics" => {
             let i_max = probe.get("max_current")?;
-            let i_hold = (6.7e5 * probe.get("feedback_area_difference")? + probe.get("spool_spring_preload")?) / probe.get("solenoid_force_gain")?;
+            let i_hold = (6.7e5 * probe.get("feedback_area_difference")? + probe.get("spool_spring_preload")?)
+                / probe.get("solenoid_force_gain")?;
             vec![
-                Signal { name: "solenoid_current", points: vec![(0.0, 0.0), (0.009, 0.0), (0.01, i_max), (0.055, i_max), (0.056, i_hold)] },
+                Signal {
+                    name: "solenoid_current",
+                    points: vec![(0.0, 0.0), (0.009, 0.0), (0.01, i_max), (0.055, i_max), (0.056, i_hold)],
+                },
                 hold("supply_pressure", probe.get("supply_pressure")?),
             ]
         }
-        // A steady 3rd-gear plant at 80 km/h (MODEL.md §1.10) and an upshift request at 50 ms.
+        // A steady 3rd-gear plant at 80 km/h (docs/MODEL.md §1.10) and an upshift request at 50 ms.
         "ShiftController" => {
             let omega_t = 22.222 / 0.32;
             vec![
@@ -225,7 +248,9 @@ pub fn generate(md: &'static ModelDescription, resource_uri: Option<&str>) -> Re
     let (options, scenario_signals) = scenario(md, resource_uri)?;
     let discrete: Vec<bool> = scenario_signals
         .iter()
-        .map(|s| md.by_name(s.name).is_some_and(|v| matches!(v.variability, Variability::Discrete | Variability::Tunable)))
+        .map(|s| {
+            md.by_name(s.name).is_some_and(|v| matches!(v.variability, Variability::Discrete | Variability::Tunable))
+        })
         .collect();
     // The input file's table: one row per breakpoint time of any signal and the stop time, every
     // signal evaluated there. The run is driven from this table, not from the scenario's own
@@ -242,7 +267,12 @@ pub fn generate(md: &'static ModelDescription, resource_uri: Option<&str>) -> Re
         .zip(&discrete)
         .map(|(s, d)| Signal { name: s.name, points: times.iter().map(|&t| (t, input_at(s, *d, t))).collect() })
         .collect();
-    let outputs: Vec<&'static str> = md.variables.iter().filter(|v| v.causality == Causality::Output && v.var_type != VarType::String).map(|v| v.name).collect();
+    let outputs: Vec<&'static str> = md
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.var_type != VarType::String)
+        .map(|v| v.name)
+        .collect();
     let run = Run::new(md, resource_uri, options.rel_tol)?;
     let apply = |t: f64| -> Result<(), String> {
         for (s, d) in signals.iter().zip(&discrete) {

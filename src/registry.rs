@@ -31,7 +31,8 @@ pub const fn entry<M: Model>() -> ModelEntry {
 }
 
 /// Every model of this binary.
-pub static MODELS: &[ModelEntry] = &[entry::<PowertrainFmu>(), entry::<ClutchHydraulicsFmu>(), entry::<ShiftControllerFmu>()];
+pub static MODELS: &[ModelEntry] =
+    &[entry::<PowertrainFmu>(), entry::<ClutchHydraulicsFmu>(), entry::<ShiftControllerFmu>()];
 
 /// The entry of `models` whose GUID is `guid`.
 pub fn find<'a>(models: &'a [ModelEntry], guid: &str) -> Option<&'a ModelEntry> {

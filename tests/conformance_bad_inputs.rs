@@ -145,7 +145,10 @@ fn bad_values_for_every_input_and_parameter() {
                     } else {
                         assert_eq!(init, fmi2Error, "{case}");
                         let errors = f.errors().join("; ");
-                        assert!(errors.contains("initialization failed") && names_a_variable(md, &errors), "{case}: {errors}");
+                        assert!(
+                            errors.contains("initialization failed") && names_a_variable(md, &errors),
+                            "{case}: {errors}"
+                        );
                         if !errors.contains(v.name) {
                             unnamed.push(format!("{case}: {errors}"));
                         }
@@ -172,7 +175,11 @@ fn bad_values_for_every_input_and_parameter() {
                     let run = f.run(20, 1e-3);
                     assert!(matches!(run, fmi2OK | fmi2Warning | fmi2Discard | fmi2Error), "{case}: {run:?}");
                     if run > fmi2Warning {
-                        assert!(names_a_variable(md, &f.records().last().unwrap().message), "{case}: {:?}", f.records());
+                        assert!(
+                            names_a_variable(md, &f.records().last().unwrap().message),
+                            "{case}: {:?}",
+                            f.records()
+                        );
                     }
                     n.accepted += 1;
                 }
@@ -249,7 +256,8 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
                 }
             }
             // A valid reference next to an unknown one: refused as a whole.
-            let real = md.variables.iter().find(|v| v.var_type == VarType::Real && v.causality == Causality::Input).unwrap();
+            let real =
+                md.variables.iter().find(|v| v.var_type == VarType::Real && v.causality == Causality::Input).unwrap();
             let (_, before) = f.get_real(real.value_reference);
             let vrs = [real.value_reference, unknown];
             let values = [before + 0.0, 1.0];
@@ -290,14 +298,30 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
             assert_eq!(fmi2SerializedFMUstateSize(f.c, state, &mut size), fmi2OK);
             let mut buffer = vec![0 as fmi2Byte; size + 8];
             // A buffer whose length differs from fmi2SerializedFMUstateSize, each way.
-            expect(fmi2SerializeFMUstate(f.c, state, buffer.as_mut_ptr(), size - 1), &["size is", "fmi2SerializedFMUstateSize"], "short buffer");
-            expect(fmi2SerializeFMUstate(f.c, state, buffer.as_mut_ptr(), size + 8), &["size is", "fmi2SerializedFMUstateSize"], "long buffer");
+            expect(
+                fmi2SerializeFMUstate(f.c, state, buffer.as_mut_ptr(), size - 1),
+                &["size is", "fmi2SerializedFMUstateSize"],
+                "short buffer",
+            );
+            expect(
+                fmi2SerializeFMUstate(f.c, state, buffer.as_mut_ptr(), size + 8),
+                &["size is", "fmi2SerializedFMUstateSize"],
+                "long buffer",
+            );
             expect(fmi2SerializeFMUstate(f.c, state, null_mut(), size), &["serializedState is NULL"], "NULL buffer");
             assert_eq!(fmi2SerializeFMUstate(f.c, state, buffer.as_mut_ptr(), size), fmi2OK);
             let mut out_state = null_mut();
-            expect(fmi2DeSerializeFMUstate(f.c, buffer.as_ptr(), size - 1, &mut out_state), &["truncated"], "short size");
+            expect(
+                fmi2DeSerializeFMUstate(f.c, buffer.as_ptr(), size - 1, &mut out_state),
+                &["truncated"],
+                "short size",
+            );
             expect(fmi2DeSerializeFMUstate(f.c, buffer.as_ptr(), size + 8, &mut out_state), &["trailing"], "long size");
-            expect(fmi2DeSerializeFMUstate(f.c, null(), size, &mut out_state), &["serializedState is NULL"], "NULL bytes");
+            expect(
+                fmi2DeSerializeFMUstate(f.c, null(), size, &mut out_state),
+                &["serializedState is NULL"],
+                "NULL bytes",
+            );
             expect(fmi2DeSerializeFMUstate(f.c, buffer.as_ptr(), size, null_mut()), &["FMUstate is NULL"], "NULL slot");
             expect(fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, null_mut()), &["value is NULL"], "NULL status");
             expect(fmi2GetRealStatus(f.c, 77, &mut r), &["77 is not an fmi2StatusKind"], "bad kind");
@@ -312,7 +336,11 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
             assert_eq!(fmi2Terminate(n), fmi2Error);
             fmi2FreeInstance(n);
             cases += 5;
-            assert_eq!(f.get_real(real.value_reference).1.to_bits(), before.to_bits(), "a refused call changed a value");
+            assert_eq!(
+                f.get_real(real.value_reference).1.to_bits(),
+                before.to_bits(),
+                "a refused call changed a value"
+            );
         }
         assert!(usable(&f, true), "{}: {:?}", md.model_name, f.records());
         assert!(f.panics().is_empty());
@@ -342,12 +370,24 @@ fn engine_map_file_missing_empty_non_numeric_non_monotonic() {
         ("empty.csv", String::new(), "no data"),
         ("comments.csv", "# only a comment\n\n".into(), "no data"),
         ("non_numeric.csv", good.replacen(&data[1][..data[1].find(',').unwrap()], "abc", 1), "is not a finite number"),
-        ("nan.csv", good.replacen(data[0], &format!("{},nan", &data[0][..data[0].rfind(',').unwrap()]), 1), "`nan` is not a finite number"),
+        (
+            "nan.csv",
+            good.replacen(data[0], &format!("{},nan", &data[0][..data[0].rfind(',').unwrap()]), 1),
+            "`nan` is not a finite number",
+        ),
         ("throttle_not_monotonic.csv", swap_rows, "throttle axis must increase strictly"),
-        ("speed_not_monotonic.csv", format!("{}\n{}\n", speeds.join(","), data.join("\n")), "speed axis must increase strictly"),
+        (
+            "speed_not_monotonic.csv",
+            format!("{}\n{}\n", speeds.join(","), data.join("\n")),
+            "speed axis must increase strictly",
+        ),
         ("ragged.csv", format!("{header}\n{}\n{},1\n", data[0], data[1]), "cells, but the header row"),
         ("one_row.csv", format!("{header}\n{}\n", data[0]), "at least 2 throttle rows"),
-        ("bad_header.csv", good.replacen(&header, &header.replacen("throttle_percent", "rpm", 1), 1), "throttle_percent"),
+        (
+            "bad_header.csv",
+            good.replacen(&header, &header.replacen("throttle_percent", "rpm", 1), 1),
+            "throttle_percent",
+        ),
     ];
     let mut n = 0u64;
     let check = |f: &Fmu, file: &str, expected: &str| {
@@ -376,7 +416,11 @@ fn engine_map_file_missing_empty_non_numeric_non_monotonic() {
         std::fs::write(resources.join("engine_map.csv"), text).unwrap();
         let f = Fmu::with_uri(md, "map-resource", Some(&file_uri(&resources)), false);
         assert_eq!(f.init(), fmi2Error, "{name} in resources");
-        assert!(f.errors().join("; ").contains("engine_map.csv") && f.errors().join("; ").contains(expected), "{:?}", f.errors());
+        assert!(
+            f.errors().join("; ").contains("engine_map.csv") && f.errors().join("; ").contains(expected),
+            "{:?}",
+            f.errors()
+        );
         n += 1;
     }
     // Missing: a parameter naming no file, and a resources folder without the map.

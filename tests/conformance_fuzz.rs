@@ -75,7 +75,7 @@ fn random_real(rng: &mut Rng, v: &Variable, bad: bool) -> f64 {
     };
     let (lo, hi) = (v.min.unwrap_or(f64::MIN), v.max.unwrap_or(f64::MAX));
     let x = if rng.chance(0.7) || v.min.is_none() || v.max.is_none() {
-        start * (0.8 + 0.4 * rng.unit()) + if start == 0.0 { rng.unit() * hi.min(1.0).max(0.0) } else { 0.0 }
+        start * (0.8 + 0.4 * rng.unit()) + if start == 0.0 { rng.unit() * hi.clamp(0.0, 1.0) } else { 0.0 }
     } else {
         lo + (hi - lo) * rng.unit()
     };
@@ -123,7 +123,11 @@ impl Fuzz<'_> {
         let illegal = records.iter().any(|r| r.message.contains("illegal call sequence"));
         if !allowed {
             if status != fmi2Error || !illegal {
-                failure(format!("{} in {} must be refused as illegal, got {status:?}", f.name(), self.shadow.phase.name()));
+                failure(format!(
+                    "{} in {} must be refused as illegal, got {status:?}",
+                    f.name(),
+                    self.shadow.phase.name()
+                ));
             }
         } else if illegal {
             failure(format!("{} in {} is legal but was refused as illegal", f.name(), self.shadow.phase.name()));
@@ -148,7 +152,11 @@ impl Fuzz<'_> {
             // Steps, mostly legal.
             0..=29 => {
                 let bad = self.rng.chance(0.1);
-                let h = if bad { *self.rng.pick(&[0.0, -1e-3, f64::NAN, f64::INFINITY]) } else { *self.rng.pick(&[1e-4, 5e-4, 1e-3, 2e-3, 1e-2]) };
+                let h = if bad {
+                    *self.rng.pick(&[0.0, -1e-3, f64::NAN, f64::INFINITY])
+                } else {
+                    *self.rng.pick(&[1e-4, 5e-4, 1e-3, 2e-3, 1e-2])
+                };
                 let t = if self.rng.chance(0.05) { self.shadow.time + 0.5 } else { self.shadow.time };
                 let bad = bad || t != self.shadow.time;
                 self.trace.push(format!("fmi2DoStep({t}, {h})"));
@@ -168,8 +176,9 @@ impl Fuzz<'_> {
             // Setters.
             30..=49 => {
                 let mut bad = self.rng.chance(0.15);
-                let Some(v) = self.random_variable(|v| matches!(v.causality, Causality::Input | Causality::Parameter) || v.causality == Causality::Output)
-                else {
+                let Some(v) = self.random_variable(|v| {
+                    matches!(v.causality, Causality::Input | Causality::Parameter) || v.causality == Causality::Output
+                }) else {
                     return;
                 };
                 let settable = v.settable_in(match phase {
@@ -214,14 +223,29 @@ impl Fuzz<'_> {
             50..=64 => {
                 let n = 1 + self.rng.below(6);
                 let t = *self.rng.pick(&[VarType::Real, VarType::Integer, VarType::Boolean, VarType::String]);
-                let vrs: Vec<u32> = (0..n).filter_map(|_| self.random_variable(|v| v.var_type == t)).map(|v| v.value_reference).collect();
+                let vrs: Vec<u32> = (0..n)
+                    .filter_map(|_| self.random_variable(|v| v.var_type == t))
+                    .map(|v| v.value_reference)
+                    .collect();
                 self.trace.push(format!("fmi2Get{t:?}({vrs:?})"));
                 let (f, status) = unsafe {
                     match t {
-                        VarType::Real => (Function::GetReal, fmi2GetReal(c, vrs.as_ptr(), vrs.len(), vec![0.0; vrs.len()].as_mut_ptr())),
-                        VarType::Integer => (Function::GetInteger, fmi2GetInteger(c, vrs.as_ptr(), vrs.len(), vec![0; vrs.len()].as_mut_ptr())),
-                        VarType::Boolean => (Function::GetBoolean, fmi2GetBoolean(c, vrs.as_ptr(), vrs.len(), vec![0; vrs.len()].as_mut_ptr())),
-                        VarType::String => (Function::GetString, fmi2GetString(c, vrs.as_ptr(), vrs.len(), vec![null(); vrs.len()].as_mut_ptr())),
+                        VarType::Real => (
+                            Function::GetReal,
+                            fmi2GetReal(c, vrs.as_ptr(), vrs.len(), vec![0.0; vrs.len()].as_mut_ptr()),
+                        ),
+                        VarType::Integer => (
+                            Function::GetInteger,
+                            fmi2GetInteger(c, vrs.as_ptr(), vrs.len(), vec![0; vrs.len()].as_mut_ptr()),
+                        ),
+                        VarType::Boolean => (
+                            Function::GetBoolean,
+                            fmi2GetBoolean(c, vrs.as_ptr(), vrs.len(), vec![0; vrs.len()].as_mut_ptr()),
+                        ),
+                        VarType::String => (
+                            Function::GetString,
+                            fmi2GetString(c, vrs.as_ptr(), vrs.len(), vec![null(); vrs.len()].as_mut_ptr()),
+                        ),
                     }
                 };
                 self.check(f, status, allowed(f), false);
@@ -261,7 +285,12 @@ impl Fuzz<'_> {
                         self.trace.push(format!("serialize + deserialize(#{i})"));
                         let mut size = 0;
                         let status = unsafe { fmi2SerializedFMUstateSize(c, s, &mut size) };
-                        self.check(Function::SerializedFMUstateSize, status, allowed(Function::SerializedFMUstateSize), false);
+                        self.check(
+                            Function::SerializedFMUstateSize,
+                            status,
+                            allowed(Function::SerializedFMUstateSize),
+                            false,
+                        );
                         if status == fmi2OK {
                             let mut bytes = vec![0 as fmi2Byte; size];
                             let status = unsafe { fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size) };
@@ -316,7 +345,9 @@ impl Fuzz<'_> {
                             self.shadow.phase = Phase::InitializationMode;
                             self.shadow.time = self.shadow.start_time;
                         }
-                        (Function::ExitInitializationMode, fmi2OK | fmi2Warning) => self.shadow.phase = Phase::StepComplete,
+                        (Function::ExitInitializationMode, fmi2OK | fmi2Warning) => {
+                            self.shadow.phase = Phase::StepComplete
+                        }
                         (Function::ExitInitializationMode, _) => self.shadow.enter_error(),
                         (Function::Terminate, _) => self.shadow.phase = Phase::Terminated,
                         _ => {
@@ -335,7 +366,11 @@ impl Fuzz<'_> {
                             let mut t = f64::NAN;
                             let status = fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &mut t);
                             if status == fmi2OK && t.to_bits() != self.shadow.time.to_bits() {
-                                panic!("fmi2LastSuccessfulTime {t} != {}\n  {}", self.shadow.time, self.trace.join("\n  "));
+                                panic!(
+                                    "fmi2LastSuccessfulTime {t} != {}\n  {}",
+                                    self.shadow.time,
+                                    self.trace.join("\n  ")
+                                );
                             }
                             (Function::GetRealStatus, status)
                         }
@@ -348,7 +383,10 @@ impl Fuzz<'_> {
                             (Function::SetDebugLogging, fmi2SetDebugLogging(c, on, 0, null()))
                         }
                         3 => (Function::CancelStep, fmi2CancelStep(c)),
-                        4 => (Function::GetDirectionalDerivative, fmi2GetDirectionalDerivative(c, null(), 0, null(), 0, null(), null_mut())),
+                        4 => (
+                            Function::GetDirectionalDerivative,
+                            fmi2GetDirectionalDerivative(c, null(), 0, null(), 0, null(), null_mut()),
+                        ),
                         _ => {
                             let mut s = fmi2OK;
                             (Function::GetStatus, fmi2GetStatus(c, fmi2DoStepStatus, &mut s))
@@ -372,10 +410,11 @@ fn call_sequence_fuzzer() {
         let mut calls = 0;
         for i in 0..sequences {
             let seed = base.wrapping_add(i);
-            let mut rng = Rng(seed ^ md.guid.len() as u64 * 0x1_0000_0001);
+            let mut rng = Rng(seed ^ (md.guid.len() as u64 * 0x1_0000_0001));
             let length = 10 + rng.below(40);
             let fmu = Fmu::new(md, "fuzz");
-            let mut fuzz = Fuzz { md, fmu, shadow: Shadow::new(), rng: &mut rng, states: Vec::new(), trace: Vec::new(), calls: 0 };
+            let mut fuzz =
+                Fuzz { md, fmu, shadow: Shadow::new(), rng: &mut rng, states: Vec::new(), trace: Vec::new(), calls: 0 };
             fuzz.trace.push(format!("# {} seed {seed} (DCT_FUZZ_SEED={seed} DCT_FUZZ_SEQUENCES=1)", md.model_name));
             for _ in 0..length {
                 fuzz.call();
@@ -403,7 +442,9 @@ fn valid_states(md: &'static ModelDescription, rng: &mut Rng) -> Vec<Vec<u8>> {
         for v in &inputs {
             match v.var_type {
                 VarType::Real => assert!(f.set_real(v.value_reference, random_real(rng, v, false)) <= fmi2Warning),
-                VarType::Integer => assert!(f.set_integer(v.value_reference, random_integer(rng, v, false)) <= fmi2Warning),
+                VarType::Integer => {
+                    assert!(f.set_integer(v.value_reference, random_integer(rng, v, false)) <= fmi2Warning)
+                }
                 VarType::Boolean => assert!(f.set_boolean(v.value_reference, rng.chance(0.5)) <= fmi2Warning),
                 VarType::String => {}
             }
@@ -543,7 +584,8 @@ fn structured<M: dct_fmu::fmi2::model::Model>(f: &Fmu, good: &[u8], rng: &mut Rn
     for phase in Phase::ALL {
         let mut s = base.clone();
         s.phase = phase;
-        let valid = matches!(phase, Phase::Instantiated | Phase::InitializationMode | Phase::StepComplete | Phase::Terminated);
+        let valid =
+            matches!(phase, Phase::Instantiated | Phase::InitializationMode | Phase::StepComplete | Phase::Terminated);
         variants.push((format!("phase {}", phase.name()), s, !valid));
     }
     for x in [f64::NAN, f64::INFINITY, -1.0, 1e300] {
@@ -624,8 +666,12 @@ fn deserialize_fuzzer() {
         let good = states.last().unwrap().clone();
         match md.model_identifier {
             "Powertrain" => structured::<dct_fmu::powertrain::fmu::PowertrainFmu>(&f, &good, &mut rng, &mut n),
-            "ClutchHydraulics" => structured::<dct_fmu::hydraulics::fmu::ClutchHydraulicsFmu>(&f, &good, &mut rng, &mut n),
-            "ShiftController" => structured::<dct_fmu::controller::fmu::ShiftControllerFmu>(&f, &good, &mut rng, &mut n),
+            "ClutchHydraulics" => {
+                structured::<dct_fmu::hydraulics::fmu::ClutchHydraulicsFmu>(&f, &good, &mut rng, &mut n)
+            }
+            "ShiftController" => {
+                structured::<dct_fmu::controller::fmu::ShiftControllerFmu>(&f, &good, &mut rng, &mut n)
+            }
             other => panic!("no structured fuzzing for {other}"),
         }
         // The victim is still usable.
@@ -643,4 +689,3 @@ fn deserialize_fuzzer() {
     }
     write_summary("fuzz_states", &summary);
 }
-

@@ -95,8 +95,9 @@ fn instances_on_several_threads_are_bit_identical_to_serial_runs() {
     let serial: Vec<_> = models().map(|md| trace(md, "serial")).collect();
     // Every model twice at once: six instances on six threads.
     let parallel: Vec<Vec<Vec<Vec<String>>>> = std::thread::scope(|scope| {
-        let handles: Vec<Vec<_>> =
-            models().map(|md| (0..2).map(|i| scope.spawn(move || trace(md, &format!("thread-{i}")))).collect()).collect();
+        let handles: Vec<Vec<_>> = models()
+            .map(|md| (0..2).map(|i| scope.spawn(move || trace(md, &format!("thread-{i}")))).collect())
+            .collect();
         handles.into_iter().map(|hs| hs.into_iter().map(|h| h.join().unwrap()).collect()).collect()
     });
     let mut summary = Vec::new();
@@ -104,14 +105,18 @@ fn instances_on_several_threads_are_bit_identical_to_serial_runs() {
         for p in parallel {
             assert_eq!(p, serial, "{}: a threaded run differs from the serial one", md.model_name);
         }
-        summary.push((md.model_identifier, vec![("threads", parallel.len() as u64), ("compared_values", (serial.len() * serial[0].len()) as u64)]));
+        summary.push((
+            md.model_identifier,
+            vec![("threads", parallel.len() as u64), ("compared_values", (serial.len() * serial[0].len()) as u64)],
+        ));
     }
     write_summary("lifetime_threads", &summary);
 }
 
 #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
 fn library() -> PathBuf {
-    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(REPO).join("target"));
+    let target =
+        std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(REPO).join("target"));
     let target = if target.is_absolute() { target } else { PathBuf::from(REPO).join(target) };
     target.join("release").join("libdct_fmu.so")
 }
@@ -145,8 +150,17 @@ fn repeated_dlopen_dlclose_by_a_c_importer_with_stable_memory() {
             .output()
             .unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout);
-        assert!(out.status.success() && stdout.ends_with("ok\n"), "{}: {stdout}\n{}", md.model_name, String::from_utf8_lossy(&out.stderr));
-        let rss: Vec<u64> = stdout.lines().filter_map(|l| l.strip_prefix("rss_kb ")).map(|l| l.split(' ').nth(1).unwrap().parse().unwrap()).collect();
+        assert!(
+            out.status.success() && stdout.ends_with("ok\n"),
+            "{}: {stdout}\n{}",
+            md.model_name,
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rss: Vec<u64> = stdout
+            .lines()
+            .filter_map(|l| l.strip_prefix("rss_kb "))
+            .map(|l| l.split(' ').nth(1).unwrap().parse().unwrap())
+            .collect();
         assert_eq!(rss.len() as u64, loads);
         // dlclose really unmaps the library (nothing of it, e.g. a thread-local destructor,
         // pins it in the process).
@@ -154,7 +168,10 @@ fn repeated_dlopen_dlclose_by_a_c_importer_with_stable_memory() {
         assert_eq!(unloaded, loads, "{}: the library stayed loaded after dlclose: {stdout}", md.model_name);
         let growth = rss[rss.len() - 1].saturating_sub(rss[4]);
         assert!(growth < 1024, "{}: RSS grew by {growth} kB over {} loads: {rss:?}", md.model_name, loads - 5);
-        summary.push((md.model_identifier, vec![("dlopen_dlclose", loads), ("cycles_per_load", cycles), ("rss_growth_kb", growth)]));
+        summary.push((
+            md.model_identifier,
+            vec![("dlopen_dlclose", loads), ("cycles_per_load", cycles), ("rss_growth_kb", growth)],
+        ));
     }
     write_summary("lifetime_dlopen", &summary);
 }

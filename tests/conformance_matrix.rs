@@ -15,7 +15,10 @@ use dct_fmu::fmi2::instance::{Function, Phase};
 /// them the instance is not reused for the next cell.
 fn changes_state(f: Function) -> bool {
     use Function::*;
-    matches!(f, EnterInitializationMode | ExitInitializationMode | Terminate | Reset | SetFMUstate | DoStep | SetupExperiment)
+    matches!(
+        f,
+        EnterInitializationMode | ExitInitializationMode | Terminate | Reset | SetFMUstate | DoStep | SetupExperiment
+    )
 }
 
 /// fmi2Get<Type> of every variable of that type (None for other functions).
@@ -41,7 +44,14 @@ fn get_every_variable(f: Function, fmu: &Fmu) -> Option<dct_fmu::fmi2::ffi::fmi2
     })
 }
 
-const STATES: [Phase; 6] = [Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete, Phase::StepFailed, Phase::Terminated, Phase::Error];
+const STATES: [Phase; 6] = [
+    Phase::Instantiated,
+    Phase::InitializationMode,
+    Phase::StepComplete,
+    Phase::StepFailed,
+    Phase::Terminated,
+    Phase::Error,
+];
 
 #[test]
 fn call_sequence_matrix_of_every_fmu() {
@@ -63,7 +73,10 @@ fn call_sequence_matrix_of_every_fmu() {
             };
             states += 1;
             for f in ALL_FUNCTIONS {
-                if matches!(f, Function::GetTypesPlatform | Function::GetVersion | Function::Instantiate | Function::FreeInstance) {
+                if matches!(
+                    f,
+                    Function::GetTypesPlatform | Function::GetVersion | Function::Instantiate | Function::FreeInstance
+                ) {
                     continue;
                 }
                 let allowed = standard_table(f.name()).contains(&phase.name());
@@ -84,7 +97,9 @@ fn call_sequence_matrix_of_every_fmu() {
                 } else {
                     assert_eq!(status, fmi2Error, "{cell} must be refused");
                     assert!(
-                        message.contains(f.name()) && message.contains("illegal call sequence") && message.contains(&format!("state {}", phase.name())),
+                        message.contains(f.name())
+                            && message.contains("illegal call sequence")
+                            && message.contains(&format!("state {}", phase.name())),
                         "{cell}: {message}"
                     );
                     refused += 1;
@@ -94,7 +109,11 @@ fn call_sequence_matrix_of_every_fmu() {
                 // initialization), refused as a whole where it is not.
                 if let Some(status) = get_every_variable(f, &fmu) {
                     let expected_ok = allowed && status <= fmi2Warning;
-                    assert!(expected_ok || (!allowed && status == fmi2Error), "{cell} (every variable): {status:?} {:?}", fmu.records());
+                    assert!(
+                        expected_ok || (!allowed && status == fmi2Error),
+                        "{cell} (every variable): {status:?} {:?}",
+                        fmu.records()
+                    );
                     assert!(fmu.panics().is_empty(), "{cell}: {:?}", fmu.panics());
                 }
                 cells += 1;
@@ -109,7 +128,10 @@ fn call_sequence_matrix_of_every_fmu() {
         }
         assert!(states >= 5, "{}: only {states} states", md.model_name);
         assert_eq!(donor.free_state(donor_state), fmi2OK);
-        summary.push((md.model_identifier, vec![("states", states), ("calls_checked", cells), ("legal", legal), ("refused", refused)]));
+        summary.push((
+            md.model_identifier,
+            vec![("states", states), ("calls_checked", cells), ("legal", legal), ("refused", refused)],
+        ));
     }
     write_summary("matrix", &summary);
 }

@@ -32,7 +32,8 @@ fn fmi_crate_runs_the_clutch_handover() {
     assert!(path.exists(), "{} is missing: run `cargo run --release --bin package` first", path.display());
     let import: Fmi2Import = fmi::import::from_path(&path).expect("the fmi crate imports the FMU");
     let md = import.model_description();
-    let vr = |name: &str| md.model_variable_by_name(name).unwrap_or_else(|_| panic!("no variable {name}")).value_reference;
+    let vr =
+        |name: &str| md.model_variable_by_name(name).unwrap_or_else(|_| panic!("no variable {name}")).value_reference;
 
     let mut fmu = import.instantiate_cs("importer", false, false).expect("instantiate");
     fmu.setup_experiment(Some(1e-7), 0.0, Some(1.0)).unwrap();
@@ -46,7 +47,8 @@ fn fmi_crate_runs_the_clutch_handover() {
     let f300 = 300.0 / (8.0 * 0.12 * r_eff);
 
     let (h, t_start, duration) = (1e-3, 0.1, 0.05);
-    let (f1, f2, locked2, locked1) = (vr("clutch1_clamp_force"), vr("clutch2_clamp_force"), vr("clutch2_locked"), vr("clutch1_locked"));
+    let (f1, f2, locked2, locked1) =
+        (vr("clutch1_clamp_force"), vr("clutch2_clamp_force"), vr("clutch2_locked"), vr("clutch1_locked"));
     // Like a shift controller, the master raises clutch 2 to full capacity (the start force of
     // clutch 1: 1000 N.m static) once it reports the lock; from then on it must stay locked.
     let mut lock_step = None;
@@ -73,7 +75,11 @@ fn fmi_crate_runs_the_clutch_handover() {
     // engine with it, up to the torsional vibration of the damper spring.
     let engine = get(&mut fmu, vr("engine_speed"));
     let transmission = get(&mut fmu, vr("transmission_speed"));
-    assert!((engine - gamma2 * transmission).abs() < 0.02 * engine, "engine {engine} rad/s vs gamma_2 omega_T {}", gamma2 * transmission);
+    assert!(
+        (engine - gamma2 * transmission).abs() < 0.02 * engine,
+        "engine {engine} rad/s vs gamma_2 omega_T {}",
+        gamma2 * transmission
+    );
     assert!((get(&mut fmu, vr("drum_speed")) - gamma2 * transmission).abs() < 1e-9 * engine);
     assert!(get(&mut fmu, vr("clutch2_friction_energy")) > 100.0);
     assert!(get(&mut fmu, vr("engine_work")) > engine_work_0);

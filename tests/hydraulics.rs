@@ -82,7 +82,11 @@ fn static_valve_balance_and_steady_state_is_steady() {
             drive(&mut fmu, &mut values, 0.0, 0.5, 1e-3, 1e-6, |_| i, &mut log, |_, _| {});
             assert!(log.events.is_empty(), "{:?}", log.events);
             for v in [var::CLUTCH_PRESSURE, var::CONTROL_PRESSURE, var::SUPPLY_GALLERY_PRESSURE, var::OUTLET_PRESSURE] {
-                assert!((values.real(v) - before.real(v)).abs() < 1.0, "pressure moved by {} Pa", values.real(v) - before.real(v));
+                assert!(
+                    (values.real(v) - before.real(v)).abs() < 1.0,
+                    "pressure moved by {} Pa",
+                    values.real(v) - before.real(v)
+                );
             }
             assert!((values.real(var::PISTON_POSITION) - before.real(var::PISTON_POSITION)).abs() < 1e-9);
             assert!((values.real(var::SPOOL_POSITION) - before.real(var::SPOOL_POSITION)).abs() < 1e-9);
@@ -101,7 +105,8 @@ fn settled_pressure_from_empty_matches_the_valve_balance() {
         let mut log = Recorder::default();
         drive(&mut fmu, &mut values, 0.0, 1.0, 1e-3, 1e-6, |_| i, &mut log, |_, _| {});
         let x = values.real(var::SPOOL_POSITION);
-        let analytic = (p.solenoid_force_gain * i - p.spool_spring_preload - p.spool_spring_stiffness * x) / p.feedback_area_difference;
+        let analytic = (p.solenoid_force_gain * i - p.spool_spring_preload - p.spool_spring_stiffness * x)
+            / p.feedback_area_difference;
         let pc = values.real(var::CONTROL_PRESSURE);
         assert!((pc - analytic).abs() <= 0.01 * analytic, "i = {i}: {pc} vs {analytic}");
         assert!(values.boolean(var::PISTON_CONTACT));
@@ -114,7 +119,10 @@ fn clamp_force_is_zero_below_the_kiss_point_and_the_piston_balance_above() {
     let p = Params::default();
     let (_, values) = instance(0.0, |_| {});
     let kiss = values.real(var::KISS_POINT_PRESSURE);
-    assert!((kiss - (p.return_spring_preload + p.return_spring_stiffness * p.contact_travel) / p.piston_area).abs() < 1e-9 * kiss);
+    assert!(
+        (kiss - (p.return_spring_preload + p.return_spring_stiffness * p.contact_travel) / p.piston_area).abs()
+            < 1e-9 * kiss
+    );
     let i_kiss = values.real(var::KISS_POINT_CURRENT);
     let mut seen_below = 0;
     let mut seen_above = 0;
@@ -147,7 +155,7 @@ fn clamp_force_is_zero_below_the_kiss_point_and_the_piston_balance_above() {
     assert!(seen_below >= 5 && seen_above >= 30, "{seen_below} {seen_above}");
 }
 
-/// Fast fill: i_max for 25 ms, then the current for 6.7 bar (MODEL.md §2.4).
+/// Fast fill: i_max for 25 ms, then the current for 6.7 bar (docs/MODEL.md §2.4).
 fn fast_fill(t: f64) -> f64 {
     let p = Params::default();
     if t < 0.025 - 1e-12 {
@@ -176,7 +184,7 @@ fn fast_fill_run(dt: f64, tol: f64) -> (f64, f64, i32, i32) {
 fn fast_fill_converges_in_tolerance_and_communication_step() {
     let (t_ref, pk_ref, steps, rhs) = fast_fill_run(1e-3, 1e-6);
     println!("fast fill (1e-3 host step, rtol 1e-6): contact at {:.3} ms, P_k(150 ms) = {:.4} bar, {steps} steps, {rhs} RHS in 0.2 s", t_ref * 1e3, pk_ref * 1e-5);
-    // Order of W2011's ~100 ms shift preparation (MODEL.md says "roughly 100 ms"; see report).
+    // Order of W2011's ~100 ms shift preparation (docs/MODEL.md says "roughly 100 ms"; see report).
     assert!(t_ref > 0.03 && t_ref < 0.15, "contact at {t_ref} s");
     // P_k(150 ms) has settled near the commanded 6.7 bar
     assert!((pk_ref - 6.7e5).abs() < 0.05 * 6.7e5, "{pk_ref}");
@@ -195,7 +203,8 @@ fn volume_into_the_clutch_is_swept_volume_plus_compression() {
     let dt = 1e-5;
     let mut log = Recorder::default();
     let v_k = |v: &Values| p.clutch_dead_volume + p.piston_area * v.real(var::PISTON_POSITION);
-    let (mut last_q, mut last_p, mut last_v) = (values.real(var::FLOW_TO_CLUTCH), values.real(var::CLUTCH_PRESSURE), v_k(&values));
+    let (mut last_q, mut last_p, mut last_v) =
+        (values.real(var::FLOW_TO_CLUTCH), values.real(var::CLUTCH_PRESSURE), v_k(&values));
     let (mut integral_q, mut integral_vdp) = (0.0, 0.0);
     drive(&mut fmu, &mut values, 0.0, 0.12, dt, 1e-7, fast_fill, &mut log, |_, v| {
         let (q, pk, vk) = (v.real(var::FLOW_TO_CLUTCH), v.real(var::CLUTCH_PRESSURE), v_k(v));
@@ -211,7 +220,11 @@ fn volume_into_the_clutch_is_swept_volume_plus_compression() {
     // the solver's quadrature agrees with the host-side integral of the output
     assert!((inflow - integral_q).abs() < 1e-4 * inflow);
     // mass (volume) balance of the clutch chamber: dV_in = dV_k + V_k/β dP
-    assert!((inflow - swept - compression).abs() < 0.05 * compression, "imbalance {:e} vs compression {compression:e}", inflow - swept - compression);
+    assert!(
+        (inflow - swept - compression).abs() < 0.05 * compression,
+        "imbalance {:e} vs compression {compression:e}",
+        inflow - swept - compression
+    );
 }
 
 #[test]
@@ -220,10 +233,20 @@ fn coil_lag_is_first_order() {
     let (mut fmu, mut values) = instance(0.0, |v| v.set_real(var::COIL_TIME_CONSTANT, tau));
     let mut log = Recorder::default();
     let mut worst: f64 = 0.0;
-    drive(&mut fmu, &mut values, 0.0, 0.02, 1e-4, 1e-8, |_| 0.8, &mut log, |t, v| {
-        let exact = 0.8 * (1.0 - (-t / tau).exp());
-        worst = worst.max((v.real(var::COIL_CURRENT) - exact).abs());
-    });
+    drive(
+        &mut fmu,
+        &mut values,
+        0.0,
+        0.02,
+        1e-4,
+        1e-8,
+        |_| 0.8,
+        &mut log,
+        |t, v| {
+            let exact = 0.8 * (1.0 - (-t / tau).exp());
+            worst = worst.max((v.real(var::COIL_CURRENT) - exact).abs());
+        },
+    );
     assert!(worst < 1e-6, "coil current off the exponential by {worst}");
 }
 
@@ -265,7 +288,12 @@ fn jacobian_matches_central_differences() {
             let scale = fd.abs().max().max(jac.column(c).abs().max()).max(1e-300);
             for r in 0..N {
                 let err = (fd[r] - jac[(r, c)]).abs();
-                assert!(err <= 1e-4 * scale, "t = {t}, mode {mode:?}: d f[{r}]/d y[{c}]: analytic {} vs FD {}", jac[(r, c)], fd[r]);
+                assert!(
+                    err <= 1e-4 * scale,
+                    "t = {t}, mode {mode:?}: d f[{r}]/d y[{c}]: analytic {} vs FD {}",
+                    jac[(r, c)],
+                    fd[r]
+                );
             }
             checked += 1;
         }
@@ -286,7 +314,9 @@ fn rerun_is_bit_identical_and_serialized_state_continues_identically() {
             // get state -> serialize -> fresh instance -> deserialize -> continue
             let bytes = postcard::to_stdvec(&(&fmu, &values)).unwrap();
             let (mut fmu2, mut values2): (ClutchHydraulicsFmu, Values) = postcard::from_bytes(&bytes).unwrap();
-            drive(&mut fmu2, &mut values2, end, 0.15, 1e-4, 1e-6, fast_fill, &mut log, |_, v| trace.push(v.real.clone()));
+            drive(&mut fmu2, &mut values2, end, 0.15, 1e-4, 1e-6, fast_fill, &mut log, |_, v| {
+                trace.push(v.real.clone())
+            });
             let ints = values2.integer.clone();
             (trace, ints)
         } else {
@@ -296,8 +326,8 @@ fn rerun_is_bit_identical_and_serialized_state_continues_identically() {
     let (a, ia) = run(None);
     let (b, ib) = run(None);
     let (c, ic) = run(Some(0.0512)); // mid-run, close to the contact event
-    // In the settled hold, where the solver's Jacobian and factorisation are carried from step to
-    // step (the state holds only where they were made: the restored copy rebuilds them).
+                                     // In the settled hold, where the solver's Jacobian and factorisation are carried from step to
+                                     // step (the state holds only where they were made: the restored copy rebuilds them).
     let (d, id) = run(Some(0.14));
     assert_eq!(a.len(), 1500);
     assert_eq!(a.len(), c.len());
@@ -357,8 +387,12 @@ fn every_output_is_free_of_direct_feedthrough() {
     fmu.update_outputs(&mut values);
     for v in DESCRIPTION.variables.iter().filter(|v| v.causality == dct_fmu::fmi2::description::Causality::Output) {
         match v.var_type {
-            dct_fmu::fmi2::description::VarType::Real => assert_eq!(values.real[v.index], before.real[v.index], "{}", v.name),
-            dct_fmu::fmi2::description::VarType::Integer => assert_eq!(values.integer[v.index], before.integer[v.index]),
+            dct_fmu::fmi2::description::VarType::Real => {
+                assert_eq!(values.real[v.index], before.real[v.index], "{}", v.name)
+            }
+            dct_fmu::fmi2::description::VarType::Integer => {
+                assert_eq!(values.integer[v.index], before.integer[v.index])
+            }
             _ => assert_eq!(values.boolean[v.index], before.boolean[v.index]),
         }
     }
@@ -433,7 +467,10 @@ fn sparse_iteration_matrix_factorisation_covers_every_mode_and_matches_the_dense
                         let mode = Mode { spool, piston, contact };
                         let mut jac = SMatrix::<f64, N, N>::zeros();
                         circuit.jacobian(&sim.y, &inputs, &mode, &mut jac);
-                        assert!(JACOBIAN_STRUCTURE.covers(&jac), "t = {t}, {mode:?}: a Jacobian entry outside the pattern");
+                        assert!(
+                            JACOBIAN_STRUCTURE.covers(&jac),
+                            "t = {t}, {mode:?}: a Jacobian entry outside the pattern"
+                        );
                         if mode != sim.mode {
                             continue;
                         }

@@ -79,13 +79,20 @@ fn steady_start_has_no_transient() {
     let mut pt = powertrain();
     let mut max_dev: f64 = 0.0;
     let i_eq = (p.i_e + p.i_d) * p.gamma[0].powi(2) + p.i_t + p.i_v;
-    run(&mut pt, 1e-3, 1e-8, 0.1, |_| u, |_, pt, o, rep| {
-        assert!(rep.events.is_empty(), "{:?}", rep.events);
-        assert_eq!(pt.modes()[0], ClutchMode::Locked);
-        let quasi_static =
-            (p.gamma[0] * map.torque(0.3, o.engine_speed) - road_load(&p, o.wheel_speed, 0.0)) / i_eq;
-        max_dev = max_dev.max((o.wheel_acceleration - quasi_static).abs());
-    });
+    run(
+        &mut pt,
+        1e-3,
+        1e-8,
+        0.1,
+        |_| u,
+        |_, pt, o, rep| {
+            assert!(rep.events.is_empty(), "{:?}", rep.events);
+            assert_eq!(pt.modes()[0], ClutchMode::Locked);
+            let quasi_static =
+                (p.gamma[0] * map.torque(0.3, o.engine_speed) - road_load(&p, o.wheel_speed, 0.0)) / i_eq;
+            max_dev = max_dev.max((o.wheel_acceleration - quasi_static).abs());
+        },
+    );
     println!("steady start: max |wheel acceleration - quasi-static| over 0.1 s = {max_dev:.3e} rad/s2");
     assert!(max_dev < 0.005, "{max_dev}");
 }
@@ -144,7 +151,7 @@ fn energy_balance_over_the_handover() {
     }
 }
 
-/// MODEL.md §1.4: the friction energy of a clutch never decreases, and a locked clutch adds
+/// docs/MODEL.md §1.4: the friction energy of a clutch never decreases, and a locked clutch adds
 /// exactly 0 (the round-off of its slip is not integrated): clutch 1 stays locked for 0.1 s, then
 /// hands over to clutch 2, which locks; sampled at every host step.
 #[test]
@@ -156,14 +163,22 @@ fn friction_energy_never_decreases_and_a_locked_clutch_adds_nothing() {
     let mut steps = 0;
     run(&mut pt, 1e-4, 1e-8, 1.0, handover_inputs, |t, _, o, _| {
         for k in 0..2 {
-            assert!(o.friction_energy[k] >= last[k], "t = {t}: clutch {} friction energy fell {} -> {}", k + 1, last[k], o.friction_energy[k]);
+            assert!(
+                o.friction_energy[k] >= last[k],
+                "t = {t}: clutch {} friction energy fell {} -> {}",
+                k + 1,
+                last[k],
+                o.friction_energy[k]
+            );
             last[k] = o.friction_energy[k];
             match (o.locked[k], locked_since[k]) {
                 (true, None) => {
                     locked_since[k] = Some(t);
                     energy_at_lock[k] = o.friction_energy[k];
                 }
-                (true, Some(_)) => assert_eq!(o.friction_energy[k], energy_at_lock[k], "t = {t}: clutch {} is locked", k + 1),
+                (true, Some(_)) => {
+                    assert_eq!(o.friction_energy[k], energy_at_lock[k], "t = {t}: clutch {} is locked", k + 1)
+                }
                 (false, _) => locked_since[k] = None,
             }
         }

@@ -14,7 +14,9 @@ use dct_fmu::fmi2::model::{InstanceContext, LogCategory, Model, ModelLog, StepSe
 use dct_fmu::generated::shift_controller::{enums, var};
 use dct_fmu::hydraulics::circuit::{Circuit, Inputs as HydInputs};
 use dct_fmu::hydraulics::params::Params as HydParams;
-use dct_fmu::powertrain::{ClutchEventKind, EngineMap, Inputs as PtInputs, Outputs as PtOutputs, Powertrain, PowertrainParams};
+use dct_fmu::powertrain::{
+    ClutchEventKind, EngineMap, Inputs as PtInputs, Outputs as PtOutputs, Powertrain, PowertrainParams,
+};
 
 #[derive(Debug, Default)]
 struct Collect(Vec<(LogCategory, String)>);
@@ -52,7 +54,9 @@ fn outputs_finite(v: &Values) -> bool {
     ShiftControllerFmu::description()
         .variables
         .iter()
-        .filter(|x| x.var_type == VarType::Real && matches!(x.causality, Causality::Output | Causality::CalculatedParameter))
+        .filter(|x| {
+            x.var_type == VarType::Real && matches!(x.causality, Causality::Output | Causality::CalculatedParameter)
+        })
         .all(|x| v.real[x.index].is_finite())
 }
 
@@ -121,7 +125,11 @@ fn closed_loop(h: f64, t_end: f64, configure: impl FnOnce(&mut Values)) -> Run {
     let mut balancing_samples = 0;
     let mut min_throttle_inertia = 1.0f64;
     let mut dump = std::env::var("CTRL_DUMP").ok().map(|name| {
-        let f = std::fs::File::create(format!("/tmp/ctrl_{name}_{}.csv", DUMP_ID.fetch_add(1, std::sync::atomic::Ordering::SeqCst))).unwrap();
+        let f = std::fs::File::create(format!(
+            "/tmp/ctrl_{name}_{}.csv",
+            DUMP_ID.fetch_add(1, std::sync::atomic::Ordering::SeqCst)
+        ))
+        .unwrap();
         std::io::BufWriter::new(f)
     });
     for i in 0..n {
@@ -150,9 +158,23 @@ fn closed_loop(h: f64, t_end: f64, configure: impl FnOnce(&mut Values)) -> Run {
         }
         if let Some(f) = dump.as_mut() {
             use std::io::Write;
-            writeln!(f, "{t1:.5},{},{:.4},{:.3},{:.3},{:.3},{:.2},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3}", v.integer(var::SHIFT_PHASE), v.real(var::THROTTLE),
-                o.slip_speed[1], v.real(var::ENGINE_SPEED_REFERENCE) - o.engine_speed, o.engine_speed, v.real(var::ENGINE_TORQUE_DEMAND), o.engine_torque,
-                o.clutch_torque[0], o.clutch_torque[1], o.wheel_acceleration, o.output_shaft_torque, v.real(var::TARGET_CLUTCH_TORQUE)).unwrap();
+            writeln!(
+                f,
+                "{t1:.5},{},{:.4},{:.3},{:.3},{:.3},{:.2},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3}",
+                v.integer(var::SHIFT_PHASE),
+                v.real(var::THROTTLE),
+                o.slip_speed[1],
+                v.real(var::ENGINE_SPEED_REFERENCE) - o.engine_speed,
+                o.engine_speed,
+                v.real(var::ENGINE_TORQUE_DEMAND),
+                o.engine_torque,
+                o.clutch_torque[0],
+                o.clutch_torque[1],
+                o.wheel_acceleration,
+                o.output_shaft_torque,
+                v.real(var::TARGET_CLUTCH_TORQUE)
+            )
+            .unwrap();
         }
         if v.integer(var::SHIFT_PHASE) == 3 {
             min_throttle_inertia = min_throttle_inertia.min(v.real(var::THROTTLE));
@@ -215,7 +237,11 @@ fn check_completed(name: &str, r: &Run) {
 /// Torque balancing acts before lock-up, lengthens the inertia phase and at least halves the
 /// post-lock-up oscillation of the speed strategy.
 fn balancing_pays(speed: &Run, balanced: &Run) {
-    assert!(balanced.balancing_samples > 200, "balancing must act before lock-up ({} host steps)", balanced.balancing_samples);
+    assert!(
+        balanced.balancing_samples > 200,
+        "balancing must act before lock-up ({} host steps)",
+        balanced.balancing_samples
+    );
     assert!(balanced.plant_lock > speed.plant_lock, "balancing lengthens the inertia phase");
     assert!(
         balanced.pp_after_lock < 0.5 * speed.pp_after_lock,
@@ -238,7 +264,11 @@ fn ideal_shift_with_the_real_powertrain() {
     let phases: Vec<&str> = events.iter().filter(|e| e.starts_with("phase ")).copied().collect();
     assert_eq!(
         phases[..4],
-        ["phase 1 (preparation) at t=2.000 s", "phase 2 (torque phase) at t=2.100 s", "phase 3 (inertia phase) at t=2.150 s"][..]
+        [
+            "phase 1 (preparation) at t=2.000 s",
+            "phase 2 (torque phase) at t=2.100 s",
+            "phase 3 (inertia phase) at t=2.150 s"
+        ][..]
             .iter()
             .copied()
             .chain(std::iter::once(phases[3]))
@@ -315,7 +345,11 @@ fn shift_by_requested_gear() {
     assert!((v.real(var::SHIFT_COMMAND_TIME) - 0.5).abs() < 1e-9);
     assert_eq!(v.integer(var::CURRENT_GEAR), 4);
     assert!(pt.outputs(&u).locked[1]);
-    assert!(log.events().iter().any(|e| e.starts_with("requested_gear: upshift 3->4 at t=0.500 s")), "{:?}", log.events());
+    assert!(
+        log.events().iter().any(|e| e.starts_with("requested_gear: upshift 3->4 at t=0.500 s")),
+        "{:?}",
+        log.events()
+    );
     // A 4 -> 3 request afterwards is refused with a warning.
     v.set_integer(var::REQUESTED_GEAR, 3);
     c.do_step(&mut v, 1.5, h, &SETTINGS, &mut log).unwrap();
@@ -328,7 +362,11 @@ fn shift_by_requested_gear() {
 fn scripted(t: f64) -> [f64; 4] {
     let k = (t / 5e-3 + 1e-9).floor() * 5e-3;
     let w_t = 69.44 + 5.0 * k;
-    let slip = if k < 2.15 { 4.443 * w_t - 3.3912 * w_t } else { ((4.443 - 3.3912) * w_t * (1.0 - (k - 2.15) / 0.25)).max(-1.0) };
+    let slip = if k < 2.15 {
+        4.443 * w_t - 3.3912 * w_t
+    } else {
+        ((4.443 - 3.3912) * w_t * (1.0 - (k - 2.15) / 0.25)).max(-1.0)
+    };
     [3.3912 * w_t + slip, 3.3912 * w_t + slip, w_t, 172.0]
 }
 
@@ -346,7 +384,10 @@ fn scripted_run(h: f64, t_end: f64) -> Vec<(f64, Vec<f64>, i32)> {
         v.set_real(var::ENGINE_TORQUE, 207.0);
         // A pressure that follows the phase with a lag, changing only on the 5 ms grid.
         let k = (t / 5e-3 + 1e-9).floor() * 5e-3;
-        v.set_real(var::CLUTCH2_PRESSURE, if k < 2.1 { 1.3e5 } else { 1.3e5 + 5e5 * (1.0 - (-(k - 2.1) / 0.02).exp()) });
+        v.set_real(
+            var::CLUTCH2_PRESSURE,
+            if k < 2.1 { 1.3e5 } else { 1.3e5 + 5e5 * (1.0 - (-(k - 2.1) / 0.02).exp()) },
+        );
         c.do_step(&mut v, t, h, &SETTINGS, &mut log).unwrap();
         let t1 = (i + 1) as f64 * h;
         let reals = [
@@ -513,7 +554,11 @@ fn current_map_inverts_the_hydraulic_steady_state() {
         let (y, mode) = circuit.steady_state(&HydInputs { current, supply_pressure: 2.5e6 }).unwrap();
         let o = circuit.outputs(&y, &HydInputs { current, supply_pressure: 2.5e6 }, &mode);
         let achieved = pt.kinetic_torque(o.clamp_force);
-        println!("map: {torque:.0} N.m -> {:.3} bar -> {current:.4} A -> {:.1} N -> {achieved:.1} N.m", pressure * 1e-5, o.clamp_force);
+        println!(
+            "map: {torque:.0} N.m -> {:.3} bar -> {current:.4} A -> {:.1} N -> {achieved:.1} N.m",
+            pressure * 1e-5,
+            o.clamp_force
+        );
         assert!((achieved / torque - 1.0).abs() < 0.02, "{torque} N.m commanded, {achieved} N.m steady");
     }
 }

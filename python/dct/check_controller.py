@@ -2,7 +2,7 @@
 
     PYTHONPATH=python python -m dct.check_controller path/to/controller.fmu [--actuation hydraulic|ideal]
 
-The contract is the list of names in system.CONTROLLER_CONTRACT (the INTERFACES.md ShiftController
+The contract is the list of names in system.CONTROLLER_CONTRACT (the docs/INTERFACES.md ShiftController
 rows), with causality, type and unit taken from modelDescription/ShiftController.xml. Exit code 0
 when the candidate fits (warnings allowed), 1 when it does not (any error), 2 on a usage error.
 
@@ -24,8 +24,12 @@ import argparse
 import sys
 from dataclasses import dataclass
 
-from .system import (CONTROLLER_CONTRACT, CONTROLLER_CONTRACT_PARAMETERS, CONTROLLER_MODEL_DESCRIPTION,
-                     controller_contract)
+from .system import (
+    CONTROLLER_CONTRACT,
+    CONTROLLER_CONTRACT_PARAMETERS,
+    CONTROLLER_MODEL_DESCRIPTION,
+    controller_contract,
+)
 
 ERROR, WARNING, INFO = "error", "warning", "info"
 _INTEGER_LIKE = ("Integer", "Enumeration")
@@ -33,9 +37,9 @@ _INTEGER_LIKE = ("Integer", "Enumeration")
 
 @dataclass(frozen=True)
 class Finding:
-    level: str          # error | warning | info
-    variable: str       # "" for FMU-level findings
-    kind: str           # missing | causality | type | unit | feedthrough | fmi_version | cosimulation | unreadable
+    level: str  # error | warning | info
+    variable: str  # "" for FMU-level findings
+    kind: str  # missing | causality | type | unit | feedthrough | fmi_version | cosimulation | unreadable
     message: str
 
     def __str__(self):
@@ -45,6 +49,7 @@ class Finding:
 
 def _reference():
     from fmpy import read_model_description
+
     md = read_model_description(str(CONTROLLER_MODEL_DESCRIPTION), validate=False)
     return {v.name: v for v in md.modelVariables}
 
@@ -56,7 +61,14 @@ def _compare(name, ref, cand, level):
         out.append(Finding(level, name, "causality", f"causality {cand.causality}, the contract says {ref.causality}"))
     if cand.type != ref.type:
         if cand.type in _INTEGER_LIKE and ref.type in _INTEGER_LIKE:
-            out.append(Finding(INFO, name, "type", f"type {cand.type}, the contract says {ref.type} (accepted: both are fmi2Integer)"))
+            out.append(
+                Finding(
+                    INFO,
+                    name,
+                    "type",
+                    f"type {cand.type}, the contract says {ref.type} (accepted: both are fmi2Integer)",
+                )
+            )
         else:
             out.append(Finding(level, name, "type", f"type {cand.type}, the contract says {ref.type}"))
     elif ref.type == "Real" and ref.unit:
@@ -84,9 +96,15 @@ def check_model_description(md, actuation="hydraulic"):
         level = ERROR if needed else WARNING
         if name not in cand:
             if needed:
-                findings.append(Finding(ERROR, name, "missing", f"missing {r.causality} {r.type} ({_role(name, actuation)})"))
+                findings.append(
+                    Finding(ERROR, name, "missing", f"missing {r.causality} {r.type} ({_role(name, actuation)})")
+                )
             elif name in CONTROLLER_CONTRACT_PARAMETERS:
-                findings.append(Finding(WARNING, name, "missing", f"missing parameter {r.type} (case parameters for it are skipped)"))
+                findings.append(
+                    Finding(
+                        WARNING, name, "missing", f"missing parameter {r.type} (case parameters for it are skipped)"
+                    )
+                )
             continue
         findings += _compare(name, r, cand[name], level)
     # direct feedthrough: outputs of the contract that depend on inputs
@@ -97,14 +115,26 @@ def check_model_description(md, actuation="hydraulic"):
             continue
         deps = u.dependencies  # None: no dependencies attribute (fmpy)
         if deps is None:
-            findings.append(Finding(WARNING, v.name, "feedthrough",
-                                    "ModelStructure declares no dependencies attribute, i.e. it may depend on every "
-                                    "input (possible algebraic loop; declare dependencies=\"\" for a sampled output)"))
+            findings.append(
+                Finding(
+                    WARNING,
+                    v.name,
+                    "feedthrough",
+                    "ModelStructure declares no dependencies attribute, i.e. it may depend on every "
+                    'input (possible algebraic loop; declare dependencies="" for a sampled output)',
+                )
+            )
             continue
         direct = [d.name for d in deps if d.name in inputs]
         if direct:
-            findings.append(Finding(WARNING, v.name, "feedthrough",
-                                    f"depends directly on input(s) {', '.join(direct)} (possible algebraic loop)"))
+            findings.append(
+                Finding(
+                    WARNING,
+                    v.name,
+                    "feedthrough",
+                    f"depends directly on input(s) {', '.join(direct)} (possible algebraic loop)",
+                )
+            )
     return findings
 
 
@@ -116,9 +146,10 @@ def _role(name, actuation):
 def check_controller(path, actuation="hydraulic"):
     """Findings for a controller FMU file (or a modelDescription.xml)."""
     from fmpy import read_model_description
+
     try:
         md = read_model_description(str(path), validate=False)
-    except Exception as e:  # noqa: BLE001
+    except Exception as e:
         return [Finding(ERROR, "", "unreadable", f"cannot read the model description: {e}")]
     return check_model_description(md, actuation)
 
@@ -140,11 +171,16 @@ def report(path, actuation, findings):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m dct.check_controller",
-                                description="check a controller FMU against the ShiftController contract")
+    p = argparse.ArgumentParser(
+        prog="python -m dct.check_controller", description="check a controller FMU against the ShiftController contract"
+    )
     p.add_argument("fmu", help="the candidate controller FMU")
-    p.add_argument("--actuation", choices=["hydraulic", "ideal"], default="hydraulic",
-                   help="which system it is for (default hydraulic)")
+    p.add_argument(
+        "--actuation",
+        choices=["hydraulic", "ideal"],
+        default="hydraulic",
+        help="which system it is for (default hydraulic)",
+    )
     args = p.parse_args(argv)
     findings = check_controller(args.fmu, args.actuation)
     print(report(args.fmu, args.actuation, findings))

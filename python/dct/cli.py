@@ -1,6 +1,8 @@
-"""Command line: python -m dct simulate [CASE|all] [--step 1e-4] [--stop 3] [--set inst.param=value ...]
-[--out results/] [--controller other.fmu] [--rate inst=M ...] [--plain]; python -m dct sweep CASE --param inst.param=SPEC ... (sweep.py);
-python -m dct study gain|hydraulics (studies.py).
+"""Command line:
+    python -m dct simulate [CASE|all] [--step 1e-4] [--stop 3] [--set inst.param=value ...]
+        [--out results/] [--controller other.fmu] [--rate inst=M ...] [--plain]
+    python -m dct sweep CASE --param inst.param=SPEC ...    (sweep.py)
+    python -m dct study gain|hydraulics|findings             (studies.py)
 
 Writes <out>/<case>.csv (time and every output of every instance, columns `instance.variable`),
 <out>/<case>.png (W2011 Figs. 10-13 style) and <out>/metrics.md (one table, every case run).
@@ -46,33 +48,52 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog=prog, description="DCT co-simulation (W2011)")
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
-    sim = sub.add_parser("simulate", help="run reference cases (MODEL.md §4)")
-    sim.add_argument("case", nargs="?", default="all", choices=list(CASES) + ["all"])
+    sim = sub.add_parser("simulate", help="run reference cases (docs/MODEL.md §4)")
+    sim.add_argument("case", nargs="?", default="all", choices=[*list(CASES), "all"])
     sim.add_argument("--step", type=float, default=1e-4, help="communication step [s] (default 1e-4)")
     sim.add_argument("--stop", type=float, default=3.0, help="stop time [s] (default 3)")
-    sim.add_argument("--set", action="append", default=[], metavar="INST.PARAM=VALUE",
-                     help="override any FMU parameter (or input start value), repeatable; enumerations by item name")
+    sim.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="INST.PARAM=VALUE",
+        help="override any FMU parameter (or input start value), repeatable; enumerations by item name",
+    )
     sim.add_argument("--out", default=str(REPO / "results"), help="output folder (default results/)")
     sim.add_argument("--fmu-dir", default=None, help="folder of the FMUs (default fmus/)")
-    sim.add_argument("--controller", default=None, metavar="FMU",
-                     help="an external controller FMU replacing fmus/ShiftController.fmu (docs/CONTROLLER_CONTRACT.md; "
-                          "check it first: python -m dct.check_controller FMU --actuation ...)")
-    sim.add_argument("--rate", action="append", default=[], metavar="INST=M",
-                     help="step INST every M base steps (an integer, or auto = its sample_period / step), repeatable; "
-                          "instances not named take every step. Default: our own controller at its sample period "
-                          "(bit-identical to every step); an external controller only when asked (runner.py docstring)")
-    sim.add_argument("--plain", action="store_true",
-                     help="the reference scheme: every instance every step, every input set every step "
-                          "(same results, slower)")
+    sim.add_argument(
+        "--controller",
+        default=None,
+        metavar="FMU",
+        help="an external controller FMU replacing fmus/ShiftController.fmu (docs/CONTROLLER_CONTRACT.md; "
+        "check it first: python -m dct.check_controller FMU --actuation ...)",
+    )
+    sim.add_argument(
+        "--rate",
+        action="append",
+        default=[],
+        metavar="INST=M",
+        help="step INST every M base steps (an integer, or auto = its sample_period / step), repeatable; "
+        "instances not named take every step. Default: our own controller at its sample period "
+        "(bit-identical to every step); an external controller only when asked (runner.py docstring)",
+    )
+    sim.add_argument(
+        "--plain",
+        action="store_true",
+        help="the reference scheme: every instance every step, every input set every step (same results, slower)",
+    )
     sim.add_argument("--no-plot", action="store_true")
     sim.add_argument("--verbose", "-v", action="store_true", help="show the FMUs' log messages")
     from . import studies, sweep
 
-    sweep.add_arguments(sub.add_parser("sweep", help="a parameter sweep of one case, serial or on Dask (docs/SWEEPS.md)"))
+    sweep.add_arguments(
+        sub.add_parser("sweep", help="a parameter sweep of one case, serial or on Dask (docs/SWEEPS.md)")
+    )
     studies.add_arguments(sub.add_parser("study", help="the shipped sweep studies (docs/SWEEPS.md)"))
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if getattr(args, "verbose", False) else logging.WARNING,
-                        format="%(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.DEBUG if getattr(args, "verbose", False) else logging.WARNING, format="%(name)s: %(message)s"
+    )
     try:
         if args.command == "sweep":
             return sweep.main(args)
@@ -120,8 +141,15 @@ def main(argv=None):
             ov = {k: v for k, v in overrides.items() if k.partition(".")[0] in inst}
             case_rates = None if rates is None else {k: m for k, m in rates.items() if k in inst}
             try:
-                res = simulate_case(case, ov, stop_time=args.stop, step=args.step, runner=runners[case.system],
-                                    rates=case_rates, skip_unchanged=not args.plain)
+                res = simulate_case(
+                    case,
+                    ov,
+                    stop_time=args.stop,
+                    step=args.step,
+                    runner=runners[case.system],
+                    rates=case_rates,
+                    skip_unchanged=not args.plain,
+                )
             except (SimulationError, KeyError, ValueError) as e:
                 print(f"dct: case {name} failed: {e}", file=sys.stderr)
                 return 1
@@ -130,10 +158,15 @@ def main(argv=None):
             res.write_csv(out / f"{name}.csv")
             if not args.no_plot:
                 from .plots import plot_case
-                plot_case(out / f"{name}.png", res, m, title=f"{name}: {case.description} (W2011 {case.w2011.split(':')[0]})")
-            print(f"{name}: shift {1e3 * m['shift_duration']:.0f} ms, torque hole {m['torque_hole_pct']:.1f} %, "
-                  f"post-lock-up p-p {m['post_lockup_pp_wheel']:.2f} rad/s², {m['wall_time']:.2f} s wall "
-                  f"({m['real_time_factor']:.1f}x real time)")
+
+                plot_case(
+                    out / f"{name}.png", res, m, title=f"{name}: {case.description} (W2011 {case.w2011.split(':')[0]})"
+                )
+            print(
+                f"{name}: shift {1e3 * m['shift_duration']:.0f} ms, torque hole {m['torque_hole_pct']:.1f} %, "
+                f"post-lock-up p-p {m['post_lockup_pp_wheel']:.2f} rad/s², {m['wall_time']:.2f} s wall "
+                f"({m['real_time_factor']:.1f}x real time)"
+            )
     finally:
         for r in runners.values():
             r.close()

@@ -1,4 +1,4 @@
-"""W2011's shift-control findings as distributions (MODEL.md §4): `python -m dct study findings`.
+"""W2011's shift-control findings as distributions (docs/MODEL.md §4): `python -m dct study findings`.
 
 The post-lock-up oscillation of this almost undamped driveline depends on where in the 38 Hz
 ripple the clutch locks, so one run proves nothing. The study runs every case of system.CASES at
@@ -11,7 +11,7 @@ the same Monte Carlo points (common random numbers: case differences are not sam
   valves, two pistons), and on the line pressure, drawn once for both (one pump). Only the plant
   changes: the controller keeps its nominal current map, as a production calibration would.
 
-It reports medians and quartiles of the MODEL.md §5 metrics per case, box plots (W2011 Figs.
+It reports medians and quartiles of the docs/MODEL.md §5 metrics per case, box plots (W2011 Figs.
 10-13 as one picture), and checks the findings (FINDINGS below); `--update-docs` writes the
 tables into docs/VALIDATION.md between its `<!-- findings:... -->` markers.
 
@@ -35,8 +35,14 @@ from .system import CASES, REPO
 ORDER = ("ideal", "hydraulic", "balanced", "overestimate")
 LOCK_INSTANT = ("controller.inertia_phase_time", 0.27, 0.33)
 TOLERANCE = 0.03
-PER_CLUTCH = ("solenoid_force_gain", "piston_area", "feedback_area_difference", "spool_spring_preload",
-              "return_spring_preload", "return_spring_stiffness")
+PER_CLUTCH = (
+    "solenoid_force_gain",
+    "piston_area",
+    "feedback_area_difference",
+    "spool_spring_preload",
+    "return_spring_preload",
+    "return_spring_stiffness",
+)
 COMMON = ("supply_pressure",)
 CLUTCHES = ("clutch1_hydraulics", "clutch2_hydraulics")
 DOCS = REPO / "docs" / "VALIDATION.md"
@@ -53,11 +59,18 @@ METRICS = {
     "slip_ripple_inertia": (1, "rad/s", "{:.2f}", "slip > 20 Hz, inertia phase (p-p)"),
     "clutch2_friction_energy": (1, "J", "{:.0f}", "friction energy, clutch 2"),
 }
-BOXES = ("post_lockup_pp_wheel", "shift_duration", "torque_hole_pct", "engine_torque_ripple_inertia",
-         "slip_ripple_inertia", "clutch2_friction_energy")
+BOXES = (
+    "post_lockup_pp_wheel",
+    "shift_duration",
+    "torque_hole_pct",
+    "engine_torque_ripple_inertia",
+    "slip_ripple_inertia",
+    "clutch2_friction_energy",
+)
 
 
 # ---- the design -------------------------------------------------------------------------------------
+
 
 def design(samples: int, seed: int, nominal: dict) -> list[dict]:
     """The Monte Carlo points, one per sample, for the hydraulic system (the ideal cases use the
@@ -102,14 +115,23 @@ def sweeps(samples, seed, out_dir, preset=None, stop_time=3.0, step=1e-4, fmu_di
         fixed["powertrain.parameter_preset"] = preset
     out = {}
     for case in ORDER:
-        own = {n: v for n, v in fixed.items()
-               if CASES[case].system == "hydraulic" or n.partition(".")[0] not in CLUTCHES}
-        out[case] = sw.Sweep(case, points_for(case, points), pathlib.Path(out_dir) / case, fixed=own,
-                             stop_time=stop_time, step=step, fmu_dir=fmu_dir)
+        own = {
+            n: v for n, v in fixed.items() if CASES[case].system == "hydraulic" or n.partition(".")[0] not in CLUTCHES
+        }
+        out[case] = sw.Sweep(
+            case,
+            points_for(case, points),
+            pathlib.Path(out_dir) / case,
+            fixed=own,
+            stop_time=stop_time,
+            step=step,
+            fmu_dir=fmu_dir,
+        )
     return out
 
 
 # ---- statistics and the findings ------------------------------------------------------------------
+
 
 def values(rows, metric) -> np.ndarray:
     a = np.array([r["metrics"].get(metric, math.nan) for r in rows if r["status"] == "ok"], float)
@@ -140,37 +162,67 @@ def findings(rows: dict) -> list[tuple[str, bool, str]]:
     hydraulic_cases = [c for c in ORDER if CASES[c].system == "hydraulic"]
     out = [
         ("ideal: post-lock-up p-p ≤ 12 rad/s² (W2011 Fig. 10: ~10)", pp["ideal"] <= 12.0, f"{pp['ideal']:.1f}"),
-        ("hydraulic > ideal (Fig. 11 vs 10)", pp["hydraulic"] > pp["ideal"],
-         f"{pp['hydraulic']:.1f} vs {pp['ideal']:.1f}"),
-        ("balanced ≤ 0.6 × hydraulic (Fig. 12 vs 11)", pp["balanced"] <= 0.6 * pp["hydraulic"],
-         f"{pp['balanced']:.1f} vs 0.6 × {pp['hydraulic']:.1f} = {0.6 * pp['hydraulic']:.1f}"),
-        ("balanced < ideal (Fig. 12: the smallest of all)", pp["balanced"] < pp["ideal"],
-         f"{pp['balanced']:.1f} vs {pp['ideal']:.1f}"),
-        ("overestimate ≥ 1.3 × balanced (Fig. 13 vs 12)", pp["overestimate"] >= 1.3 * pp["balanced"],
-         f"{pp['overestimate']:.1f} vs 1.3 × {pp['balanced']:.1f} = {1.3 * pp['balanced']:.1f}"),
+        (
+            "hydraulic > ideal (Fig. 11 vs 10)",
+            pp["hydraulic"] > pp["ideal"],
+            f"{pp['hydraulic']:.1f} vs {pp['ideal']:.1f}",
+        ),
+        (
+            "balanced ≤ 0.6 × hydraulic (Fig. 12 vs 11)",
+            pp["balanced"] <= 0.6 * pp["hydraulic"],
+            f"{pp['balanced']:.1f} vs 0.6 × {pp['hydraulic']:.1f} = {0.6 * pp['hydraulic']:.1f}",
+        ),
+        (
+            "balanced < ideal (Fig. 12: the smallest of all)",
+            pp["balanced"] < pp["ideal"],
+            f"{pp['balanced']:.1f} vs {pp['ideal']:.1f}",
+        ),
+        (
+            "overestimate ≥ 1.3 × balanced (Fig. 13 vs 12)",
+            pp["overestimate"] >= 1.3 * pp["balanced"],
+            f"{pp['overestimate']:.1f} vs 1.3 × {pp['balanced']:.1f} = {1.3 * pp['balanced']:.1f}",
+        ),
         ("ideal shift 300–420 ms (Fig. 10: ~350 ms)", 0.300 <= dur["ideal"] <= 0.420, _ms(dur["ideal"])),
-        ("hydraulic shift 380–480 ms (Fig. 11: ~100 ms preparation + ~350 ms)", 0.380 <= dur["hydraulic"] <= 0.480,
-         _ms(dur["hydraulic"])),
-        ("balanced shift longer than hydraulic, under 600 ms (Fig. 12: > 400 ms)",
-         dur["hydraulic"] < dur["balanced"] < 0.600, f"{_ms(dur['balanced'])} vs {_ms(dur['hydraulic'])}"),
+        (
+            "hydraulic shift 380–480 ms (Fig. 11: ~100 ms preparation + ~350 ms)",
+            0.380 <= dur["hydraulic"] <= 0.480,
+            _ms(dur["hydraulic"]),
+        ),
+        (
+            "balanced shift longer than hydraulic, under 600 ms (Fig. 12: > 400 ms)",
+            dur["hydraulic"] < dur["balanced"] < 0.600,
+            f"{_ms(dur['balanced'])} vs {_ms(dur['hydraulic'])}",
+        ),
     ]
     holes = {c: median(rows[c], "torque_hole_pct") for c in hydraulic_cases}
-    out.append(("torque hole ≤ 20 % in the hydraulic cases", all(h <= 20.0 for h in holes.values()),
-                ", ".join(f"{c} {h:.1f} %" for c, h in holes.items())))
+    out.append(
+        (
+            "torque hole ≤ 20 % in the hydraulic cases",
+            all(h <= 20.0 for h in holes.values()),
+            ", ".join(f"{c} {h:.1f} %" for c, h in holes.items()),
+        )
+    )
     failed = {c: sum(r["status"] != "ok" for r in rows[c]) for c in ORDER}
     out.append(("no failed sample", not any(failed.values()), ", ".join(f"{c} {n}" for c, n in failed.items())))
-    chatter = {c: int(sum(max(r["metrics"].get("lock_chatter", 0), 0) for r in rows[c] if r["status"] == "ok"))
-               for c in ORDER}
-    out.append(("no lock chatter in any sample", not any(chatter.values()),
-                ", ".join(f"{c} {n}" for c, n in chatter.items())))
+    chatter = {
+        c: int(sum(max(r["metrics"].get("lock_chatter", 0), 0) for r in rows[c] if r["status"] == "ok")) for c in ORDER
+    }
+    out.append(
+        ("no lock chatter in any sample", not any(chatter.values()), ", ".join(f"{c} {n}" for c, n in chatter.items()))
+    )
     ripple = {c: float(np.max(values(rows[c], "engine_torque_ripple_inertia"), initial=-math.inf)) for c in ORDER}
-    out.append(("no engine-torque chatter: > 20 Hz part ≤ 20 N·m p-p in the inertia phase of every sample",
-                all(r <= 20.0 for r in ripple.values()),
-                "largest: " + ", ".join(f"{c} {r:.1f}" for c, r in ripple.items())))
+    out.append(
+        (
+            "no engine-torque chatter: > 20 Hz part ≤ 20 N·m p-p in the inertia phase of every sample",
+            all(r <= 20.0 for r in ripple.values()),
+            "largest: " + ", ".join(f"{c} {r:.1f}" for c, r in ripple.items()),
+        )
+    )
     return out
 
 
 # ---- the report -------------------------------------------------------------------------------------
+
 
 def _fmt(metric, x):
     scale, _, fmt, _ = METRICS[metric]
@@ -200,11 +252,13 @@ def findings_table(rows: dict) -> str:
 
 
 def report(rows: dict, samples, seed, preset, command) -> str:
-    return (f"Medians (quartiles) over {samples} Monte Carlo samples per case (seed {seed}, preset "
-            f"{preset or 'table1'}): lock instant `{LOCK_INSTANT[0]}` ~ U({LOCK_INSTANT[1]}, {LOCK_INSTANT[2]}) s, "
-            f"±{100 * TOLERANCE:g} % uniform on {', '.join(PER_CLUTCH)} (each clutch circuit drawn independently) "
-            f"and on the line pressure (one draw for both). The same points in every case.\n\n"
-            f"    {command}\n\n{table(rows)}\n\n{findings_table(rows)}\n")
+    return (
+        f"Medians (quartiles) over {samples} Monte Carlo samples per case (seed {seed}, preset "
+        f"{preset or 'table1'}): lock instant `{LOCK_INSTANT[0]}` ~ U({LOCK_INSTANT[1]}, {LOCK_INSTANT[2]}) s, "
+        f"±{100 * TOLERANCE:g} % uniform on {', '.join(PER_CLUTCH)} (each clutch circuit drawn independently) "
+        f"and on the line pressure (one draw for both). The same points in every case.\n\n"
+        f"    {command}\n\n{table(rows)}\n\n{findings_table(rows)}\n"
+    )
 
 
 def plot(path, rows: dict, title):
@@ -257,26 +311,42 @@ def run(args) -> dict:
     out = pathlib.Path(args.out or default)
     from .runner import parse_set
 
-    studies = sweeps(args.samples, args.seed, out, args.preset, args.stop, args.step, args.fmu_dir,
-                     parse_set(getattr(args, "set", None) or []))
+    studies = sweeps(
+        args.samples,
+        args.seed,
+        out,
+        args.preset,
+        args.stop,
+        args.step,
+        args.fmu_dir,
+        parse_set(getattr(args, "set", None) or []),
+    )
     rows = sw.run_sweeps(list(studies.values()), args)
     return dict(zip(studies, rows)), out
 
 
 def main(args) -> int:
     if args.update_docs and getattr(args, "set", None):
-        print("dct study findings: --update-docs writes the shipped controller's tables; not with --set",
-              file=sys.stderr)
+        print(
+            "dct study findings: --update-docs writes the shipped controller's tables; not with --set", file=sys.stderr
+        )
         return 2
     rows, out = run(args)
     preset = args.preset
     variant = "".join(f" --set {s}" for s in getattr(args, "set", None) or [])
-    command = (f"python -m dct study findings --samples {args.samples} --seed {args.seed}"
-               + (f" --preset {preset}" if preset else "") + variant)
+    command = (
+        f"python -m dct study findings --samples {args.samples} --seed {args.seed}"
+        + (f" --preset {preset}" if preset else "")
+        + variant
+    )
     text = report(rows, args.samples, args.seed, preset, command)
     (out / "findings.md").write_text(text)
-    plot(out / "findings.png", rows, f"W2011 Figs. 10–13 over {args.samples} Monte Carlo samples per case "
-         f"(lock instant, ±3 % hydraulic tolerances; preset {preset or 'table1'})")
+    plot(
+        out / "findings.png",
+        rows,
+        f"W2011 Figs. 10–13 over {args.samples} Monte Carlo samples per case "
+        f"(lock instant, ±3 % hydraulic tolerances; preset {preset or 'table1'})",
+    )
     print(text)
     if args.update_docs:
         update_docs(text, preset)

@@ -41,9 +41,12 @@ _tokens = itertools.count(1)
 def _route(env, instance, status, category, message):
     sink = _sinks.get(env or 0)
     if sink is not None:
-        sink(instance.decode("utf-8", "replace") if instance else "", status,
-             category.decode("utf-8", "replace") if category else "",
-             message.decode("utf-8", "replace") if message else "")
+        sink(
+            instance.decode("utf-8", "replace") if instance else "",
+            status,
+            category.decode("utf-8", "replace") if category else "",
+            message.decode("utf-8", "replace") if message else "",
+        )
 
 
 _LOGGER = fmi2CallbackLoggerTYPE(_route)

@@ -53,8 +53,10 @@ class FmuSet:
         """{model: this process's copy}; raises when a file has not been shipped here."""
         missing = [f"{m}.fmu ({sha[:12]})" for m, sha in self.files if sha not in _STORE]
         if missing:
-            raise RuntimeError(f"this process has no copy of {', '.join(missing)}: the client did not ship it "
-                               "(dct.fmustore.ShipFmus on a Dask worker, install_local in the client)")
+            raise RuntimeError(
+                f"this process has no copy of {', '.join(missing)}: the client did not ship it "
+                "(dct.fmustore.ShipFmus on a Dask worker, install_local in the client)"
+            )
         return {m: _STORE[sha] for m, sha in self.files}
 
 

@@ -33,8 +33,13 @@ def rss_bytes() -> int:
 def tasks(runs, stop):
     gains = [float(g) for g in np.linspace(0.9, 1.1, runs)]
     with tempfile.TemporaryDirectory() as tmp:
-        sweep = sw.Sweep("balanced", sw.design_grid({"controller.torque_estimate_gain": gains}), tmp,
-                         fixed={"controller.shift_start_time": 0.1}, stop_time=stop)
+        sweep = sw.Sweep(
+            "balanced",
+            sw.design_grid({"controller.torque_estimate_gain": gains}),
+            tmp,
+            fixed={"controller.shift_start_time": 0.1},
+            stop_time=stop,
+        )
     return sweep.tasks, sweep.shipment
 
 
@@ -75,15 +80,19 @@ def main(argv=None):
     t0 = time.perf_counter()
     series = (serial_series if args.serial else dask_series)(args.runs, args.stop, args.warmup, args.every)
     wall = time.perf_counter() - t0
-    print(f"{args.runs} runs of balanced (stop {args.stop} s) after {args.warmup} warm-up runs, "
-          f"{'in this process' if args.serial else 'on one Dask worker process'}, {wall:.0f} s")
+    print(
+        f"{args.runs} runs of balanced (stop {args.stop} s) after {args.warmup} warm-up runs, "
+        f"{'in this process' if args.serial else 'on one Dask worker process'}, {wall:.0f} s"
+    )
     print("| runs after warm-up | RSS [MB] |")
     print("|---:|---:|")
     for n, rss in series:
         print(f"| {n} | {rss / 1e6:.1f} |")
     growth = series[-1][1] - series[0][1]
-    print(f"\nRSS after warm-up {series[0][1] / 1e6:.1f} MB, at the end {series[-1][1] / 1e6:.1f} MB: growth "
-          f"{growth / 1e6:+.2f} MB ({growth / max(series[-1][0], 1) / 1e3:+.2f} kB per run; target < 5 MB)")
+    print(
+        f"\nRSS after warm-up {series[0][1] / 1e6:.1f} MB, at the end {series[-1][1] / 1e6:.1f} MB: growth "
+        f"{growth / 1e6:+.2f} MB ({growth / max(series[-1][0], 1) / 1e3:+.2f} kB per run; target < 5 MB)"
+    )
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Shift-quality metrics of MODEL.md §5 from a runner Result (columns `instance.variable`).
+"""Shift-quality metrics of docs/MODEL.md §5 from a runner Result (columns `instance.variable`).
 
 Definitions (t_cmd = shift command, t_lock = first lock of clutch 2 after it):
 * shift duration t_lock - t_cmd; the command is the first sample with controller.shift_phase != 0
@@ -71,7 +71,7 @@ def ripple_pp(x, h, mask, margin=RIPPLE_MARGIN):
     n = int(round(margin / h))
     if stop - start <= 2 * n + 2:
         return math.nan
-    y = highpass(x[start:stop], h)[n:stop - start - n]
+    y = highpass(x[start:stop], h)[n : stop - start - n]
     return float(np.ptp(y))
 
 
@@ -101,8 +101,8 @@ def shift_metrics(res) -> dict:
 
     tq = res["powertrain.output_shaft_torque"]
     i_pre = max(0, i_cmd - int(round(0.05 / h)))
-    t_pre = float(np.mean(tq[i_pre:i_cmd + 1]))
-    t_min = float(np.min(tq[i_cmd:end_shift + 1]))
+    t_pre = float(np.mean(tq[i_pre : i_cmd + 1]))
+    t_min = float(np.min(tq[i_cmd : end_shift + 1]))
     m["output_torque_pre"] = t_pre
     m["output_torque_min"] = t_min
     m["torque_hole_pct"] = 100.0 * (t_pre - t_min) / t_pre if t_pre != 0 else math.nan
@@ -113,8 +113,8 @@ def shift_metrics(res) -> dict:
     m["max_abs_jerk"] = float(np.max(np.abs(jerk[i_cmd:i_win]))) if i_win > i_cmd else math.nan
 
     if i_lock is not None:
-        w = res["powertrain.wheel_acceleration"][i_lock:i_win + 1]
-        v = a[i_lock:i_win + 1]
+        w = res["powertrain.wheel_acceleration"][i_lock : i_win + 1]
+        v = a[i_lock : i_win + 1]
         m["post_lockup_pp_wheel"] = float(np.ptp(w))
         m["post_lockup_pp_vehicle"] = float(np.ptp(v))
         m["post_lockup_window"] = float(t[i_win] - t[i_lock])
@@ -185,7 +185,7 @@ def markdown_table(metrics_by_case: dict, step=None) -> str:
             x = m.get(key)
             cells.append("–" if x is None or (isinstance(x, float) and math.isnan(x)) else fmt(x))
         rows.append(f"| {case} | " + " | ".join(cells) + " |")
-    title = "# Shift-quality metrics (MODEL.md §5)\n\n"
+    title = "# Shift-quality metrics (docs/MODEL.md §5)\n\n"
     if step:
         title += f"Communication step {step:g} s; definitions in python/dct/metrics.py.\n\n"
-    return title + "\n".join([head, sep] + rows) + "\n"
+    return title + "\n".join([head, sep, *rows]) + "\n"

@@ -92,11 +92,22 @@ def plan(runner: Runner, parameters, stop_time, step, start_time=0.0, rates=None
         if (kind == "r") != (bus == "r"):
             raise ValueError(f"{dst}.{dv} ({var.type}) is connected to a source of another type")
         lines.append(f"in\t{insts.index(dst)}\t{kind}\t{var.valueReference}\t{idx}")
-    return "\n".join(lines) + "\n", ["time"] + names_r + names_i
+    return "\n".join(lines) + "\n", ["time", *names_r, *names_i]
 
 
-def simulate_native(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, runner=None, linked=False,
-                    latency=None, repeat=1, master=MASTER, rates=None, skip_unchanged=True):
+def simulate_native(
+    case: Case | str,
+    overrides=None,
+    stop_time=3.0,
+    step=1e-4,
+    runner=None,
+    linked=False,
+    latency=None,
+    repeat=1,
+    master=MASTER,
+    rates=None,
+    skip_unchanged=True,
+):
     """Runs a case with the native master; returns a runner.Result (info: wall_time,
     real_time_factor, do_step_allocations when linked) and, with latency=True, the wall time and
     the thread CPU time of every fmi2DoStep call as arrays (steps x instances, s; NaN for a
@@ -117,7 +128,7 @@ def simulate_native(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, 
                 cmd.append("--linked")
             if latency:
                 cmd += ["--latency", str(tmp / "latency.f64")]
-            done = subprocess.run(cmd, capture_output=True, text=True)
+            done = subprocess.run(cmd, capture_output=True, text=True, check=False)
             if done.returncode != 0:
                 raise RuntimeError(f"native master failed: {done.stderr.strip()}")
             info = dict(case=case.name, step=step, stop_time=stop_time)
@@ -155,10 +166,13 @@ def main(argv=None):
     p.add_argument("--plain", action="store_true", help="as python -m dct simulate --plain")
     a = p.parse_args(argv)
     rates = {} if a.plain else parse_rates(a.rate)
-    r = simulate_native(a.case, stop_time=a.stop, step=a.step, linked=a.linked, repeat=a.repeat, rates=rates,
-                        skip_unchanged=not a.plain)
-    print(f"{a.case} step {a.step:g}: wall {r.info['wall_time']:.4f} s, {r.info['real_time_factor']:.1f}x real time"
-          + (f", allocations in fmi2DoStep {r.info['do_step_allocations']}" if a.linked else ""))
+    r = simulate_native(
+        a.case, stop_time=a.stop, step=a.step, linked=a.linked, repeat=a.repeat, rates=rates, skip_unchanged=not a.plain
+    )
+    print(
+        f"{a.case} step {a.step:g}: wall {r.info['wall_time']:.4f} s, {r.info['real_time_factor']:.1f}x real time"
+        + (f", allocations in fmi2DoStep {r.info['do_step_allocations']}" if a.linked else "")
+    )
 
 
 if __name__ == "__main__":

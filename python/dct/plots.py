@@ -26,8 +26,7 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
     g1 = p.get("powertrain.clutch1_gear_ratio", 4.443)
     g2 = p.get("powertrain.clutch2_gear_ratio", 3.3912)
     r_w = p.get("powertrain.wheel_radius", 0.32)
-    fig, axes = plt.subplots(5, 1, figsize=(11, 13), sharex=True,
-                             gridspec_kw=dict(height_ratios=[3, 2, 2, 2, 1]))
+    fig, axes = plt.subplots(5, 1, figsize=(11, 13), sharex=True, gridspec_kw=dict(height_ratios=[3, 2, 2, 2, 1]))
     for ax in axes:
         ax.grid(True, alpha=0.3)
         if metrics:
@@ -51,9 +50,15 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
     if metrics and np.isfinite(metrics.get("t_lockup", np.nan)):
         t_lock = metrics["t_lockup"]
         ax.axvspan(t_lock, t_lock + WINDOW, color="C4", alpha=0.08)
-        ax.text(t_lock + 0.005, 0.9, f"post-lock-up p-p {metrics['post_lockup_pp_wheel']:.1f} rad/s² "
-                f"({metrics['post_lockup_pp_vehicle']:.2f} m/s²) in {1e3 * WINDOW:.0f} ms",
-                transform=ax.get_xaxis_transform(), fontsize=8, color="C4")
+        ax.text(
+            t_lock + 0.005,
+            0.9,
+            f"post-lock-up p-p {metrics['post_lockup_pp_wheel']:.1f} rad/s² "
+            f"({metrics['post_lockup_pp_vehicle']:.2f} m/s²) in {1e3 * WINDOW:.0f} ms",
+            transform=ax.get_xaxis_transform(),
+            fontsize=8,
+            color="C4",
+        )
 
     ax = axes[2]
     if "clutch1_hydraulics.clutch_pressure" in res:
@@ -62,8 +67,13 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
         ax.set_ylabel("clutch pressure [bar]")
     else:
         for k in (1, 2):
-            ax.plot(t, res[f"powertrain.clutch{k}_capacity"] if f"powertrain.clutch{k}_capacity" in res
-                    else res[f"controller.clutch{k}_force_command"], label=f"clutch {k}")
+            ax.plot(
+                t,
+                res[f"powertrain.clutch{k}_capacity"]
+                if f"powertrain.clutch{k}_capacity" in res
+                else res[f"controller.clutch{k}_force_command"],
+                label=f"clutch {k}",
+            )
         ax.set_ylabel("static capacity [N·m]" if "powertrain.clutch1_capacity" in res else "force cmd [N]")
     _legend(ax)
 
@@ -88,8 +98,10 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
         title = f"{res.info.get('case', '')}: {res.info.get('system', '')}, step {res.info.get('step', 0):g} s"
     title = textwrap.fill(title, 100)
     if metrics:
-        title += (f"\nshift {1e3 * metrics['shift_duration']:.0f} ms, torque hole {metrics['torque_hole_pct']:.0f} %, "
-                  f"post-lock-up p-p {metrics['post_lockup_pp_wheel']:.1f} rad/s²")
+        title += (
+            f"\nshift {1e3 * metrics['shift_duration']:.0f} ms, torque hole {metrics['torque_hole_pct']:.0f} %, "
+            f"post-lock-up p-p {metrics['post_lockup_pp_wheel']:.1f} rad/s²"
+        )
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=100)

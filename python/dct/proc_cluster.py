@@ -42,8 +42,20 @@ class ProcessCluster:
 
     def _start_all(self):
         address_file = self.base / "scheduler" / "scheduler.json"
-        self._start("scheduler", [self.bin_dir / "dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
-                                  "--no-dashboard", "--scheduler-file", address_file])
+        self._start(
+            "scheduler",
+            [
+                self.bin_dir / "dask",
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                address_file,
+            ],
+        )
         deadline = time.monotonic() + 60
         while not address_file.is_file():
             if time.monotonic() > deadline or self.procs[0].poll() is not None:
@@ -52,17 +64,40 @@ class ProcessCluster:
         self.address = json.loads(address_file.read_text())["address"]
         for i in range(self.n_workers):
             folder = self.base / f"worker{i}"
-            self.workers.append(self._start(folder.name, self.wrap(
-                [self.bin_dir / "dask", "worker", self.address, "--no-nanny", "--nthreads", "1", "--name", f"w{i}",
-                 "--local-directory", folder / "scratch", "--no-dashboard"])))
+            self.workers.append(
+                self._start(
+                    folder.name,
+                    self.wrap(
+                        [
+                            self.bin_dir / "dask",
+                            "worker",
+                            self.address,
+                            "--no-nanny",
+                            "--nthreads",
+                            "1",
+                            "--name",
+                            f"w{i}",
+                            "--local-directory",
+                            folder / "scratch",
+                            "--no-dashboard",
+                        ]
+                    ),
+                )
+            )
 
     def _start(self, name, cmd):
         folder = self.base / name
         folder.mkdir(parents=True, exist_ok=True)
         self.logs.append(folder / "log.txt")
         with open(folder / "log.txt", "w") as log:
-            proc = subprocess.Popen([str(c) for c in cmd], cwd=folder, stdout=log, stderr=subprocess.STDOUT,
-                                    env=dict(self.env, HOME=str(folder)), start_new_session=True)
+            proc = subprocess.Popen(
+                [str(c) for c in cmd],
+                cwd=folder,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                env=dict(self.env, HOME=str(folder)),
+                start_new_session=True,
+            )
         self.procs.append(proc)
         return proc
 

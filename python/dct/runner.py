@@ -61,6 +61,7 @@ a SimulationError naming the instance, the call, the time and the FMU's last log
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import logging
 import math
@@ -113,8 +114,11 @@ class Model:
         self.md = read_model_description(str(self.path))
         self.identifier = self.md.coSimulation.modelIdentifier
         self._tmp = tempfile.mkdtemp(prefix=f"dct_{self.identifier}_", dir=extract_dir)
-        self._remove = (weakref.finalize(self, shutil.rmtree, self._tmp, ignore_errors=True) if extract_dir is None
-                        else lambda: None)
+        self._remove = (
+            weakref.finalize(self, shutil.rmtree, self._tmp, ignore_errors=True)
+            if extract_dir is None
+            else lambda: None
+        )
         self.unzipdir = extract(str(self.path), unzipdir=self._tmp)
         self.variables = {v.name: v for v in self.md.modelVariables}
 
@@ -143,9 +147,11 @@ def output_variables(md):
     """The outputs of a model description as (Real, Integer/Enumeration, Boolean) lists, each in
     modelDescription order: the layout of an instance's outputs on the buses."""
     outputs = [v for v in md.modelVariables if v.causality == "output"]
-    return ([v for v in outputs if v.type == "Real"],
-            [v for v in outputs if v.type in ("Integer", "Enumeration")],
-            [v for v in outputs if v.type == "Boolean"])
+    return (
+        [v for v in outputs if v.type == "Real"],
+        [v for v in outputs if v.type in ("Integer", "Enumeration")],
+        [v for v in outputs if v.type == "Boolean"],
+    )
 
 
 class FmuInstance:
@@ -157,8 +163,9 @@ class FmuInstance:
         self.name = name
         self.model = model
         self.messages: list[str] = []
-        self.slave = FMU2Slave(guid=model.md.guid, unzipDirectory=model.unzipdir,
-                               modelIdentifier=model.identifier, instanceName=name)
+        self.slave = FMU2Slave(
+            guid=model.md.guid, unzipDirectory=model.unzipdir, modelIdentifier=model.identifier, instanceName=name
+        )
 
         def logger(instance, status, cat, text):
             self.messages.append(f"[{STATUS[status] if 0 <= status < len(STATUS) else status}] {cat}: {text}")
@@ -166,7 +173,9 @@ class FmuInstance:
             log.log(level, "%s: [%s] %s", name, cat, text)
 
         self._callbacks = Callbacks(logger)
-        self._call("fmi2Instantiate", lambda: self.slave.instantiate(callbacks=self._callbacks.struct, loggingOn=logging_on))
+        self._call(
+            "fmi2Instantiate", lambda: self.slave.instantiate(callbacks=self._callbacks.struct, loggingOn=logging_on)
+        )
         self.out_real, self.out_int, self.out_bool = output_variables(model.md)
         self.outputs = [v for v in model.md.modelVariables if v.causality == "output"]
         dll = self.slave.dll
@@ -182,16 +191,18 @@ class FmuInstance:
     # ---- helpers ----------------------------------------------------------------------------
     def _call(self, what, fn, t=None):
         from fmpy.fmi1 import FMICallException
+
         try:
             return fn()
         except FMICallException as e:
             raise SimulationError(self.name, f"{what} returned {STATUS[e.status]}", t, self.messages) from None
-        except Exception as e:  # noqa: BLE001 (fmpy raises plain Exceptions for instantiate)
+        except Exception as e:
             raise SimulationError(self.name, f"{what} failed: {e}", t, self.messages) from None
 
     def fail(self, what, status, t):
-        raise SimulationError(self.name, f"{what} returned {STATUS[status] if status < len(STATUS) else status}",
-                              t, self.messages)
+        raise SimulationError(
+            self.name, f"{what} returned {STATUS[status] if status < len(STATUS) else status}", t, self.messages
+        )
 
     def set_value(self, name, value):
         """Sets a variable by name; enumeration values may be given by item name, booleans as
@@ -235,14 +246,10 @@ class FmuInstance:
 
     def free(self):
         if not getattr(self, "terminated", False):
-            try:
+            with contextlib.suppress(Exception):
                 self.slave.terminate()
-            except Exception:  # noqa: BLE001  (terminate after an error may fail; free anyway)
-                pass
-        try:
+        with contextlib.suppress(Exception):
             self.slave.freeInstance()
-        except Exception:  # noqa: BLE001
-            pass
         # The process-wide logger's routing table (fmilog) holds this instance's sink, a closure
         # over self: without this every instance ever run (its buffers, its FMU2Slave) would stay
         # in memory for the life of the process.
@@ -265,7 +272,9 @@ class FmuInstance:
         for var, bus, idx in inputs:
             t = "Integer" if var.type == "Enumeration" else var.type
             if (t == "Real") != (bus == "r"):
-                raise SimulationError(self.name, f"input {var.name} ({var.type}) is connected to a source of another type")
+                raise SimulationError(
+                    self.name, f"input {var.name} ({var.type}) is connected to a source of another type"
+                )
             groups[t].append((var.valueReference, idx))
         self.inputs = groups
         self.n_ir, self.n_ii, self.n_ib = (len(groups[k]) for k in ("Real", "Integer", "Boolean"))
@@ -334,29 +343,34 @@ class FmuInstance:
         gathered into the set buffer. Every argument but t and h is a ready-made ctypes argument
         object (steploop docstring, "Arguments")."""
         sets = []
-        i_base = ctypes.addressof(self.ibus) - ctypes.addressof(self.rbus)   # both buses in one buffer, Reals first
+        i_base = ctypes.addressof(self.ibus) - ctypes.addressof(self.rbus)  # both buses in one buffer, Reals first
         for kind, f, n, vr, buf, pairs in (
-                ("Real", self._f_set_real, self.n_ir, self.vr_ir, self.buf_ir, self.pairs_ir),
-                ("Integer", self._f_set_int, self.n_ii, self.vr_ii, self.buf_ii, self.pairs_ii),
-                ("Boolean", self._f_set_bool, self.n_ib, self.vr_ib, self.buf_ib, self.pairs_ib)):
+            ("Real", self._f_set_real, self.n_ir, self.vr_ir, self.buf_ir, self.pairs_ir),
+            ("Integer", self._f_set_int, self.n_ii, self.vr_ii, self.buf_ii, self.pairs_ii),
+            ("Boolean", self._f_set_bool, self.n_ib, self.vr_ib, self.buf_ib, self.pairs_ib),
+        ):
             if not n:
                 continue
             sources = [s for _, s in pairs]
             offsets = [8 * s for s in sources] if kind == "Real" else [i_base + 4 * s for s in sources]
-            view = buf   # Integer/Boolean values are stored as they are (Booleans as 0/1)
+            view = buf  # Integer/Boolean values are stored as they are (Booleans as 0/1)
             if kind != "Boolean" and n == 1:
                 bus, size = (self.rbus, 8) if kind == "Real" else (self.ibus, 4)
                 values, view = byref(bus, size * sources[0]), None
             else:
                 values = byref(buf)
                 if kind == "Real":
-                    view = (c_int64 * n).from_buffer(buf)   # the gathered bit patterns
+                    view = (c_int64 * n).from_buffer(buf)  # the gathered bit patterns
             sets.append(InputGroup(kind, f, byref(vr), size_arg(n), values, sources, offsets, view))
-        gets = [(kind, f, byref(vr), size_arg(n), byref(bus, offset)) for kind, f, n, vr, bus, offset in (
-            ("Real", self._f_get_real, self.n_or, self.vr_or, self.rbus, 8 * self.r_off),
-            ("Integer", self._f_get_int, self.n_oi, self.vr_oi, self.ibus, 4 * self.i_off),
-            ("Boolean", self._f_get_bool, self.n_ob, self.vr_ob, self.ibus, 4 * (self.i_off + self.n_oi)))
-            if n and kind in output_kinds]
+        gets = [
+            (kind, f, byref(vr), size_arg(n), byref(bus, offset))
+            for kind, f, n, vr, bus, offset in (
+                ("Real", self._f_get_real, self.n_or, self.vr_or, self.rbus, 8 * self.r_off),
+                ("Integer", self._f_get_int, self.n_oi, self.vr_oi, self.ibus, 4 * self.i_off),
+                ("Boolean", self._f_get_bool, self.n_ob, self.vr_ob, self.ibus, 4 * (self.i_off + self.n_oi)),
+            )
+            if n and kind in output_kinds
+        ]
         return Stepped(self, rate, c_double(rate * step), pointer_arg(self.c), self._f_do_step, sets, gets)
 
 
@@ -473,8 +487,17 @@ class Runner:
     files: optional {modelIdentifier: path} of our own FMUs in place of fmu_dir/<model>.fmu (a
     sweep worker's cache, dct/fmustore.py)."""
 
-    def __init__(self, system: SystemDef | str = "hydraulic", fmu_dir=None, components=None, logging_on=False,
-                 fmus=None, controller=None, extract_dir=None, files=None):
+    def __init__(
+        self,
+        system: SystemDef | str = "hydraulic",
+        fmu_dir=None,
+        components=None,
+        logging_on=False,
+        fmus=None,
+        controller=None,
+        extract_dir=None,
+        files=None,
+    ):
         self.system = SYSTEMS[system] if isinstance(system, str) else system
         self.components = components or {}
         self.logging_on = logging_on
@@ -483,7 +506,9 @@ class Runner:
             self.external["controller"] = controller
         for inst in self.external:
             if inst not in self.system.instances:
-                raise ValueError(f"no instance '{inst}' in {self.system.name} (instances: {', '.join(self.system.instances)})")
+                raise ValueError(
+                    f"no instance '{inst}' in {self.system.name} (instances: {', '.join(self.system.instances)})"
+                )
         self.models = {}
         self._model_key = {}
         try:
@@ -496,7 +521,7 @@ class Runner:
                     raise FileNotFoundError(f"{inst}: the external FMU {self.external[inst]} does not exist")
                 if key not in self.models:
                     own = files[model] if files and model in files else fmu_path(model, fmu_dir)
-                    self.models[key] = Model(self.external[inst] if inst in self.external else own, extract_dir)
+                    self.models[key] = Model(self.external.get(inst, own), extract_dir)
         except Exception:
             self.close()
             raise
@@ -514,15 +539,19 @@ class Runner:
         for key in names:
             inst, _, var = key.partition(".")
             if inst not in self.system.instances:
-                raise ValueError(f"'{key}': no instance '{inst}' in {self.system.name} (instances: "
-                                 f"{', '.join(self.system.instances)}){did_you_mean(inst, self.system.instances)}")
+                raise ValueError(
+                    f"'{key}': no instance '{inst}' in {self.system.name} (instances: "
+                    f"{', '.join(self.system.instances)}){did_you_mean(inst, self.system.instances)}"
+                )
             if inst in self.external or inst in self.components:
                 continue
             model = self.models[self._model_key[inst]]
             settable = [v.name for v in model.md.modelVariables if v.causality in ("parameter", "input")]
             if var not in settable:
-                raise ValueError(f"'{key}': {inst} ({model.identifier}) has no parameter or input '{var}'"
-                                 f"{did_you_mean(var, settable)}")
+                raise ValueError(
+                    f"'{key}': {inst} ({model.identifier}) has no parameter or input '{var}'"
+                    f"{did_you_mean(var, settable)}"
+                )
 
     def __enter__(self):
         return self
@@ -533,7 +562,7 @@ class Runner:
     def _instances(self):
         out = {}
         try:
-            for inst, model in self.system.instances.items():
+            for inst, _model in self.system.instances.items():
                 if inst in self.components:
                     out[inst] = self.components[inst].new_instance(inst)
                 else:
@@ -563,7 +592,7 @@ class Runner:
         rate that would change the results of one of our own FMUs, or that the instance cannot
         take (an m h that does not divide its sample_period, a shorter last step for an FMU with
         canHandleVariableCommunicationStepSize=false)."""
-        out = {inst: 1 for inst in self.system.instances}
+        out = dict.fromkeys(self.system.instances, 1)
 
         def own(inst):
             return inst not in self.components and inst not in self.external
@@ -583,29 +612,42 @@ class Runner:
             ts = self._sample_period(inst, parameters)
             if m == "auto":
                 if ts is None or not whole(ts / step):
-                    raise ValueError(f"rates: {inst} has no sample_period that is a whole number of steps {step:g} s "
-                                     f"(sample_period {ts}); give its rate as an integer")
+                    raise ValueError(
+                        f"rates: {inst} has no sample_period that is a whole number of steps {step:g} s "
+                        f"(sample_period {ts}); give its rate as an integer"
+                    )
                 m = int(round(ts / step))
             if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
-                raise ValueError(f"rates: the rate of {inst} must be an integer >= 1 (a multiple of the base step) "
-                                 f"or 'auto', not {m!r}")
+                raise ValueError(
+                    f"rates: the rate of {inst} must be an integer >= 1 (a multiple of the base step) "
+                    f"or 'auto', not {m!r}"
+                )
             m = int(m)
             if m > 1 and own(inst) and self.system.instances[inst] != "ShiftController":
-                raise ValueError(f"rates: {inst} ({self.system.instances[inst]}) is a continuous-time model; stepping it "
-                                 f"every {m} steps would change its results. Only a sampled instance (the controller) "
-                                 f"may take a rate > 1")
+                raise ValueError(
+                    f"rates: {inst} ({self.system.instances[inst]}) is a continuous-time model; stepping it "
+                    f"every {m} steps would change its results. Only a sampled instance (the controller) "
+                    f"may take a rate > 1"
+                )
             if m > 1 and ts is not None and not whole(ts / (m * step)):
-                raise ValueError(f"rates: {inst} at rate {m} takes steps of {m * step:g} s, which do not divide its "
-                                 f"sample_period {ts:g} s: a sample inside a step would see inputs up to {m - 1} base "
-                                 f"steps old. Use a rate that divides sample_period / step = {ts / step:g}")
+                raise ValueError(
+                    f"rates: {inst} at rate {m} takes steps of {m * step:g} s, which do not divide its "
+                    f"sample_period {ts:g} s: a sample inside a step would see inputs up to {m - 1} base "
+                    f"steps old. Use a rate that divides sample_period / step = {ts / step:g}"
+                )
             if m > 1 and ts is None:
-                log.info("%s: stepped every %d base steps at the user's request (no sample_period to check it against)",
-                         inst, m)
+                log.info(
+                    "%s: stepped every %d base steps at the user's request (no sample_period to check it against)",
+                    inst,
+                    m,
+                )
             if m > 1 and n_steps % m and inst not in self.components:
                 md = self.models[self._model_key[inst]].md
                 if not md.coSimulation.canHandleVariableCommunicationStepSize:
-                    raise ValueError(f"rates: {n_steps} steps are not a multiple of {inst}'s rate {m}, and its FMU cannot "
-                                     f"take the shorter last step (canHandleVariableCommunicationStepSize=false)")
+                    raise ValueError(
+                        f"rates: {n_steps} steps are not a multiple of {inst}'s rate {m}, and its FMU cannot "
+                        f"take the shorter last step (canHandleVariableCommunicationStepSize=false)"
+                    )
             out[inst] = m
         return out
 
@@ -622,15 +664,28 @@ class Runner:
         outputs = list(outputs)
         unknown = [n for n in outputs if n not in kinds]
         if unknown:
-            raise ValueError(f"outputs: no output {', '.join(unknown)} in {self.system.name} "
-                             "(names are instance.variable, as the Result's columns)")
+            raise ValueError(
+                f"outputs: no output {', '.join(unknown)} in {self.system.name} "
+                "(names are instance.variable, as the Result's columns)"
+            )
         needed = set(outputs) | {f"{src}.{sv}" for src, sv, _, _ in self.system.connections}
-        read = {inst.name: tuple({kinds[n] for n in needed if n in kinds and n.partition(".")[0] == inst.name})
-                for inst in order}
+        read = {
+            inst.name: tuple({kinds[n] for n in needed if n in kinds and n.partition(".")[0] == inst.name})
+            for inst in order
+        }
         return [0] + [j for j, n in enumerate(names) if n in set(outputs)], read
 
-    def run(self, parameters=None, stop_time=3.0, step=1e-4, start_time=0.0, progress=False, rates=None,
-            skip_unchanged=True, outputs=None):
+    def run(
+        self,
+        parameters=None,
+        stop_time=3.0,
+        step=1e-4,
+        start_time=0.0,
+        progress=False,
+        rates=None,
+        skip_unchanged=True,
+        outputs=None,
+    ):
         """Simulates from start_time to stop_time at the base communication step `step`.
         rates: {instance: m} (step_rates; None = the default: our own controller at its sample
         period); skip_unchanged: leave out fmi2Set* calls that would set the values already set
@@ -681,8 +736,11 @@ class Runner:
                 inputs[dst].append((var, bus, idx))
             for inst in order:
                 inst.bind(rbus, ibus, r_off[inst.name], i_off[inst.name], inputs[inst.name])
-            names = ["time"] + [f"{i.name}.{v.name}" for i in order for v in i.out_real] \
+            names = (
+                ["time"]
+                + [f"{i.name}.{v.name}" for i in order for v in i.out_real]
                 + [f"{i.name}.{v.name}" for i in order for v in i.out_int + i.out_bool]
+            )
             columns, output_kinds = self._recorded(order, names, outputs)
 
             # --- parameters by instance
@@ -691,12 +749,20 @@ class Runner:
             for key, value in parameters.items():
                 inst, _, var = key.partition(".")
                 if inst not in per_inst or not var:
-                    raise SimulationError(inst, f"unknown instance in parameter '{key}' (instances: {', '.join(per_inst)})")
+                    raise SimulationError(
+                        inst, f"unknown instance in parameter '{key}' (instances: {', '.join(per_inst)})"
+                    )
                 if inst in self.external:
                     model = insts[inst].model
                     if var not in model.variables:
-                        log.warning("%s: the external FMU %s has no variable '%s'; parameter %s = %r skipped",
-                                    inst, model.path.name, var, key, value)
+                        log.warning(
+                            "%s: the external FMU %s has no variable '%s'; parameter %s = %r skipped",
+                            inst,
+                            model.path.name,
+                            var,
+                            key,
+                            value,
+                        )
                         skipped.append(key)
                         continue
                     value = _external_value(self.system.instances[inst], model.variables[var], var, value)
@@ -720,7 +786,11 @@ class Runner:
                     inst.set_inputs(rnp, inp, start_time)
                     inst.get_outputs(start_time)
                 cur = (rnp.copy(), inp.copy())
-                if prev is not None and np.array_equal(prev[0], cur[0], equal_nan=True) and np.array_equal(prev[1], cur[1]):
+                if (
+                    prev is not None
+                    and np.array_equal(prev[0], cur[0], equal_nan=True)
+                    and np.array_equal(prev[1], cur[1])
+                ):
                     break
                 prev = cur
             else:
@@ -731,14 +801,24 @@ class Runner:
                 inst.get_outputs(start_time)
 
             # --- the step loop (generated: steploop.py; each instance from FmuInstance.step_plan)
-            records = (type(buses) * (n_steps + 1))()   # row k: the buses after step k
+            records = (type(buses) * (n_steps + 1))()  # row k: the buses after step k
             records[0] = buses
-            stepped = [inst.step_plan(rates[inst.name], step, output_kinds[inst.name]) if inst.kind == "fmu"
-                       else Stepped(inst, rates[inst.name], c_double(rates[inst.name] * step)) for inst in order]
+            stepped = [
+                inst.step_plan(rates[inst.name], step, output_kinds[inst.name])
+                if inst.kind == "fmu"
+                else Stepped(inst, rates[inst.name], c_double(rates[inst.name] * step))
+                for inst in order
+            ]
             period = math.lcm(*rates.values())
             writer = {("Real", r_off[i.name] + j): n for n, i in enumerate(order) for j in range(len(i.out_real))}
-            writer.update({(kind, i_off[i.name] + j): n for n, i in enumerate(order)
-                           for j in range(len(i.out_int) + len(i.out_bool)) for kind in ("Integer", "Boolean")})
+            writer.update(
+                {
+                    (kind, i_off[i.name] + j): n
+                    for n, i in enumerate(order)
+                    for j in range(len(i.out_int) + len(i.out_bool))
+                    for kind in ("Integer", "Boolean")
+                }
+            )
             for plan in stepped:
                 for g in plan.inputs:
                     g.writers = sorted({writer[(g.kind, src)] for src in g.sources})
@@ -748,7 +828,7 @@ class Runner:
             for s in stepped:
                 if n_steps % s.rate:
                     changes.setdefault(n_steps - n_steps % s.rate, []).append((s.h, (n_steps % s.rate) * step))
-            segments = sorted(changes.items()) + [(n_steps, [])]
+            segments = [*sorted(changes.items()), (n_steps, [])]
             skip = bool(skip_unchanged)
             run_steps = compile_loop(stepped, skip, period, common_names(start_time, step, buses, rbus, ibus, records))
             wall = _time.perf_counter()
@@ -756,9 +836,9 @@ class Runner:
             wall = _time.perf_counter() - wall
             rows = np.frombuffer(records, np.dtype([("r", np.float64, (n_r,)), ("i", np.int32, (n_i,))]))
             data = np.empty((n_steps + 1, nr + ni + 1))
-            data[:, 0] = start_time + np.arange(n_steps + 1) * step   # start_time + k * step, as t in the loop
-            data[:, 1:nr + 1] = rows["r"][:, :nr]
-            data[:, nr + 1:] = rows["i"][:, :ni]
+            data[:, 0] = start_time + np.arange(n_steps + 1) * step  # start_time + k * step, as t in the loop
+            data[:, 1 : nr + 1] = rows["r"][:, :nr]
+            data[:, nr + 1 :] = rows["i"][:, :ni]
             del rows, records
             if columns is not None:
                 data, names = data[:, columns], [names[j] for j in columns]
@@ -769,12 +849,22 @@ class Runner:
                         if v.causality in ("parameter", "calculatedParameter") and v.type != "String":
                             params[f"{inst.name}.{v.name}"] = inst.get_value(v.name)
             set_calls = {inst.name: set_calls.get(inst.name, 0) for inst in order}
-            info = dict(system=self.system.name, actuation=self.system.actuation, step=step,
-                        rates=rates, skip_unchanged=skip, set_calls=set_calls,
-                        start_time=start_time, stop_time=stop_time, wall_time=wall,
-                        real_time_factor=(stop_time - start_time) / wall if wall > 0 else math.inf,
-                        parameters=params, overrides=parameters, skipped_parameters=skipped,
-                        external={k: str(v) for k, v in self.external.items()})
+            info = dict(
+                system=self.system.name,
+                actuation=self.system.actuation,
+                step=step,
+                rates=rates,
+                skip_unchanged=skip,
+                set_calls=set_calls,
+                start_time=start_time,
+                stop_time=stop_time,
+                wall_time=wall,
+                real_time_factor=(stop_time - start_time) / wall if wall > 0 else math.inf,
+                parameters=params,
+                overrides=parameters,
+                skipped_parameters=skipped,
+                external={k: str(v) for k, v in self.external.items()},
+            )
             for inst in order:
                 inst.terminate()
             return Result(names, data, info)
@@ -783,8 +873,19 @@ class Runner:
                 inst.free()
 
 
-def simulate_case(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, fmu_dir=None, components=None,
-                  runner=None, controller=None, rates=None, skip_unchanged=True, outputs=None):
+def simulate_case(
+    case: Case | str,
+    overrides=None,
+    stop_time=3.0,
+    step=1e-4,
+    fmu_dir=None,
+    components=None,
+    runner=None,
+    controller=None,
+    rates=None,
+    skip_unchanged=True,
+    outputs=None,
+):
     """Runs a case of system.CASES; overrides ({'inst.var': value}) win over the case's parameters.
     controller: path of an external controller FMU replacing ShiftController.fmu (Runner);
     rates, skip_unchanged, outputs: Runner.run."""
@@ -797,8 +898,9 @@ def simulate_case(case: Case | str, overrides=None, stop_time=3.0, step=1e-4, fm
     own = runner is None
     runner = runner or Runner(case.system, fmu_dir=fmu_dir, components=components, controller=controller)
     try:
-        res = runner.run(params, stop_time=stop_time, step=step, rates=rates, skip_unchanged=skip_unchanged,
-                         outputs=outputs)
+        res = runner.run(
+            params, stop_time=stop_time, step=step, rates=rates, skip_unchanged=skip_unchanged, outputs=outputs
+        )
     finally:
         if own:
             runner.close()
@@ -818,7 +920,7 @@ class _PooledFmuInstance(FmuInstance):
     def free(self):
         try:
             self.slave.reset()
-        except Exception:  # noqa: BLE001  (fatal: this instance cannot be reused)
+        except Exception:
             self.broken = True
         self.terminated = False
         self.messages.clear()
@@ -851,8 +953,9 @@ class ReusingRunner(Runner):
             if pooled is None or pooled.broken:
                 if pooled is not None:
                     pooled.release()
-                pooled = self._pool[inst] = _PooledFmuInstance(inst, self.models[self._model_key[inst]],
-                                                               self.logging_on)
+                pooled = self._pool[inst] = _PooledFmuInstance(
+                    inst, self.models[self._model_key[inst]], self.logging_on
+                )
                 self.instances_created += 1
             out[inst] = pooled
         return out

@@ -4,8 +4,8 @@
     fmus/DualClutchTransmission_ideal.ssp  controller, powertrain (force commands to the plant)
 
 Each archive holds SystemStructure.ssd (components with source resources/<Model>.fmu, their
-connectors, the connections of INTERFACES.md, a DefaultExperiment 0..3 s), the FMUs under
-resources/, and one parameter set per case of MODEL.md §4 that uses the system
+connectors, the connections of docs/INTERFACES.md, a DefaultExperiment 0..3 s), the FMUs under
+resources/, and one parameter set per case of docs/MODEL.md §4 that uses the system
 (resources/<case>.ssv). The system's ParameterBinding points at the first case's set (hydraulic
 resp. ideal); pick another with e.g. fmpy.ssp.ssd.read_ssv(ssp, resource="resources/balanced.ssv").
 
@@ -46,9 +46,11 @@ from fmpy import read_model_description
 
 from .system import CASES, FMU_DIR, SYSTEMS, SystemDef, case_parameters, fmu_path
 
-NS = ('xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '
-      'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
-      'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"')
+NS = (
+    'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '
+    'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
+    'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"'
+)
 OMS_NS = 'xmlns:oms="https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"'
 
 START_TIME, STOP_TIME = 0.0, 3.0  # s: the SSD's DefaultExperiment
@@ -85,43 +87,56 @@ def _enumerations(variables) -> list[str]:
     out = ["  <ssd:Enumerations>"]
     for name, items in types.items():
         out.append(f"    <ssc:Enumeration name={quoteattr(name)}>")
-        out += [f"      <ssc:Item name={quoteattr(item)} value=\"{value}\"/>" for item, value in items]
+        out += [f'      <ssc:Item name={quoteattr(item)} value="{value}"/>' for item, value in items]
         out.append("    </ssc:Enumeration>")
-    return out + ["  </ssd:Enumerations>"]
+    return [*out, "  </ssd:Enumerations>"]
 
 
 def _oms_annotation(indent: str, body: list[str]) -> list[str]:
     """An OMSimulator tool annotation (ssd:Annotations) holding the lines `body`."""
-    return [f"{indent}<ssd:Annotations>",
-            f'{indent}  <ssc:Annotation type="org.openmodelica">',
-            f"{indent}    <oms:Annotations>",
-            *(f"{indent}      {line}" for line in body),
-            f"{indent}    </oms:Annotations>",
-            f"{indent}  </ssc:Annotation>",
-            f"{indent}</ssd:Annotations>"]
+    return [
+        f"{indent}<ssd:Annotations>",
+        f'{indent}  <ssc:Annotation type="org.openmodelica">',
+        f"{indent}    <oms:Annotations>",
+        *(f"{indent}      {line}" for line in body),
+        f"{indent}    </oms:Annotations>",
+        f"{indent}  </ssc:Annotation>",
+        f"{indent}</ssd:Annotations>",
+    ]
 
 
 def _system_annotation() -> list[str]:
     """OMSimulator's master of the root system: its fixed-step weakly coupled master ("oms-ma",
     Jacobi like fmpy.ssp) at the communication step fmpy.ssp and the runner use."""
-    return _oms_annotation("    ", [
-        "<oms:SimulationInformation>",
-        (f'  <oms:FixedStepMaster description="oms-ma" stepSize="{COMMUNICATION_STEP!r}" '
-         'absoluteTolerance="0.0001" relativeTolerance="0.0001"/>'),
-        "</oms:SimulationInformation>"])
+    return _oms_annotation(
+        "    ",
+        [
+            "<oms:SimulationInformation>",
+            (
+                f'  <oms:FixedStepMaster description="oms-ma" stepSize="{COMMUNICATION_STEP!r}" '
+                'absoluteTolerance="0.0001" relativeTolerance="0.0001"/>'
+            ),
+            "</oms:SimulationInformation>",
+        ],
+    )
 
 
 def _default_experiment(system_name: str) -> list[str]:
     """ssd:DefaultExperiment, with OMSimulator's result settings (every communication step)."""
-    info = (f"<oms:SimulationInformation resultFile={quoteattr(system_name + '_res.mat')} "
-            f'loggingInterval="{COMMUNICATION_STEP!r}" bufferSize="10" signalFilter=".*"/>')
-    return [f'  <ssd:DefaultExperiment startTime="{START_TIME!r}" stopTime="{STOP_TIME!r}">',
-            *_oms_annotation("    ", [info]),
-            "  </ssd:DefaultExperiment>"]
+    info = (
+        f"<oms:SimulationInformation resultFile={quoteattr(system_name + '_res.mat')} "
+        f'loggingInterval="{COMMUNICATION_STEP!r}" bufferSize="10" signalFilter=".*"/>'
+    )
+    return [
+        f'  <ssd:DefaultExperiment startTime="{START_TIME!r}" stopTime="{STOP_TIME!r}">',
+        *_oms_annotation("    ", [info]),
+        "  </ssd:DefaultExperiment>",
+    ]
 
 
 def _ssv_value(var, value):
     from .runner import enum_value, parse_bool
+
     if var.type == "Real":
         return f'<ssv:Real value="{float(value)!r}"/>'
     if var.type in ("Integer", "Enumeration"):
@@ -137,9 +152,11 @@ def _cases_of(system: SystemDef):
 
 def parameter_set(system: SystemDef, case, descriptions, initial_inputs=None) -> str:
     params = case_parameters(case)
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
-             f'<ssv:ParameterSet {NS} version="1.0" name={quoteattr(case.name)}>',
-             "  <ssv:Parameters>"]
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<ssv:ParameterSet {NS} version="1.0" name={quoteattr(case.name)}>',
+        "  <ssv:Parameters>",
+    ]
     for key, value in list(params.items()) + list((initial_inputs or {}).items()):
         inst, _, name = key.partition(".")
         var = descriptions[system.instances[inst]][name]
@@ -159,18 +176,22 @@ def system_structure(system: SystemDef, descriptions, default_set: str) -> str:
         for key in case_parameters(case):
             inst, _, name = key.partition(".")
             used[inst].setdefault(name, "parameter")
-    out = ['<?xml version="1.0" encoding="UTF-8"?>',
-           f'<ssd:SystemStructureDescription {NS} {OMS_NS} version="1.0" name={quoteattr(system.name)}>',
-           f'  <ssd:System name={quoteattr(system.name)} description='
-           + quoteattr(f"W2011 dual-clutch transmission, {system.actuation} actuation (dct-fmu)") + ">",
-           "    <ssd:ParameterBindings>",
-           f'      <ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/{default_set}.ssv"/>',
-           "    </ssd:ParameterBindings>",
-           "    <ssd:Elements>"]
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<ssd:SystemStructureDescription {NS} {OMS_NS} version="1.0" name={quoteattr(system.name)}>',
+        f"  <ssd:System name={quoteattr(system.name)} description="
+        + quoteattr(f"W2011 dual-clutch transmission, {system.actuation} actuation (dct-fmu)")
+        + ">",
+        "    <ssd:ParameterBindings>",
+        f'      <ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/{default_set}.ssv"/>',
+        "    </ssd:ParameterBindings>",
+        "    <ssd:Elements>",
+    ]
     connector_vars = []
     for inst, model in system.instances.items():
-        out.append(f'      <ssd:Component name="{inst}" type="application/x-fmu-sharedlibrary" '
-                   f'source="resources/{model}.fmu">')
+        out.append(
+            f'      <ssd:Component name="{inst}" type="application/x-fmu-sharedlibrary" source="resources/{model}.fmu">'
+        )
         out.append("        <ssd:Connectors>")
         md = descriptions[model]
         for name, kind in used[inst].items():
@@ -184,8 +205,9 @@ def system_structure(system: SystemDef, descriptions, default_set: str) -> str:
     out.append("    </ssd:Elements>")
     out.append("    <ssd:Connections>")
     for src, sv, dst, dv in system.connections:
-        out.append(f'      <ssd:Connection startElement="{src}" startConnector="{sv}" '
-                   f'endElement="{dst}" endConnector="{dv}"/>')
+        out.append(
+            f'      <ssd:Connection startElement="{src}" startConnector="{sv}" endElement="{dst}" endConnector="{dv}"/>'
+        )
     out.append("    </ssd:Connections>")
     out += _system_annotation()
     out.append("  </ssd:System>")
@@ -198,6 +220,7 @@ def system_structure(system: SystemDef, descriptions, default_set: str) -> str:
 def initial_inputs(system: SystemDef, case, fmu_dir) -> dict:
     """The consistent initial values of every connected input, from the runner's initialization."""
     from .runner import Runner
+
     with Runner(system, fmu_dir=fmu_dir) as r:
         res = r.run(case_parameters(case), stop_time=1e-4, step=1e-4)
     values = {}
@@ -282,8 +305,10 @@ def main(argv=None):
     for system in SYSTEMS.values():
         missing = [m for m in set(system.instances.values()) if not fmu_path(m, args.fmu_dir).is_file()]
         if missing:
-            print(f"ssp: {system.name}.ssp not written: {', '.join(sorted(missing))}.fmu missing in {args.fmu_dir}",
-                  file=sys.stderr)
+            print(
+                f"ssp: {system.name}.ssp not written: {', '.join(sorted(missing))}.fmu missing in {args.fmu_dir}",
+                file=sys.stderr,
+            )
             return 1
         p = write_ssp(system, args.fmu_dir, args.out)
         print(f"wrote {p}")

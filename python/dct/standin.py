@@ -8,12 +8,26 @@ from types import SimpleNamespace
 
 import numpy as np
 
-_IN = [("engine_speed", "Real"), ("drum_speed", "Real"), ("transmission_speed", "Real"),
-       ("clutch1_torque_estimate", "Real"), ("clutch2_torque_estimate", "Real"), ("engine_torque", "Real"),
-       ("clutch1_pressure", "Real"), ("clutch2_pressure", "Real"),
-       ("clutch1_locked", "Boolean"), ("clutch2_locked", "Boolean")]
-_OUT_R = ["clutch1_solenoid_current", "clutch2_solenoid_current", "clutch1_force_command",
-          "clutch2_force_command", "throttle", "target_clutch_torque"]
+_IN = [
+    ("engine_speed", "Real"),
+    ("drum_speed", "Real"),
+    ("transmission_speed", "Real"),
+    ("clutch1_torque_estimate", "Real"),
+    ("clutch2_torque_estimate", "Real"),
+    ("engine_torque", "Real"),
+    ("clutch1_pressure", "Real"),
+    ("clutch2_pressure", "Real"),
+    ("clutch1_locked", "Boolean"),
+    ("clutch2_locked", "Boolean"),
+]
+_OUT_R = [
+    "clutch1_solenoid_current",
+    "clutch2_solenoid_current",
+    "clutch1_force_command",
+    "clutch2_force_command",
+    "throttle",
+    "target_clutch_torque",
+]
 _OUT_I = ["shift_phase", "current_gear"]
 
 
@@ -25,8 +39,9 @@ class StandInController:
     """Factory (the runner calls new_instance(name))."""
 
     def __init__(self, t_shift=2.0, pedal=0.3, i_kiss=0.2, i_target=0.42, f_full=10135.0, f_target=3547.0):
-        self.cfg = dict(t_shift=t_shift, pedal=pedal, i_kiss=i_kiss, i_target=i_target, f_full=f_full,
-                        f_target=f_target)
+        self.cfg = dict(
+            t_shift=t_shift, pedal=pedal, i_kiss=i_kiss, i_target=i_target, f_full=f_full, f_target=f_target
+        )
 
     def new_instance(self, name):
         return _Instance(name, self.cfg)
@@ -75,8 +90,8 @@ class _Instance:
         pass
 
     def bind(self, rbus, ibus, r_off, i_off, inputs):
-        self.rnp_out = np.ctypeslib.as_array(rbus)[r_off:r_off + len(self.out_real)]
-        self.inp_out = np.ctypeslib.as_array(ibus)[i_off:i_off + len(self.out_int)]
+        self.rnp_out = np.ctypeslib.as_array(rbus)[r_off : r_off + len(self.out_real)]
+        self.inp_out = np.ctypeslib.as_array(ibus)[i_off : i_off + len(self.out_int)]
         self.inputs = [(v.name, bus, idx) for v, bus, idx in inputs]
 
     def set_inputs(self, rnp, inp, t):

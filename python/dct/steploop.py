@@ -9,7 +9,8 @@ step of the whole process, FMUs included, `balanced` steady phase): in the plain
 against 183k for the same loop written generically over per-instance tuples; in the default
 scheme (multi-rate controller, skipped sets) both ≈ 118k–120k, within the run-to-run scatter,
 because there the ctypes calls themselves dominate (≈ 5k instructions each then: libffi and
-argument conversion, whatever the loop around them; see "Arguments" for what cut that). In wall time it does pay in the default scheme too:
+argument conversion, whatever the loop around them; see "Arguments" for what cut that). In wall
+time it does pay in the default scheme too:
 a generic loop over per-instance tuples tried later (one `for` over the instances, the inputs'
 last values and call counts in small lists) took 0.69–0.75 s against 0.57–0.59 s for the
 `balanced` case at 1e-4 s, alternating in one session (1.2×), so the generated loop was kept.
@@ -89,28 +90,30 @@ def size_arg(n):
 class InputGroup:
     """The inputs of one kind of one instance: one fmi2Set* call."""
 
-    kind: str             # "Real" | "Integer" | "Boolean"
-    set: object           # the raw fmi2Set* function
-    vr: object            # value references (argument: byref of a c_uint array)
-    n: object             # count (argument: size_arg)
-    values: object        # what the call passes: byref of the set buffer, or of the bus entry (one Real/Integer input)
-    sources: list         # bus index of each input (rbits for Reals, ibus otherwise)
-    offsets: list         # byte offset of each input in the buffer holding both buses
-    view: object = None   # the set buffer the gathered values are stored into (int64 bits for Reals); None: nothing to store
-    writers: list = field(default_factory=list)   # positions in the step order of the instances whose outputs it reads
+    kind: str  # "Real" | "Integer" | "Boolean"
+    set: object  # the raw fmi2Set* function
+    vr: object  # value references (argument: byref of a c_uint array)
+    n: object  # count (argument: size_arg)
+    values: object  # what the call passes: byref of the set buffer, or of the bus entry (one Real/Integer input)
+    sources: list  # bus index of each input (rbits for Reals, ibus otherwise)
+    offsets: list  # byte offset of each input in the buffer holding both buses
+    view: object = (
+        None  # the set buffer the gathered values are stored into (int64 bits for Reals); None: nothing to store
+    )
+    writers: list = field(default_factory=list)  # positions in the step order of the instances whose outputs it reads
 
 
 @dataclass
 class Stepped:
     """One instance in the step loop."""
 
-    inst: object                                  # FmuInstance (fail() reports errors) or a Python stand-in
-    rate: int                                     # stepped every `rate` base steps
-    h: object                                     # c_double: its communication step (shortened for a last partial step)
-    c: object = None                              # fmi2Component (argument: pointer_arg); None for a Python stand-in
+    inst: object  # FmuInstance (fail() reports errors) or a Python stand-in
+    rate: int  # stepped every `rate` base steps
+    h: object  # c_double: its communication step (shortened for a last partial step)
+    c: object = None  # fmi2Component (argument: pointer_arg); None for a Python stand-in
     do_step: object = None
-    inputs: list = field(default_factory=list)    # InputGroup
-    outputs: list = field(default_factory=list)   # (kind, fmi2Get*, vr, n, byref of its slice of the bus)
+    inputs: list = field(default_factory=list)  # InputGroup
+    outputs: list = field(default_factory=list)  # (kind, fmi2Get*, vr, n, byref of its slice of the bus)
 
 
 def check_period(position, rate, writers, rates):
@@ -162,17 +165,21 @@ def generate(stepped, skip_unchanged, period):
         h = local(f"h{i}", s.h)
         if s.c is None:  # a Python stand-in: its own methods (runner.FmuInstance's interface)
             py = local(f"py{i}", s.inst)
-            body += [f"{ind}{py}.set_inputs(rnp, inp, t)", f"{ind}{py}.do_step(t, {h}.value)",
-                     f"{ind}{py}.get_outputs(t + {h}.value)"]
+            body += [
+                f"{ind}{py}.set_inputs(rnp, inp, t)",
+                f"{ind}{py}.do_step(t, {h}.value)",
+                f"{ind}{py}.get_outputs(t + {h}.value)",
+            ]
             continue
         c, fail, do = local(f"c{i}", s.c), local(f"fail{i}", s.inst.fail), local(f"do{i}", s.do_step)
-        ha = f"ha{i}"   # h as a ready-made argument, rebuilt when h changes
+        ha = f"ha{i}"  # h as a ready-made argument, rebuilt when h changes
         rebind.append(f"{ha} = double_arg({h}.value)")
         for j, g in enumerate(s.inputs):
             name = f"{i}_{j}"
             groups.append((name, s.inst.name))
-            f, vr, n, val = (local(f"{p}{name}", o) for p, o in
-                             (("set", g.set), ("vr", g.vr), ("n", g.n), ("val", g.values)))
+            f, vr, n, val = (
+                local(f"{p}{name}", o) for p, o in (("set", g.set), ("vr", g.vr), ("n", g.n), ("val", g.values))
+            )
             gind = ind
             every = check_period(i, s.rate, g.writers, rates) if skip_unchanged else s.rate
             if every != s.rate:
@@ -180,12 +187,12 @@ def generate(stepped, skip_unchanged, period):
                 gind += "    "
             inner = gind
             one = len(g.sources) == 1
-            if one:   # one value: read it from the bus (rbits: the Real bus as int64 bits)
+            if one:  # one value: read it from the bus (rbits: the Real bus as int64 bits)
                 item = f"{'rbits' if g.kind == 'Real' else 'ibus'}[{g.sources[0]}]"
                 items = ["v"]
                 if skip_unchanged or g.view is not None:
                     body.append(f"{gind}v = {item}")
-            else:     # several: one struct unpack of the buses
+            else:  # several: one struct unpack of the buses
                 unpack, distinct = _gather(g.offsets, "q" if g.kind == "Real" else "i")
                 items = [f"v[{distinct.index(off)}]" for off in g.offsets]
                 body.append(f"{gind}v = {local(f'gather{name}', unpack)}(bus)")
@@ -199,43 +206,55 @@ def generate(stepped, skip_unchanged, period):
                     body.append(f"{inner}{local(f'view{name}', g.view)}[0] = {items[0]}")
                 else:
                     pack = struct.Struct("=" + ("q" if g.kind == "Real" else "i") * len(items)).pack_into
-                    body.append(f"{inner}{local(f'store{name}', pack)}({local(f'view{name}', g.view)}, 0, "
-                                + ", ".join(f"({x})" if " " in x else x for x in items) + ")")
-            body += [f"{inner}calls{name} += 1",
-                     f"{inner}st = {f}({c}, {vr}, {n}, {val})",
-                     f"{inner}if st > 1:",
-                     f"{inner}    {fail}('fmi2Set{g.kind} (inputs)', st, t)"]
-        body += [f"{ind}st = {do}({c}, tc, {ha}, 1)",
-                 f"{ind}if st > 1:",
-                 f"{ind}    {fail}(f'fmi2DoStep({{t:.6g}}, {{{h}.value:g}})', st, t)"]
+                    body.append(
+                        f"{inner}{local(f'store{name}', pack)}({local(f'view{name}', g.view)}, 0, "
+                        + ", ".join(f"({x})" if " " in x else x for x in items)
+                        + ")"
+                    )
+            body += [
+                f"{inner}calls{name} += 1",
+                f"{inner}st = {f}({c}, {vr}, {n}, {val})",
+                f"{inner}if st > 1:",
+                f"{inner}    {fail}('fmi2Set{g.kind} (inputs)', st, t)",
+            ]
+        body += [
+            f"{ind}st = {do}({c}, tc, {ha}, 1)",
+            f"{ind}if st > 1:",
+            f"{ind}    {fail}(f'fmi2DoStep({{t:.6g}}, {{{h}.value:g}})', st, t)",
+        ]
         for j, (kind, f, vr, n, p) in enumerate(s.outputs):
             name = f"{i}_{j}"
             f, vr, n, p = (local(f"{q}{name}", o) for q, o in (("get", f), ("ovr", vr), ("on", n), ("out", p)))
-            body += [f"{ind}st = {f}({c}, {vr}, {n}, {p})",
-                     f"{ind}if st > 1:",
-                     f"{ind}    {fail}('fmi2Get{kind} (outputs)', st, t + {h}.value)"]
+            body += [
+                f"{ind}st = {f}({c}, {vr}, {n}, {p})",
+                f"{ind}if st > 1:",
+                f"{ind}    {fail}('fmi2Get{kind} (outputs)', st, t + {h}.value)",
+            ]
     common = ["start_time", "step", "tc", "double_arg", "rbits", "ibus", "bus", "rnp", "inp", "rows", "row_size"]
     lines = ["def run_steps(NS, segments):"]
     lines += [f"    {name} = NS[{name!r}]" for name in common] + bind
     lines += [f"    last{name} = None" for name, _ in groups] + [f"    calls{name} = 0" for name, _ in groups]
     lines += [f"    {line}" for line in rebind]
-    lines += ["    k0 = 0",
-              "    a = row_size   # rows[a:b]: row k + 1",
-              "    for k1, changes in segments:",
-              "        for k in range(k0, k1):",
-              "            t = start_time + k * step",
-              "            tc.value = t"]
+    lines += [
+        "    k0 = 0",
+        "    a = row_size   # rows[a:b]: row k + 1",
+        "    for k1, changes in segments:",
+        "        for k in range(k0, k1):",
+        "            t = start_time + k * step",
+        "            tc.value = t",
+    ]
     if period > 1:
         lines.append(f"            phase = k % {period}")
     lines += body
-    lines += ["            b = a + row_size",
-              "            rows[a:b] = bus",
-              "            a = b",
-              "        for hc, value in changes:",
-              "            hc.value = value"]
+    lines += [
+        "            b = a + row_size",
+        "            rows[a:b] = bus",
+        "            a = b",
+        "        for hc, value in changes:",
+        "            hc.value = value",
+    ]
     lines += [f"        {line}" for line in rebind]
-    lines += ["        k0 = k1",
-              "    calls = {}"]
+    lines += ["        k0 = k1", "    calls = {}"]
     lines += [f"    calls[{inst!r}] = calls.get({inst!r}, 0) + calls{name}" for name, inst in groups]
     lines.append("    return calls")
     return "\n".join(lines) + "\n", ns
@@ -246,10 +265,19 @@ def common_names(start_time, step, buses, rbus, ibus, records):
     buffer holding the Real bus `rbus` (c_double array at offset 0) and the Integer/Boolean bus
     `ibus` (c_int array after it); `records` an array of copies of it, row k + 1 written after
     step k (row 0 is the caller's)."""
-    return dict(start_time=start_time, step=step, tc=c_double(), double_arg=c_double.from_param,
-                rbits=(c_int64 * len(rbus)).from_buffer(rbus), ibus=ibus, bus=memoryview(buses).cast("B"),
-                rnp=np.ctypeslib.as_array(rbus), inp=np.ctypeslib.as_array(ibus),
-                rows=memoryview(records).cast("B"), row_size=ctypes.sizeof(buses))
+    return dict(
+        start_time=start_time,
+        step=step,
+        tc=c_double(),
+        double_arg=c_double.from_param,
+        rbits=(c_int64 * len(rbus)).from_buffer(rbus),
+        ibus=ibus,
+        bus=memoryview(buses).cast("B"),
+        rnp=np.ctypeslib.as_array(rbus),
+        inp=np.ctypeslib.as_array(ibus),
+        rows=memoryview(records).cast("B"),
+        row_size=ctypes.sizeof(buses),
+    )
 
 
 @functools.lru_cache(maxsize=64)
@@ -262,7 +290,7 @@ def _compiled(source):
     filename = f"<dct.steploop run_steps {hashlib.sha1(source.encode()).hexdigest()[:12]}>"
     linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
     scope = {}
-    exec(compile(source, filename, "exec"), scope)  # noqa: S102 (our own generated text, see generate())
+    exec(compile(source, filename, "exec"), scope)
     return scope["run_steps"]
 
 

@@ -29,27 +29,58 @@ from . import sweep as sw
 from .system import REPO
 
 GAIN = "controller.torque_estimate_gain"
-GAIN_METRICS = ("post_lockup_pp_wheel", "post_lockup_pp_vehicle", "shift_duration", "inertia_phase_duration",
-                "clutch2_friction_energy", "max_abs_jerk", "torque_hole_pct", "lock_chatter")
+GAIN_METRICS = (
+    "post_lockup_pp_wheel",
+    "post_lockup_pp_vehicle",
+    "shift_duration",
+    "inertia_phase_duration",
+    "clutch2_friction_energy",
+    "max_abs_jerk",
+    "torque_hole_pct",
+    "lock_chatter",
+)
 
-# Parameters of both clutch circuits (MODEL.md §2.4): the static balances (valve, piston, pack), the
+# Parameters of both clutch circuits (docs/MODEL.md §2.4): the static balances (valve, piston, pack), the
 # fill (dead volume, inlet orifice, compressibility) and the line pressure (an input's start value).
-HYDRAULIC_PARAMETERS = ("solenoid_force_gain", "feedback_area_difference", "spool_spring_preload",
-                        "spool_spring_stiffness", "piston_area", "return_spring_preload", "return_spring_stiffness",
-                        "contact_travel", "plate_pack_stiffness", "clutch_dead_volume", "inlet_orifice_diameter",
-                        "bulk_modulus", "supply_pressure")
-HYDRAULIC_METRICS = ("shift_duration", "inertia_phase_duration", "torque_hole_pct", "max_abs_jerk",
-                     "post_lockup_pp_wheel", "offgoing_max_slip_before_torque_phase", "clutch1_friction_energy",
-                     "clutch2_friction_energy")
+HYDRAULIC_PARAMETERS = (
+    "solenoid_force_gain",
+    "feedback_area_difference",
+    "spool_spring_preload",
+    "spool_spring_stiffness",
+    "piston_area",
+    "return_spring_preload",
+    "return_spring_stiffness",
+    "contact_travel",
+    "plate_pack_stiffness",
+    "clutch_dead_volume",
+    "inlet_orifice_diameter",
+    "bulk_modulus",
+    "supply_pressure",
+)
+HYDRAULIC_METRICS = (
+    "shift_duration",
+    "inertia_phase_duration",
+    "torque_hole_pct",
+    "max_abs_jerk",
+    "post_lockup_pp_wheel",
+    "offgoing_max_slip_before_torque_phase",
+    "clutch1_friction_energy",
+    "clutch2_friction_energy",
+)
 CLUTCHES = ("clutch1_hydraulics", "clutch2_hydraulics")
 
 # name: (unit scale, unit, format)
 UNITS = {
-    "shift_duration": (1e3, "ms", "{:.1f}"), "torque_phase_duration": (1e3, "ms", "{:.1f}"),
-    "inertia_phase_duration": (1e3, "ms", "{:.1f}"), "torque_hole_pct": (1, "%", "{:.2f}"),
-    "max_abs_jerk": (1, "m/s³", "{:.1f}"), "post_lockup_pp_wheel": (1, "rad/s²", "{:.2f}"),
-    "post_lockup_pp_vehicle": (1, "m/s²", "{:.3f}"), "clutch1_friction_energy": (1, "J", "{:.0f}"),
-    "clutch2_friction_energy": (1, "J", "{:.0f}"), "lock_chatter": (1, "", "{:.0f}"),
+    "shift_duration": (1e3, "ms", "{:.1f}"),
+    "torque_phase_duration": (1e3, "ms", "{:.1f}"),
+    "inertia_phase_duration": (1e3, "ms", "{:.1f}"),
+    "torque_hole_pct": (1, "%", "{:.2f}"),
+    "max_abs_jerk": (1, "m/s³", "{:.1f}"),
+    "post_lockup_pp_wheel": (1, "rad/s²", "{:.2f}"),
+    "post_lockup_pp_vehicle": (1, "m/s²", "{:.3f}"),
+    "clutch1_friction_energy": (1, "J", "{:.0f}"),
+    "clutch2_friction_energy": (1, "J", "{:.0f}"),
+    "lock_chatter": (1, "", "{:.0f}"),
     "offgoing_max_slip_before_torque_phase": (1, "rad/s", "{:.2f}"),
 }
 
@@ -82,15 +113,21 @@ def _header(metric):
 
 def gain_report(rows, path_md, path_png):
     ok = sorted((r for r in rows if r["status"] == "ok"), key=lambda r: r["point"][GAIN])
-    lines = ["| gain | " + " | ".join(_header(m) for m in GAIN_METRICS) + " |",
-             "|---:" * (len(GAIN_METRICS) + 1) + "|"]
+    lines = ["| gain | " + " | ".join(_header(m) for m in GAIN_METRICS) + " |", "|---:" * (len(GAIN_METRICS) + 1) + "|"]
     for r in ok:
-        lines.append(f"| {r['point'][GAIN]:.2f} | " + " | ".join(_fmt(m, r["metrics"].get(m)) for m in GAIN_METRICS) + " |")
+        lines.append(
+            f"| {r['point'][GAIN]:.2f} | " + " | ".join(_fmt(m, r["metrics"].get(m)) for m in GAIN_METRICS) + " |"
+        )
     failed = [r for r in rows if r["status"] != "ok"]
     lines += [f"\nfailed: {r['point']}: {r['error'].splitlines()[0]}" for r in failed]
     path_md.write_text("\n".join(lines) + "\n")
-    sw.plot(path_png, rows, [GAIN], GAIN_METRICS,
-            title="balanced case: metrics vs torque-estimate gain (W2011 Fig. 13 at 1.0 and 1.1)")
+    sw.plot(
+        path_png,
+        rows,
+        [GAIN],
+        GAIN_METRICS,
+        title="balanced case: metrics vs torque-estimate gain (W2011 Fig. 13 at 1.0 and 1.1)",
+    )
 
 
 def _which(point):
@@ -117,9 +154,13 @@ def hydraulic_report(rows, space, case, delta, path_md, path_png):
             effect.setdefault(p, {})[round(factor, 6)] = r
     lo, hi = round(1 - delta, 6), round(1 + delta, 6)
     pct = f"{100 * delta:g} %"
-    head = ["| parameter (both clutches) | " + " | ".join(f"{_header(m)} −{pct} / +{pct}" for m in HYDRAULIC_METRICS) + " |",
-            "|---" + "|---:" * len(HYDRAULIC_METRICS) + "|",
-            "| nominal | " + " | ".join(_fmt(m, nominal["metrics"].get(m)) for m in HYDRAULIC_METRICS) + " |"]
+    head = [
+        "| parameter (both clutches) | "
+        + " | ".join(f"{_header(m)} −{pct} / +{pct}" for m in HYDRAULIC_METRICS)
+        + " |",
+        "|---" + "|---:" * len(HYDRAULIC_METRICS) + "|",
+        "| nominal | " + " | ".join(_fmt(m, nominal["metrics"].get(m)) for m in HYDRAULIC_METRICS) + " |",
+    ]
     for p in HYDRAULIC_PARAMETERS:
         if p not in effect:
             continue
@@ -158,8 +199,9 @@ def hydraulic_report(rows, space, case, delta, path_md, path_png):
         ax.tick_params(labelsize=7)
     axes.flat[0].set_yticks(y, params)
     axes.flat[0].legend(fontsize=7)
-    fig.suptitle(f"{case} case: ±{pct} of each ClutchHydraulics parameter (both clutches), controller unchanged",
-                 fontsize=10)
+    fig.suptitle(
+        f"{case} case: ±{pct} of each ClutchHydraulics parameter (both clutches), controller unchanged", fontsize=10
+    )
     fig.tight_layout()
     fig.savefig(path_png, dpi=80)
     plt.close(fig)
@@ -172,12 +214,24 @@ def add_arguments(p):
     p.add_argument("--delta", type=float, default=0.10, help="hydraulics study: relative variation (default 0.10)")
     p.add_argument("--samples", type=int, default=40, help="findings study: Monte Carlo samples per case (default 40)")
     p.add_argument("--seed", type=int, default=1, help="findings study: Monte Carlo seed (default 1)")
-    p.add_argument("--preset", choices=("table2-fit",), default=None,
-                   help="findings study: Powertrain parameter preset (default table1)")
-    p.add_argument("--set", action="append", default=[], metavar="INST.PARAM=VALUE",
-                   help="findings study: an override for every case (a variant), repeatable")
-    p.add_argument("--update-docs", action="store_true",
-                   help="findings study: write the tables into docs/VALIDATION.md (between its findings markers)")
+    p.add_argument(
+        "--preset",
+        choices=("table2-fit",),
+        default=None,
+        help="findings study: Powertrain parameter preset (default table1)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="INST.PARAM=VALUE",
+        help="findings study: an override for every case (a variant), repeatable",
+    )
+    p.add_argument(
+        "--update-docs",
+        action="store_true",
+        help="findings study: write the tables into docs/VALIDATION.md (between its findings markers)",
+    )
     p.add_argument("--stop", type=float, default=3.0, help="stop time [s] (default 3)")
     p.add_argument("--step", type=float, default=1e-4, help="communication step [s] (default 1e-4)")
     p.add_argument("--out", default=None, help="output folder (default results/studies/<study>)")

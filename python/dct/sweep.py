@@ -2,7 +2,7 @@
 
 A sweep runs one case of system.CASES at many points; a point is {`instance.variable`: value}
 over any FMU parameter (the names of `python -m dct simulate --set`), applied on top of the case's
-parameters and the sweep's fixed overrides. Every run reports the MODEL.md §5 metrics
+parameters and the sweep's fixed overrides. Every run reports the docs/MODEL.md §5 metrics
 (metrics.shift_metrics).
 
 Designs (design_* below): full factorial (`grid`), explicit points (`list`), seeded Monte Carlo
@@ -71,13 +71,21 @@ log = logging.getLogger("dct.sweep")
 #: Columns that measure time or place, not the model: excluded when runs are compared.
 TIMING_COLUMNS = ("wall_time", "real_time_factor", "t_run", "t_cpu", "t_sim", "t_metrics", "worker")
 #: Metrics plotted by default.
-PLOT_METRICS = ("shift_duration", "inertia_phase_duration", "torque_hole_pct", "max_abs_jerk",
-                "post_lockup_pp_wheel", "post_lockup_pp_vehicle", "clutch1_friction_energy",
-                "clutch2_friction_energy")
+PLOT_METRICS = (
+    "shift_duration",
+    "inertia_phase_duration",
+    "torque_hole_pct",
+    "max_abs_jerk",
+    "post_lockup_pp_wheel",
+    "post_lockup_pp_vehicle",
+    "clutch1_friction_energy",
+    "clutch2_friction_energy",
+)
 SIGNIFICANT_DIGITS = 12
 
 
 # ---- parameter names and canonical values ---------------------------------------------------------
+
 
 class ParameterSpace:
     """The settable variables of a system's FMUs (parameters and input start values), read from the
@@ -91,7 +99,9 @@ class ParameterSpace:
         self.variables = {}
         for inst, model in self.system.instances.items():
             if not self.files[model].is_file():
-                raise FileNotFoundError(f"{self.files[model]} does not exist (build it: cargo run --release --bin package)")
+                raise FileNotFoundError(
+                    f"{self.files[model]} does not exist (build it: cargo run --release --bin package)"
+                )
             md = read_model_description(str(self.files[model]))
             for v in md.modelVariables:
                 if v.causality in ("parameter", "input"):
@@ -113,11 +123,15 @@ class ParameterSpace:
             inst, _, var = name.partition(".")
             if inst not in self.system.instances:
                 known = self.system.instances
-                raise KeyError(f"'{name}': no instance '{inst}' in {self.system.name} (instances: "
-                               f"{', '.join(known)}){did_you_mean(inst, known)}") from None
+                raise KeyError(
+                    f"'{name}': no instance '{inst}' in {self.system.name} (instances: "
+                    f"{', '.join(known)}){did_you_mean(inst, known)}"
+                ) from None
             own = [n.partition(".")[2] for n in self.variables if n.partition(".")[0] == inst]
-            raise KeyError(f"'{name}' is not a parameter or input of {inst} ({self.system.instances[inst]})"
-                           f"{did_you_mean(var, own)}") from None
+            raise KeyError(
+                f"'{name}' is not a parameter or input of {inst} ({self.system.instances[inst]})"
+                f"{did_you_mean(var, own)}"
+            ) from None
 
     def canonical(self, name, value):
         """The value as it is keyed and stored. Range checks are left to the FMU (a value outside
@@ -153,11 +167,14 @@ def _expand(name):
 
 # ---- designs ------------------------------------------------------------------------------------------
 
+
 def design_grid(axes: dict) -> list[dict]:
     """Full factorial: {name: [values]} -> every combination (the last axis varies fastest)."""
     names = list(axes)
-    return [{n: v for name, v in zip(names, combo) for n in _expand(name)}
-            for combo in itertools.product(*(axes[n] for n in names))]
+    return [
+        {n: v for name, v in zip(names, combo) for n in _expand(name)}
+        for combo in itertools.product(*(axes[n] for n in names))
+    ]
 
 
 def design_list(axes: dict) -> list[dict]:
@@ -208,22 +225,25 @@ def read_points_csv(path) -> list[dict]:
     import csv
 
     with open(path, newline="") as f:
-        return [{n: v for name, v in row.items() if v not in ("", None) for n in _expand(name)}
-                for row in csv.DictReader(f)]
+        return [
+            {n: v for name, v in row.items() if v not in ("", None) for n in _expand(name)} for row in csv.DictReader(f)
+        ]
 
 
 # ---- tasks and the worker side ---------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Task:
     """One run, everything a worker needs (picklable)."""
+
     key: str
     case: str
-    point: dict            # the sweep's own parameters of this run (canonical)
-    overrides: dict        # fixed overrides + point, applied over the case's parameters
+    point: dict  # the sweep's own parameters of this run (canonical)
+    overrides: dict  # fixed overrides + point, applied over the case's parameters
     stop_time: float
     step: float
-    fmus: FmuSet           # the FMU files by SHA-256 (their bytes are shipped apart: dct/fmustore.py)
+    fmus: FmuSet  # the FMU files by SHA-256 (their bytes are shipped apart: dct/fmustore.py)
 
 
 _RUNNERS: dict = {}  # (system, FmuSet digest) -> ReusingRunner: this process's cache (module docstring)
@@ -269,7 +289,7 @@ def run_task(task: Task) -> dict:
         row["metrics"] = shift_metrics(res)
         row["t_metrics"] = time.perf_counter() - t1
         row["t_sim"] = res.info["wall_time"]
-    except Exception as e:  # noqa: BLE001  (every failure is recorded, none stops the sweep)
+    except Exception as e:
         row["status"] = "error"
         row["error"] = f"{type(e).__name__}: {e}"
     row["t_run"] = time.perf_counter() - t0
@@ -279,6 +299,7 @@ def run_task(task: Task) -> dict:
 
 
 # ---- the sweep ------------------------------------------------------------------------------------------
+
 
 def _canonical_json(obj) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
@@ -309,8 +330,9 @@ class Sweep:
         for p in self.points:
             overrides = {**self.fixed, **p}
             full = {**base, **overrides}
-            key = hashlib.sha256(_canonical_json(
-                dict(parameters=full, stop_time=self.stop_time, step=self.step, fmus=digest)).encode()).hexdigest()[:16]
+            key = hashlib.sha256(
+                _canonical_json(dict(parameters=full, stop_time=self.stop_time, step=self.step, fmus=digest)).encode()
+            ).hexdigest()[:16]
             if key in seen:  # a design may repeat a point (e.g. a list design); run it once
                 continue
             seen.add(key)
@@ -338,8 +360,11 @@ class Sweep:
     def pending(self, retry_failed=False, done=None) -> list[Task]:
         """The tasks to run: never run, lost by the cluster, or (retry_failed) failed."""
         done = self.finished() if done is None else done
-        return [t for t in self.tasks if t.key not in done or done[t.key]["status"] == "lost"
-                or (retry_failed and done[t.key]["status"] != "ok")]
+        return [
+            t
+            for t in self.tasks
+            if t.key not in done or done[t.key]["status"] == "lost" or (retry_failed and done[t.key]["status"] != "ok")
+        ]
 
     def run(self, client=None, progress=True, retry_failed=False) -> list[dict]:
         """Runs the points not finished yet (serially when `client` is None, else on the Dask
@@ -350,7 +375,9 @@ class Sweep:
         todo = self.pending(retry_failed, done)
         self.computed = 0
         if todo:
-            log.info("%d of %d points to run (%d finished before)", len(todo), len(self.tasks), len(self.tasks) - len(todo))
+            log.info(
+                "%d of %d points to run (%d finished before)", len(todo), len(self.tasks), len(self.tasks) - len(todo)
+            )
         if self.journal.is_file() and self.journal.stat().st_size:
             with open(self.journal, "rb") as f:
                 f.seek(-1, os.SEEK_END)
@@ -367,8 +394,11 @@ class Sweep:
                     self.computed += 1
                     bar.update(1)
                     if row["status"] != "ok":
-                        bar.write(f"sweep: point {row['point']} {'failed' if row['status'] == 'error' else 'lost'}: "
-                                  f"{row['error'].splitlines()[0]}", file=sys.stderr)
+                        bar.write(
+                            f"sweep: point {row['point']} {'failed' if row['status'] == 'error' else 'lost'}: "
+                            f"{row['error'].splitlines()[0]}",
+                            file=sys.stderr,
+                        )
         finally:
             rows = [done[t.key] for t in self.tasks if t.key in done]
             write_table(self.out / "results.csv", rows, self.columns)
@@ -379,8 +409,15 @@ class Sweep:
 def _progress(total, enabled, desc):
     from tqdm import tqdm
 
-    bar = tqdm(total=total, disable=not enabled or total == 0, file=sys.stderr, unit="run", desc=desc,
-               dynamic_ncols=True, smoothing=0.1)
+    bar = tqdm(
+        total=total,
+        disable=not enabled or total == 0,
+        file=sys.stderr,
+        unit="run",
+        desc=desc,
+        dynamic_ncols=True,
+        smoothing=0.1,
+    )
     try:
         yield bar
     finally:
@@ -411,9 +448,10 @@ def execute(tasks, client=None, shipment: FmuShipment | None = None):
             t = futures[future]
             try:
                 row = future.result()
-            except Exception as e:  # noqa: BLE001  (KilledWorker, a lost connection, a scheduler that cannot unpickle...)
-                row = dict(key=t.key, case=t.case, status="lost", error=f"{type(e).__name__}: {e}",
-                           point=t.point, metrics={})
+            except Exception as e:
+                row = dict(
+                    key=t.key, case=t.case, status="lost", error=f"{type(e).__name__}: {e}", point=t.point, metrics={}
+                )
             future.release()
             yield row
     finally:
@@ -429,7 +467,7 @@ def _worker_env():
     here = str(pathlib.Path(__file__).resolve().parents[1])
     paths = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
     if here not in paths:
-        os.environ["PYTHONPATH"] = os.pathsep.join([here] + paths)
+        os.environ["PYTHONPATH"] = os.pathsep.join([here, *paths])
 
 
 class DaskMissing(ImportError):
@@ -445,14 +483,18 @@ class DaskMissing(ImportError):
 #: config); a cluster's workers take them from their environment
 #: (DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False, DASK_DISTRIBUTED__ADMIN__LOG_LENGTH=1000,
 #: DASK_DISTRIBUTED__ADMIN__LOW_LEVEL_LOG_LENGTH=100) or a Dask config file.
-WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.log-length": 1000,
-                 "distributed.admin.low-level-log-length": 100}
+WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.log-length": 1000,
+    "distributed.admin.low-level-log-length": 100,
+}
 
 
 def worker_environment() -> dict:
     """WORKER_CONFIG as the environment variables Dask reads (DASK_DISTRIBUTED__...)."""
-    return {"DASK_" + key.upper().replace(".", "__").replace("-", "_"): str(value)
-            for key, value in WORKER_CONFIG.items()}
+    return {
+        "DASK_" + key.upper().replace(".", "__").replace("-", "_"): str(value) for key, value in WORKER_CONFIG.items()
+    }
 
 
 @contextlib.contextmanager
@@ -474,13 +516,18 @@ def dask_client(scheduler=None, workers=None):
     _worker_env()
     logging.getLogger("distributed").setLevel(logging.WARNING)  # the scheduler runs in this process
     n = workers or (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()) or 1
-    with dask.config.set(WORKER_CONFIG), \
-            LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                         silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+    with (
+        dask.config.set(WORKER_CONFIG),
+        LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         yield client
 
 
 # ---- the table and the plot -------------------------------------------------------------------------
+
 
 def flatten(row, columns):
     """A journal row as one flat record: parameters (None when the point does not set it), metrics."""
@@ -578,7 +625,7 @@ def plot(path, rows, columns, metrics=PLOT_METRICS, title=None):
         for i, m in enumerate(metrics):
             for j, p in enumerate(var):
                 _curve(axes[i, j], rows, [p], m, line=False)
-    for ax in list(axes.flat)[len(metrics):] if (len(var) == 1 or grid2) else []:
+    for ax in list(axes.flat)[len(metrics) :] if (len(var) == 1 or grid2) else []:
         ax.set_visible(False)
     if title:
         fig.suptitle(title, fontsize=10)
@@ -598,8 +645,10 @@ def _positions(values):
 
 def _curve(ax, rows, var, metric, line=True):
     p = var[0]
-    pts = sorted(((r["point"].get(p), r) for r in rows if r["point"].get(p) is not None), key=lambda x: str(x[0])
-                 if isinstance(x[0], str) else x[0])
+    pts = sorted(
+        ((r["point"].get(p), r) for r in rows if r["point"].get(p) is not None),
+        key=lambda x: str(x[0]) if isinstance(x[0], str) else x[0],
+    )
     xs, labels = _positions([v for v, _ in pts])
     good = [(x, r["metrics"].get(metric)) for x, (_, r) in zip(xs, pts) if r["status"] == "ok"]
     bad = [x for x, (_, r) in zip(xs, pts) if r["status"] != "ok"]
@@ -631,14 +680,19 @@ def _heatmap(ax, rows, var, metric):
     im = ax.imshow(z, origin="lower", aspect="auto", cmap="viridis")
     ax.figure.colorbar(im, ax=ax)
     step_x, step_y = max(1, len(xs) // 8), max(1, len(ys) // 8)
-    ax.set_xticks(range(0, len(xs), step_x), [f"{v:g}" if not isinstance(v, str) else v for v in xs[::step_x]], fontsize=7)
-    ax.set_yticks(range(0, len(ys), step_y), [f"{v:g}" if not isinstance(v, str) else v for v in ys[::step_y]], fontsize=7)
+    ax.set_xticks(
+        range(0, len(xs), step_x), [f"{v:g}" if not isinstance(v, str) else v for v in xs[::step_x]], fontsize=7
+    )
+    ax.set_yticks(
+        range(0, len(ys), step_y), [f"{v:g}" if not isinstance(v, str) else v for v in ys[::step_y]], fontsize=7
+    )
     ax.set_xlabel(var[0], fontsize=8)
     ax.set_ylabel(var[1], fontsize=8)
     ax.set_title(metric, fontsize=9)
 
 
 # ---- command line -----------------------------------------------------------------------------------------
+
 
 def add_execution_arguments(p):
     g = p.add_mutually_exclusive_group()
@@ -652,17 +706,31 @@ def add_execution_arguments(p):
 
 def add_arguments(p):
     p.add_argument("case", choices=list(CASES))
-    p.add_argument("--param", action="append", default=[], metavar="NAME=SPEC",
-                   help="a sweep axis, repeatable: NAME is instance.variable (or a+b linked: one axis setting both); "
-                        "SPEC is A:B:N (N values from A to B), v1,v2,... (a list, enumeration item names allowed), "
-                        "or uniform:A:B / normal:MEAN:SD with --design mc")
-    p.add_argument("--design", choices=("grid", "list", "mc"), default="grid",
-                   help="grid: full factorial (default); list: the value lists zipped; mc: Monte Carlo")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=SPEC",
+        help="a sweep axis, repeatable: NAME is instance.variable (or a+b linked: one axis setting both); "
+        "SPEC is A:B:N (N values from A to B), v1,v2,... (a list, enumeration item names allowed), "
+        "or uniform:A:B / normal:MEAN:SD with --design mc",
+    )
+    p.add_argument(
+        "--design",
+        choices=("grid", "list", "mc"),
+        default="grid",
+        help="grid: full factorial (default); list: the value lists zipped; mc: Monte Carlo",
+    )
     p.add_argument("--points", metavar="CSV", help="a list design from a CSV file (header: parameter names)")
     p.add_argument("--samples", type=int, default=100, help="Monte Carlo samples (default 100)")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
-    p.add_argument("--set", action="append", default=[], metavar="INST.PARAM=VALUE",
-                   help="a fixed override for every point (as in simulate), repeatable")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="INST.PARAM=VALUE",
+        help="a fixed override for every point (as in simulate), repeatable",
+    )
     p.add_argument("--stop", type=float, default=3.0, help="stop time [s] (default 3)")
     p.add_argument("--step", type=float, default=1e-4, help="communication step [s] (default 1e-4)")
     p.add_argument("--out", default=str(REPO / "results" / "sweep"), help="output folder (default results/sweep)")
@@ -717,23 +785,37 @@ def run_sweeps(sweeps: list, args) -> list:
 def summary(sweep, rows):
     failed = sum(r["status"] == "error" for r in rows)
     lost = sum(r["status"] == "lost" for r in rows)
-    return (f"sweep {sweep.case}: {len(rows)} of {len(sweep.tasks)} points in {sweep.out}/results.csv "
-            f"({sweep.computed} computed now, {len(rows) - sweep.computed} from before, {failed} failed"
-            + (f", {lost} lost by the cluster: they run again next time)" if lost else ")"))
+    return (
+        f"sweep {sweep.case}: {len(rows)} of {len(sweep.tasks)} points in {sweep.out}/results.csv "
+        f"({sweep.computed} computed now, {len(rows) - sweep.computed} from before, {failed} failed"
+        + (f", {lost} lost by the cluster: they run again next time)" if lost else ")")
+    )
 
 
 def main(args) -> int:
     from .runner import parse_set
 
     try:
-        sweep = Sweep(args.case, points_from_args(args), args.out, fixed=parse_set(args.set),
-                      stop_time=args.stop, step=args.step, fmu_dir=args.fmu_dir)
+        sweep = Sweep(
+            args.case,
+            points_from_args(args),
+            args.out,
+            fixed=parse_set(args.set),
+            stop_time=args.stop,
+            step=args.step,
+            fmu_dir=args.fmu_dir,
+        )
     except (ValueError, KeyError, FileNotFoundError) as e:
         print(f"dct sweep: {e}", file=sys.stderr)
         return 2
     rows = run_sweep(sweep, args)
     if not args.no_plot and rows:
-        plot(sweep.out / "sweep.png", rows, sweep.columns, [m for m in args.metrics.split(",") if m],
-             title=f"{args.case}: {len(rows)} points")
+        plot(
+            sweep.out / "sweep.png",
+            rows,
+            sweep.columns,
+            [m for m in args.metrics.split(",") if m],
+            title=f"{args.case}: {len(rows)} points",
+        )
     print(summary(sweep, rows))
     return 0

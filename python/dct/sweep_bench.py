@@ -49,14 +49,18 @@ from .runner import FmuInstance, Runner, simulate_case
 
 
 def _load():
-    return "load average %.2f/%.2f/%.2f" % os.getloadavg()
+    return "load average {:.2f}/{:.2f}/{:.2f}".format(*os.getloadavg())
 
 
 def _warm(client, task, shipment):
     (getattr(client, "register_plugin", None) or client.register_worker_plugin)(shipment.plugin())
     addresses = list(client.scheduler_info()["workers"])
-    client.gather([client.submit(sw.run_task, task, key=f"warm-{i}-{time.time_ns()}", workers=[a], pure=False)
-                   for i, a in enumerate(addresses)])
+    client.gather(
+        [
+            client.submit(sw.run_task, task, key=f"warm-{i}-{time.time_ns()}", workers=[a], pure=False)
+            for i, a in enumerate(addresses)
+        ]
+    )
     return len(addresses)
 
 
@@ -81,6 +85,7 @@ def _timed_fmi_calls(acc):
                 return fn(*a, **k)
             finally:
                 acc["fmu"] += time.perf_counter() - t
+
         return wrapper
 
     fmi1._FMU._call = timed(originals["call"])
@@ -131,11 +136,16 @@ def external_comparison(tasks, shipment, workers, repeat):
         if any(x["status"] != "ok" for x in rows):
             raise RuntimeError(next(x["error"] for x in rows if x["status"] != "ok"))
         over[name].append(_overhead(wall, rows, workers))
-        print(f"  repeat {r + 1}: {name}: {wall:.2f} s, {1e3 * over[name][-1]:.1f} ms per run "
-              f"outside run_task ({_load()})", flush=True)
+        print(
+            f"  repeat {r + 1}: {name}: {wall:.2f} s, {1e3 * over[name][-1]:.1f} ms per run "
+            f"outside run_task ({_load()})",
+            flush=True,
+        )
 
-    with tempfile.TemporaryDirectory() as base, \
-            ProcessCluster(pathlib.Path(sys.executable).parent, base, workers) as cluster:
+    with (
+        tempfile.TemporaryDirectory() as base,
+        ProcessCluster(pathlib.Path(sys.executable).parent, base, workers) as cluster,
+    ):
         for r in range(repeat):
             with sw.dask_client(workers=workers) as local:
                 measure("LocalCluster", local, r)
@@ -155,15 +165,19 @@ def main(argv=None):
     p.add_argument("--repeat", type=int, default=3, help="alternate 1-worker and W-worker batches this often")
     p.add_argument("--workers", type=int, default=2, help="workers of the parallel configuration (default 2)")
     p.add_argument("--full", action="store_true", help="the 3 s reference scenario (shift at 2 s)")
-    p.add_argument("--external", action="store_true",
-                   help="instead: the dispatch cost per run on a LocalCluster of W workers against `dask scheduler` + "
-                        "W `dask worker` programs (dct.proc_cluster), alternating")
+    p.add_argument(
+        "--external",
+        action="store_true",
+        help="instead: the dispatch cost per run on a LocalCluster of W workers against `dask scheduler` + "
+        "W `dask worker` programs (dct.proc_cluster), alternating",
+    )
     args = p.parse_args(argv)
     fixed, stop = ({}, 3.0) if args.full else ({"controller.shift_start_time": 0.1}, 0.95)
     gains = [float(g) for g in np.linspace(0.9, 1.1, args.points)]
     with tempfile.TemporaryDirectory() as tmp:
-        sweep = sw.Sweep("balanced", sw.design_grid({"controller.torque_estimate_gain": gains}), tmp, fixed=fixed,
-                         stop_time=stop)
+        sweep = sw.Sweep(
+            "balanced", sw.design_grid({"controller.torque_estimate_gain": gains}), tmp, fixed=fixed, stop_time=stop
+        )
     tasks, shipment = sweep.tasks, sweep.shipment
     n = len(tasks)
     print(f"{n} runs of balanced, stop {stop} s, step 1e-4 s; {os.cpu_count()} cores; {_load()}", flush=True)
@@ -218,20 +232,26 @@ def main(argv=None):
     print("| configuration | wall, fastest / median of repeats [s] | CPU share | dispatch per run [ms] |")
     print("|---|---:|---:|---:|")
     for w in (1, W):
-        print(f"| Dask LocalCluster, {w} worker{'s' if w > 1 else ''} | {min(walls[w]):.2f} / "
-              f"{statistics.median(walls[w]):.2f} | {cpu_share(w):.2f} | {ms * dispatch(w):.1f} |")
+        print(
+            f"| Dask LocalCluster, {w} worker{'s' if w > 1 else ''} | {min(walls[w]):.2f} / "
+            f"{statistics.median(walls[w]):.2f} | {cpu_share(w):.2f} | {ms * dispatch(w):.1f} |"
+        )
     best, med = min(walls[1]) / min(walls[W]), statistics.median(walls[1]) / statistics.median(walls[W])
-    print(f"\nspeed-up {W} workers over 1: {best:.2f}x fastest repeats, {med:.2f}x medians "
-          f"(target >= 1.7x with 2 workers on 2 cores)")
+    print(
+        f"\nspeed-up {W} workers over 1: {best:.2f}x fastest repeats, {med:.2f}x medians "
+        f"(target >= 1.7x with 2 workers on 2 cores)"
+    )
 
     def cpu_per_run(w):
         return statistics.median(statistics.mean(x["t_cpu"] for x in b) for b in rows[w])
 
     cpu1, cpuw = cpu_per_run(1), cpu_per_run(W)
     projected = W * (cpu1 + dispatch(1)) / (cpuw + dispatch(1))
-    print(f"CPU time per run: {ms * cpu1:.0f} ms with 1 worker, {ms * cpuw:.0f} ms with {W} "
-          f"(x{cpuw / cpu1:.3f}: what {W} concurrent runs cost each other); projected speed-up on an idle "
-          f"machine, W (cpu_1 + dispatch_1) / (cpu_W + dispatch_1): {projected:.2f}x")
+    print(
+        f"CPU time per run: {ms * cpu1:.0f} ms with 1 worker, {ms * cpuw:.0f} ms with {W} "
+        f"(x{cpuw / cpu1:.3f}: what {W} concurrent runs cost each other); projected speed-up on an idle "
+        f"machine, W (cpu_1 + dispatch_1) / (cpu_W + dispatch_1): {projected:.2f}x"
+    )
     outside = (fixed_wall - fixed_fmu) + t_metrics + dispatch(1)
     print()
     print("| per run (serial, this process) | ms |")
@@ -241,13 +261,20 @@ def main(argv=None):
     print(f"| of which the step loop (t_sim) | {ms * t_sim:.1f} |")
     print(f"| fixed cost of a run (one-step run, reused instances) | {ms * fixed_wall:.1f} |")
     print(f"| of which inside FMI calls (reset, setup, parameters, initialization, read-back) | {ms * fixed_fmu:.1f} |")
-    print(f"| of which Python around them (runner set-up, bind, parameter handling) | {ms * (fixed_wall - fixed_fmu):.1f} |")
+    print(
+        "| of which Python around them (runner set-up, bind, parameter handling) | "
+        f"{ms * (fixed_wall - fixed_fmu):.1f} |"
+    )
     print(f"| metrics (shift_metrics on the full result) | {ms * t_metrics:.1f} |")
     print(f"| Dask dispatch (1 worker, median) | {ms * dispatch(1):.1f} |")
-    print(f"\nper-run overhead outside the FMUs (Python fixed cost + metrics + dispatch): {ms * outside:.1f} ms "
-          f"= {100 * outside / t_run:.1f} % of a {ms * t_run:.0f} ms run")
-    print(f"instance reuse: a run on reused instances takes {(reused - t_metrics) / fresh:.3f} of one on fresh "
-          f"instances (difference {ms * (reused - t_metrics - fresh):+.1f} ms per run)")
+    print(
+        f"\nper-run overhead outside the FMUs (Python fixed cost + metrics + dispatch): {ms * outside:.1f} ms "
+        f"= {100 * outside / t_run:.1f} % of a {ms * t_run:.0f} ms run"
+    )
+    print(
+        f"instance reuse: a run on reused instances takes {(reused - t_metrics) / fresh:.3f} of one on fresh "
+        f"instances (difference {ms * (reused - t_metrics - fresh):+.1f} ms per run)"
+    )
     print(f"machine: {_load()}; other processes share the cores: compare the CPU shares, rerun on a quiet machine")
     return 0
 

@@ -1,5 +1,5 @@
-"""The one definition of the DualClutchTransmission systems (INTERFACES.md, "Connections of
-DualClutchTransmission.ssp") and of the reference cases (MODEL.md §4).
+"""The one definition of the DualClutchTransmission systems (docs/INTERFACES.md, "Connections of
+DualClutchTransmission.ssp") and of the reference cases (docs/MODEL.md §4).
 
 Both the runner (runner.py) and the SSP writer (ssp.py) read these tables, so the SSP files and
 the Python master cannot drift apart.
@@ -14,8 +14,9 @@ from dataclasses import dataclass, field
 _SOURCE_ROOT = pathlib.Path(__file__).resolve().parents[2]
 #: The dct-fmu checkout this package runs from (PYTHONPATH=python or an editable install), else
 #: None: an installed copy (`pip install .`), e.g. on a sweep worker.
-CHECKOUT = _SOURCE_ROOT if (_SOURCE_ROOT / "Cargo.toml").is_file() and (_SOURCE_ROOT / "modelDescription").is_dir() \
-    else None
+CHECKOUT = (
+    _SOURCE_ROOT if (_SOURCE_ROOT / "Cargo.toml").is_file() and (_SOURCE_ROOT / "modelDescription").is_dir() else None
+)
 #: Where fmus/ and results/ are by default: the checkout, else the working directory.
 REPO = CHECKOUT or pathlib.Path.cwd()
 #: The default FMU folder: $DCT_FMU_DIR, else REPO/fmus (--fmu-dir overrides both).
@@ -34,9 +35,16 @@ IDEAL_INSTANCES = {
 }
 
 # Powertrain signals the controller measures (same names on both sides).
-_SENSED = ["engine_speed", "drum_speed", "transmission_speed",
-           "clutch1_torque_estimate", "clutch2_torque_estimate", "engine_torque",
-           "clutch1_locked", "clutch2_locked"]
+_SENSED = [
+    "engine_speed",
+    "drum_speed",
+    "transmission_speed",
+    "clutch1_torque_estimate",
+    "clutch2_torque_estimate",
+    "engine_torque",
+    "clutch1_locked",
+    "clutch2_locked",
+]
 
 
 def _connections(actuation: str) -> list[tuple[str, str, str, str]]:
@@ -57,9 +65,9 @@ def _connections(actuation: str) -> list[tuple[str, str, str, str]]:
 
 @dataclass(frozen=True)
 class SystemDef:
-    name: str                      # SSP file stem
-    actuation: str                 # "hydraulic" | "ideal"
-    instances: dict                # instance -> modelIdentifier, in Gauss-Seidel order
+    name: str  # SSP file stem
+    actuation: str  # "hydraulic" | "ideal"
+    instances: dict  # instance -> modelIdentifier, in Gauss-Seidel order
     connections: list = field(default_factory=list)
 
     @property
@@ -73,7 +81,7 @@ SYSTEMS = {
 }
 
 
-# ---- the reference cases, MODEL.md §4 ------------------------------------------------------------
+# ---- the reference cases, docs/MODEL.md §4 ------------------------------------------------------------
 # Parameters by `instance.variable`; enumeration values by item name (the runner and the SSV writer
 # translate them). Common scenario: 80 km/h in 3rd, pedal 0.3, shift command at 2.0 s, stop 3.0 s.
 COMMON = {
@@ -87,38 +95,57 @@ COMMON = {
 @dataclass(frozen=True)
 class Case:
     name: str
-    system: str                    # key of SYSTEMS
+    system: str  # key of SYSTEMS
     parameters: dict
     description: str
     w2011: str
 
 
-# The ShiftController's defaults are the hydraulic case (MODEL.md §3 "Defaults"): a tool that
+# The ShiftController's defaults are the hydraulic case (docs/MODEL.md §3 "Defaults"): a tool that
 # ignores the SSV files, or a user wiring the FMUs by hand, runs the documented case. A case lists
 # only what differs from it.
 CASES = {
-    "ideal": Case("ideal", "ideal", {
-        "controller.actuation": "ideal",
-        "controller.target_torque_mode": "fixed",
-        "controller.fixed_target_torque": 300.0,
-        # W2011 §3.1: ideal actuators. No fill to wait for (no preparation), and the engine torque
-        # steps back to the driver's demand at lock-up.
-        "controller.preparation_time": 0.0,
-        "controller.torque_restoration_rate": 0.0,
-    }, "ideal actuation, speed strategy, 300 N.m fixed target, 50 ms handover",
-        "Fig. 10: ~350 ms transient, post-lock-up p-p wheel acceleration ~10 rad/s2"),
-    "hydraulic": Case("hydraulic", "hydraulic", {},
-                      "hydraulic actuation, speed strategy, estimate x1.0, 50 ms ramp handover",
-                      "Fig. 11: ~100 ms preparation, torque phase < 50 ms, ~350 ms transient"),
-    "balanced": Case("balanced", "hydraulic", {
-        "controller.strategy": "speed_torque",
-    }, "hydraulic actuation, speed+torque strategy (torque balancing), estimate x1.0",
-        "Fig. 12: > 400 ms, smallest post-lock-up oscillation"),
-    "overestimate": Case("overestimate", "hydraulic", {
-        "controller.strategy": "speed_torque",
-        "controller.torque_estimate_gain": 1.1,
-    }, "hydraulic actuation, speed+torque strategy, estimate x1.1",
-        "Fig. 13: larger vibration in inertia phase and after lock-up"),
+    "ideal": Case(
+        "ideal",
+        "ideal",
+        {
+            "controller.actuation": "ideal",
+            "controller.target_torque_mode": "fixed",
+            "controller.fixed_target_torque": 300.0,
+            # W2011 §3.1: ideal actuators. No fill to wait for (no preparation), and the engine torque
+            # steps back to the driver's demand at lock-up.
+            "controller.preparation_time": 0.0,
+            "controller.torque_restoration_rate": 0.0,
+        },
+        "ideal actuation, speed strategy, 300 N.m fixed target, 50 ms handover",
+        "Fig. 10: ~350 ms transient, post-lock-up p-p wheel acceleration ~10 rad/s2",
+    ),
+    "hydraulic": Case(
+        "hydraulic",
+        "hydraulic",
+        {},
+        "hydraulic actuation, speed strategy, estimate x1.0, 50 ms ramp handover",
+        "Fig. 11: ~100 ms preparation, torque phase < 50 ms, ~350 ms transient",
+    ),
+    "balanced": Case(
+        "balanced",
+        "hydraulic",
+        {
+            "controller.strategy": "speed_torque",
+        },
+        "hydraulic actuation, speed+torque strategy (torque balancing), estimate x1.0",
+        "Fig. 12: > 400 ms, smallest post-lock-up oscillation",
+    ),
+    "overestimate": Case(
+        "overestimate",
+        "hydraulic",
+        {
+            "controller.strategy": "speed_torque",
+            "controller.torque_estimate_gain": 1.1,
+        },
+        "hydraulic actuation, speed+torque strategy, estimate x1.1",
+        "Fig. 13: larger vibration in inertia phase and after lock-up",
+    ),
 }
 
 
@@ -148,7 +175,7 @@ def own_model_description(model: str, fmu_dir=None) -> pathlib.Path:
     return xml if xml.is_file() else fmu_path(model, fmu_dir)
 
 
-# ---- the controller contract (INTERFACES.md "ShiftController"; docs/CONTROLLER_CONTRACT.md) -------
+# ---- the controller contract (docs/INTERFACES.md "ShiftController"; docs/CONTROLLER_CONTRACT.md) -------
 # The ShiftController variables a replacement controller FMU must provide. Causality, type and unit
 # come from modelDescription/ShiftController.xml (dct.check_controller reads them from there; a test
 # checks that every name below exists in it). The connected ones are the connections above.
@@ -178,8 +205,7 @@ CONTROLLER_CONTRACT = {
 }
 # Parameters of the contract: recommended, not required (a missing one is a warning; the runner
 # skips case parameters an external controller lacks).
-CONTROLLER_CONTRACT_PARAMETERS = ["shift_start_time", "strategy", "actuation", "torque_estimate_gain",
-                                  "sample_period"]
+CONTROLLER_CONTRACT_PARAMETERS = ["shift_start_time", "strategy", "actuation", "torque_estimate_gain", "sample_period"]
 
 
 def controller_contract(actuation: str) -> list[str]:

@@ -1,4 +1,4 @@
-//! Free-vibration table of MODEL.md §1.9 for both parameter presets, beside W2011 Table 2.
+//! Free-vibration table of docs/MODEL.md §1.9 for both parameter presets, beside W2011 Table 2.
 //!
 //! `cargo run --release --bin modes`
 
@@ -17,7 +17,7 @@ fn list(v: impl Iterator<Item = String>) -> String {
 }
 
 fn main() {
-    println!("Free vibration (W2011 §2.1.1, MODEL.md §1.9): undamped natural frequencies (Hz)");
+    println!("Free vibration (W2011 §2.1.1, docs/MODEL.md §1.9): undamped natural frequencies (Hz)");
     println!("and damping ratios (%) from the state-space eigenvalues; '-' = rigid-body mode.\n");
     for (name, p) in [("table1", PowertrainParams::table1()), ("table2-fit", PowertrainParams::table2_fit())] {
         println!("preset {name}: I_T = {} kg.m2, K_T = {} N.m/rad", p.i_t, p.k_t);
@@ -28,7 +28,10 @@ fn main() {
         for (c, (wf, wz)) in Configuration::ALL.into_iter().zip(W2011) {
             let f = natural_frequencies(&p, c);
             let m = damped_modes(&p, c);
-            let fz = list(m.iter().map(|m| if m.is_rigid() { "-".into() } else { format!("{:.3}", 100.0 * m.damping_ratio) }));
+            let fz =
+                list(
+                    m.iter().map(|m| if m.is_rigid() { "-".into() } else { format!("{:.3}", 100.0 * m.damping_ratio) }),
+                );
             println!(
                 "  {:<14} | {:<26} | {:<26} | {:<24} | {}",
                 c.name(),

@@ -48,8 +48,11 @@ fn is_elf64(bytes: &[u8], machine: u16) -> bool {
 
 /// A PE image for x86-64 (the "PE\0\0" header at the offset in the DOS header, machine 0x8664).
 fn is_pe_x86_64(bytes: &[u8]) -> bool {
-    let Some(offset) = bytes.get(0x3c..0x40).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize) else { return false };
-    bytes.starts_with(b"MZ") && bytes.get(offset..offset + 6).is_some_and(|h| h[..4] == *b"PE\0\0" && h[4..6] == [0x64, 0x86])
+    let Some(offset) = bytes.get(0x3c..0x40).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize) else {
+        return false;
+    };
+    bytes.starts_with(b"MZ")
+        && bytes.get(offset..offset + 6).is_some_and(|h| h[..4] == *b"PE\0\0" && h[4..6] == [0x64, 0x86])
 }
 
 /// A universal Mach-O holding an x86_64 and an arm64 slice (fat header, big-endian).
@@ -97,7 +100,8 @@ struct Binary {
 /// than the library's sources. A folder the packager does not know is an error.
 fn read_binaries(dir: &Path, sources: &[PathBuf]) -> Result<Vec<Binary>, String> {
     let entries = std::fs::read_dir(dir).map_err(|e| format!("--binaries {}: {e}", dir.display()))?;
-    let mut folders: Vec<String> = entries.flatten().filter(|e| e.path().is_dir()).filter_map(|e| e.file_name().into_string().ok()).collect();
+    let mut folders: Vec<String> =
+        entries.flatten().filter(|e| e.path().is_dir()).filter_map(|e| e.file_name().into_string().ok()).collect();
     folders.sort();
     let mut binaries = Vec::new();
     for folder in folders {
@@ -335,10 +339,8 @@ fn zip_archive(mut entries: Vec<Entry>, extra_folders: &[&str]) -> Result<Vec<u8
     items.extend(entries.iter().map(|e| (e.path.as_str(), Some(e))));
     items.sort_by(|a, b| a.0.cmp(b.0));
 
-    let base = SimpleFileOptions::default()
-        .system(System::Unix)
-        .last_modified_time(DateTime::DEFAULT)
-        .large_file(false);
+    let base =
+        SimpleFileOptions::default().system(System::Unix).last_modified_time(DateTime::DEFAULT).large_file(false);
     let mut writer = ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let error = |e: zip::result::ZipError| format!("zip: {e}");
     for (path, entry) in items {
@@ -378,14 +380,23 @@ fn package(model: &Model, binaries: &[Binary], out: &Path) -> Result<String, Str
     };
     let binary_entries: Vec<Entry> = binaries
         .iter()
-        .map(|b| Entry { path: format!("binaries/{}/{id}.{}", b.platform.folder, b.platform.extension), data: b.bytes.clone(), mode: 0o755 })
+        .map(|b| Entry {
+            path: format!("binaries/{}/{id}.{}", b.platform.folder, b.platform.extension),
+            data: b.bytes.clone(),
+            mode: 0o755,
+        })
         .collect();
-    let description = dct_fmu::generated::ALL.iter().copied().find(|d| d.model_identifier == id.as_str()).expect("checked above");
+    let description =
+        dct_fmu::generated::ALL.iter().copied().find(|d| d.model_identifier == id.as_str()).expect("checked above");
     let resource_dir = Path::new(REPO).join("resources").join(id);
     let resource_uri = resource_dir.is_dir().then(|| format!("file://{}", resource_dir.display()));
-    let reference = dct_fmu::reference::generate(description, resource_uri.as_deref()).map_err(|e| format!("{id}: reference results: {e}"))?;
+    let reference = dct_fmu::reference::generate(description, resource_uri.as_deref())
+        .map_err(|e| format!("{id}: reference results: {e}"))?;
     // FMI cross-check layout (modelica/fmi-cross-check), inside the FMU's documentation folder.
-    let mut reference_files = vec![(format!("documentation/{id}_ref.csv"), reference.ref_csv), (format!("documentation/{id}_ref.opt"), reference.opt)];
+    let mut reference_files = vec![
+        (format!("documentation/{id}_ref.csv"), reference.ref_csv),
+        (format!("documentation/{id}_ref.opt"), reference.opt),
+    ];
     if let Some(inputs) = reference.in_csv {
         reference_files.push((format!("documentation/{id}_in.csv"), inputs));
     }
@@ -400,7 +411,11 @@ fn package(model: &Model, binaries: &[Binary], out: &Path) -> Result<String, Str
         Entry { path: "documentation/index.html".into(), data: html.into_bytes(), mode: 0o644 },
     ];
     entries.extend(binary_entries);
-    entries.extend(reference_files.into_iter().map(|(path, text)| Entry { path, data: text.into_bytes(), mode: 0o644 }));
+    entries.extend(reference_files.into_iter().map(|(path, text)| Entry {
+        path,
+        data: text.into_bytes(),
+        mode: 0o644,
+    }));
     let n_resources = resources.len();
     entries.extend(resources.into_iter().map(|(p, data)| Entry { path: format!("resources/{p}"), data, mode: 0o644 }));
     // resources/ is always there, so the resource location an importer passes exists.
@@ -412,7 +427,10 @@ fn package(model: &Model, binaries: &[Binary], out: &Path) -> Result<String, Str
     std::fs::write(&temporary, &archive).map_err(|e| format!("{}: {e}", temporary.display()))?;
     std::fs::rename(&temporary, &target).map_err(|e| format!("{}: {e}", target.display()))?;
     let n_variables = model.root.child("ModelVariables").map_or(0, |v| v.children_named("ScalarVariable").count());
-    let shown = std::env::current_dir().ok().and_then(|d| target.strip_prefix(d).ok().map(Path::to_path_buf)).unwrap_or_else(|| target.clone());
+    let shown = std::env::current_dir()
+        .ok()
+        .and_then(|d| target.strip_prefix(d).ok().map(Path::to_path_buf))
+        .unwrap_or_else(|| target.clone());
     Ok(format!(
         "{}: {} variables, {n_resources} resource file{}, binaries for {}, {:.1} MiB, guid {guid}",
         shown.display(),
@@ -482,7 +500,8 @@ mod documentation {
         if !(-4..15).contains(&magnitude) {
             let s = format!("{:.*e}", (digits - 1).max(0) as usize, x);
             let (mantissa, exponent) = s.split_once('e').unwrap();
-            let mantissa = if mantissa.contains('.') { mantissa.trim_end_matches('0').trim_end_matches('.') } else { mantissa };
+            let mantissa =
+                if mantissa.contains('.') { mantissa.trim_end_matches('0').trim_end_matches('.') } else { mantissa };
             return format!("{mantissa}e{exponent}");
         }
         let decimals = (digits - 1 - magnitude).max(0) as usize;
@@ -545,7 +564,10 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
             for display in unit.children_named("DisplayUnit") {
                 let factor = display.attr("factor").and_then(|f| f.parse().ok()).unwrap_or(1.0);
                 let offset = display.attr("offset").and_then(|f| f.parse().ok()).unwrap_or(0.0);
-                map.insert((unit.attr("name").unwrap_or("").to_owned(), display.attr("name").unwrap_or("").to_owned()), (factor, offset));
+                map.insert(
+                    (unit.attr("name").unwrap_or("").to_owned(), display.attr("name").unwrap_or("").to_owned()),
+                    (factor, offset),
+                );
             }
         }
         map
@@ -575,8 +597,12 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
             .into_iter()
             .flat_map(|m| m.children_named("ScalarVariable"))
             .map(|sv| {
-                let type_element = sv.children.iter().find(|c| matches!(c.name.as_str(), "Real" | "Integer" | "Boolean" | "String" | "Enumeration"));
-                let simple_type = type_element.and_then(|t| t.attr("declaredType")).and_then(|d| simple_types.get(d).copied());
+                let type_element = sv
+                    .children
+                    .iter()
+                    .find(|c| matches!(c.name.as_str(), "Real" | "Integer" | "Boolean" | "String" | "Enumeration"));
+                let simple_type =
+                    type_element.and_then(|t| t.attr("declaredType")).and_then(|d| simple_types.get(d).copied());
                 Var { name: sv.attr("name").unwrap_or("?"), element: sv, type_element, simple_type }
             })
             .collect();
@@ -603,7 +629,15 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
             ("modelIdentifier", format!("<code>{}</code>", escape(id))),
             ("GUID", format!("<code>{}</code>", escape(root.attr("guid").unwrap_or("")))),
         ];
-        for (key, label) in [("version", "Version"), ("author", "Author"), ("generationTool", "Generation tool"), ("variableNamingConvention", "Variable naming"), ("numberOfEventIndicators", "Event indicators"), ("license", "License"), ("copyright", "Copyright")] {
+        for (key, label) in [
+            ("version", "Version"),
+            ("author", "Author"),
+            ("generationTool", "Generation tool"),
+            ("variableNamingConvention", "Variable naming"),
+            ("numberOfEventIndicators", "Event indicators"),
+            ("license", "License"),
+            ("copyright", "Copyright"),
+        ] {
             if let Some(value) = root.attr(key) {
                 rows.push((label, escape(value)));
             }
@@ -623,16 +657,31 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
         kv_table(&mut out, &rows);
         out.push_str("<h3>Capability flags</h3>\n");
         let flags: Vec<(&str, String)> = cs
-            .map(|c| c.attributes.iter().filter(|(k, _)| k != "modelIdentifier").map(|(k, v)| (k.as_str(), format!("<code>{}</code>", escape(v)))).collect())
+            .map(|c| {
+                c.attributes
+                    .iter()
+                    .filter(|(k, _)| k != "modelIdentifier")
+                    .map(|(k, v)| (k.as_str(), format!("<code>{}</code>", escape(v))))
+                    .collect()
+            })
             .unwrap_or_default();
         kv_table(&mut out, &flags);
         out.push_str("<h3>Default experiment</h3>\n");
         match root.child("DefaultExperiment") {
             Some(experiment) => {
-                let rows: Vec<(&str, String)> = [("startTime", "Start time"), ("stopTime", "Stop time"), ("tolerance", "Tolerance"), ("stepSize", "Step size")]
-                    .into_iter()
-                    .filter_map(|(k, label)| experiment.attr(k).map(|v| (label, format!("{}{}", escape(v), if k == "tolerance" { "" } else { " s" }))))
-                    .collect();
+                let rows: Vec<(&str, String)> = [
+                    ("startTime", "Start time"),
+                    ("stopTime", "Stop time"),
+                    ("tolerance", "Tolerance"),
+                    ("stepSize", "Step size"),
+                ]
+                .into_iter()
+                .filter_map(|(k, label)| {
+                    experiment
+                        .attr(k)
+                        .map(|v| (label, format!("{}{}", escape(v), if k == "tolerance" { "" } else { " s" })))
+                })
+                .collect();
                 kv_table(&mut out, &rows);
             }
             None => out.push_str("<p>None declared.</p>\n"),
@@ -652,7 +701,12 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
 
         // Interface.
         out.push_str("<section id=\"interface\">\n<h2>Interface</h2>\n<p>Values are in the SI unit of each variable; start, min and max are as declared in <code>modelDescription.xml</code>, with the start value in the display unit alongside.</p>\n");
-        let groups = [("input", "Inputs"), ("output", "Outputs"), ("parameter", "Parameters"), ("calculatedParameter", "Calculated parameters")];
+        let groups = [
+            ("input", "Inputs"),
+            ("output", "Outputs"),
+            ("parameter", "Parameters"),
+            ("calculatedParameter", "Calculated parameters"),
+        ];
         for (causality, title) in groups {
             let members: Vec<&Var> = vars.iter().filter(|v| v.causality() == causality).collect();
             variable_table(&mut out, title, causality, &members, &display);
@@ -676,7 +730,13 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
         out
     }
 
-    fn variable_table(out: &mut String, title: &str, anchor: &str, vars: &[&Var], display: &BTreeMap<(String, String), (f64, f64)>) {
+    fn variable_table(
+        out: &mut String,
+        title: &str,
+        anchor: &str,
+        vars: &[&Var],
+        display: &BTreeMap<(String, String), (f64, f64)>,
+    ) {
         writeln!(out, "<h3 id=\"{anchor}s\">{} ({})</h3>", escape(title), vars.len()).unwrap();
         if vars.is_empty() {
             out.push_str("<p>None.</p>\n");
@@ -685,7 +745,10 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
         out.push_str("<table class=\"variables\">\n<tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>display unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>\n");
         for v in vars {
             let type_name = match v.type_element.map(|t| t.name.as_str()) {
-                Some("Enumeration") => format!("Enumeration (<a href=\"#type-{0}\">{0}</a>)", escape(v.type_attr("declaredType").unwrap_or("?"))),
+                Some("Enumeration") => format!(
+                    "Enumeration (<a href=\"#type-{0}\">{0}</a>)",
+                    escape(v.type_attr("declaredType").unwrap_or("?"))
+                ),
                 Some(t) => escape(t),
                 None => "?".into(),
             };
@@ -693,8 +756,16 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
             let display_unit = v.type_attr("displayUnit").unwrap_or("");
             let mut start = v.type_attr("start").map(escape).unwrap_or_default();
             if let Some(s) = v.type_attr("start") {
-                if let (Some(value), Some((factor, offset))) = (s.trim().parse::<f64>().ok(), display.get(&(unit.to_owned(), display_unit.to_owned()))) {
-                    write!(start, "<br/><span class=\"conv\">= {} {}</span>", escape(&significant(value * factor + offset, 6)), escape(display_unit)).unwrap();
+                if let (Some(value), Some((factor, offset))) =
+                    (s.trim().parse::<f64>().ok(), display.get(&(unit.to_owned(), display_unit.to_owned())))
+                {
+                    write!(
+                        start,
+                        "<br/><span class=\"conv\">= {} {}</span>",
+                        escape(&significant(value * factor + offset, 6)),
+                        escape(display_unit)
+                    )
+                    .unwrap();
                 }
                 if let Some(simple) = v.simple_type {
                     let item = simple
@@ -733,10 +804,17 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
             return;
         };
         let name_of = |index: &str| -> String {
-            index.parse::<usize>().ok().and_then(|i| i.checked_sub(1)).and_then(|i| vars.get(i)).map_or_else(|| format!("#{index}"), |v| v.name.to_owned())
+            index
+                .parse::<usize>()
+                .ok()
+                .and_then(|i| i.checked_sub(1))
+                .and_then(|i| vars.get(i))
+                .map_or_else(|| format!("#{index}"), |v| v.name.to_owned())
         };
-        let inputs: Vec<(usize, &Var)> = vars.iter().enumerate().filter(|(_, v)| v.causality() == "input").map(|(i, v)| (i + 1, v)).collect();
-        let outputs: Vec<&Element> = structure.child("Outputs").map(|o| o.children_named("Unknown").collect()).unwrap_or_default();
+        let inputs: Vec<(usize, &Var)> =
+            vars.iter().enumerate().filter(|(_, v)| v.causality() == "input").map(|(i, v)| (i + 1, v)).collect();
+        let outputs: Vec<&Element> =
+            structure.child("Outputs").map(|o| o.children_named("Unknown").collect()).unwrap_or_default();
         out.push_str("<h3>Direct feedthrough of the outputs</h3>\n<p>A mark means the output depends on the input's value at the same instant (FMI 2.0 ModelStructure <code>Outputs</code>); an output without marks depends on inputs only through the model's states.</p>\n");
         if outputs.is_empty() || inputs.is_empty() {
             out.push_str("<p>No outputs or no inputs, so no direct feedthrough.</p>\n");
@@ -751,13 +829,21 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
                 let index = unknown.attr("index").unwrap_or("?");
                 let declared = unknown.attr("dependencies");
                 let deps: Vec<&str> = declared.map(|d| d.split_whitespace().collect()).unwrap_or_default();
-                let kinds: Vec<&str> = unknown.attr("dependenciesKind").map(|d| d.split_whitespace().collect()).unwrap_or_default();
+                let kinds: Vec<&str> =
+                    unknown.attr("dependenciesKind").map(|d| d.split_whitespace().collect()).unwrap_or_default();
                 write!(out, "<tr><td class=\"name\">{}</td>", escape(&name_of(index))).unwrap();
                 for (input_index, _) in &inputs {
                     let position = deps.iter().position(|d| d.parse::<usize>().ok() == Some(*input_index));
                     match (declared, position) {
-                        (None, _) => out.push_str("<td class=\"mark\" title=\"not declared: may depend on every input\">?</td>"),
-                        (Some(_), Some(p)) => write!(out, "<td class=\"mark\" title=\"{}\">\u{25cf}</td>", escape(kinds.get(p).copied().unwrap_or("dependent"))).unwrap(),
+                        (None, _) => {
+                            out.push_str("<td class=\"mark\" title=\"not declared: may depend on every input\">?</td>")
+                        }
+                        (Some(_), Some(p)) => write!(
+                            out,
+                            "<td class=\"mark\" title=\"{}\">\u{25cf}</td>",
+                            escape(kinds.get(p).copied().unwrap_or("dependent"))
+                        )
+                        .unwrap(),
                         (Some(_), None) => out.push_str("<td></td>"),
                     }
                 }
@@ -766,7 +852,12 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
                     .filter(|d| !inputs.iter().any(|(i, _)| d.parse::<usize>().ok() == Some(*i)))
                     .map(|d| escape(&name_of(d)))
                     .collect();
-                writeln!(out, "<td>{}</td></tr>", if declared.is_none() { "dependencies not declared (all)".to_owned() } else { other.join(", ") }).unwrap();
+                writeln!(
+                    out,
+                    "<td>{}</td></tr>",
+                    if declared.is_none() { "dependencies not declared (all)".to_owned() } else { other.join(", ") }
+                )
+                .unwrap();
             }
             out.push_str("</table>\n");
         }
@@ -778,12 +869,20 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
                         let deps = match u.attr("dependencies") {
                             None => String::new(),
                             Some("") => " (no dependencies)".into(),
-                            Some(d) => format!(" (depends on {})", d.split_whitespace().map(&name_of).collect::<Vec<_>>().join(", ")),
+                            Some(d) => format!(
+                                " (depends on {})",
+                                d.split_whitespace().map(&name_of).collect::<Vec<_>>().join(", ")
+                            ),
                         };
                         format!("<code>{}</code>{}", escape(&name_of(u.attr("index").unwrap_or("?"))), escape(&deps))
                     })
                     .collect();
-                writeln!(out, "<h3>{title}</h3>\n<p>{}</p>", if names.is_empty() { "None.".into() } else { names.join(", ") }).unwrap();
+                writeln!(
+                    out,
+                    "<h3>{title}</h3>\n<p>{}</p>",
+                    if names.is_empty() { "None.".into() } else { names.join(", ") }
+                )
+                .unwrap();
             }
         }
         out.push_str("</section>\n");
@@ -812,18 +911,25 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
                 out.push_str("</table>\n");
             }
         }
-        let units: Vec<&Element> = root.child("UnitDefinitions").map(|u| u.children_named("Unit").collect()).unwrap_or_default();
+        let units: Vec<&Element> =
+            root.child("UnitDefinitions").map(|u| u.children_named("Unit").collect()).unwrap_or_default();
         if !units.is_empty() {
             out.push_str("<h3>Units</h3>\n<table>\n<tr><th>unit</th><th>SI base units</th><th>display units (display = factor \u{00d7} value + offset)</th></tr>\n");
             for unit in units {
                 let base = unit
                     .child("BaseUnit")
-                    .map(|b| b.attributes.iter().map(|(k, v)| format!("{k}<sup>{v}</sup>")).collect::<Vec<_>>().join(" "))
+                    .map(|b| {
+                        b.attributes.iter().map(|(k, v)| format!("{k}<sup>{v}</sup>")).collect::<Vec<_>>().join(" ")
+                    })
                     .unwrap_or_else(|| "1".into());
                 let displays: Vec<String> = unit
                     .children_named("DisplayUnit")
                     .map(|d| {
-                        let mut s = format!("{} (factor {}", escape(d.attr("name").unwrap_or("")), escape(d.attr("factor").unwrap_or("1")));
+                        let mut s = format!(
+                            "{} (factor {}",
+                            escape(d.attr("name").unwrap_or("")),
+                            escape(d.attr("factor").unwrap_or("1"))
+                        );
                         if let Some(offset) = d.attr("offset") {
                             write!(s, ", offset {}", escape(offset)).unwrap();
                         }
@@ -831,15 +937,31 @@ footer{margin-top:3rem;color:#5a6978;font-size:.85rem}
                         s
                     })
                     .collect();
-                writeln!(out, "<tr><td class=\"name\">{}</td><td>{}</td><td>{}</td></tr>", escape(unit.attr("name").unwrap_or("")), base, displays.join(", ")).unwrap();
+                writeln!(
+                    out,
+                    "<tr><td class=\"name\">{}</td><td>{}</td><td>{}</td></tr>",
+                    escape(unit.attr("name").unwrap_or("")),
+                    base,
+                    displays.join(", ")
+                )
+                .unwrap();
             }
             out.push_str("</table>\n");
         }
-        let categories: Vec<&Element> = root.child("LogCategories").map(|c| c.children_named("Category").collect()).unwrap_or_default();
+        let categories: Vec<&Element> =
+            root.child("LogCategories").map(|c| c.children_named("Category").collect()).unwrap_or_default();
         if !categories.is_empty() {
-            out.push_str("<h3 id=\"log\">Log categories</h3>\n<table>\n<tr><th>category</th><th>description</th></tr>\n");
+            out.push_str(
+                "<h3 id=\"log\">Log categories</h3>\n<table>\n<tr><th>category</th><th>description</th></tr>\n",
+            );
             for category in categories {
-                writeln!(out, "<tr><td class=\"name\">{}</td><td>{}</td></tr>", escape(category.attr("name").unwrap_or("")), escape(category.attr("description").unwrap_or(""))).unwrap();
+                writeln!(
+                    out,
+                    "<tr><td class=\"name\">{}</td><td>{}</td></tr>",
+                    escape(category.attr("name").unwrap_or("")),
+                    escape(category.attr("description").unwrap_or(""))
+                )
+                .unwrap();
             }
             out.push_str("</table>\n");
         }
@@ -865,7 +987,8 @@ mod tests {
         fat[..8].copy_from_slice(&[0xca, 0xfe, 0xba, 0xbe, 0, 0, 0, 2]);
         fat[8..12].copy_from_slice(&0x0100_0007u32.to_be_bytes());
         fat[28..32].copy_from_slice(&0x0100_000cu32.to_be_bytes());
-        let accepts = |folder: &str, bytes: &[u8]| (PLATFORMS.iter().find(|p| p.folder == folder).unwrap().format)(bytes);
+        let accepts =
+            |folder: &str, bytes: &[u8]| (PLATFORMS.iter().find(|p| p.folder == folder).unwrap().format)(bytes);
         assert!(accepts("aarch64-linux", &elf) && !accepts("linux64", &elf));
         assert!(accepts("win64", &pe) && !accepts("win64", &pe[..0x84]));
         assert!(accepts("darwin64", &fat) && !accepts("darwin64", &fat[..20]), "a fat file needs both slices");
@@ -899,10 +1022,19 @@ mod tests {
         let first = zip_archive(entries(), &[]).unwrap();
         assert_eq!(first, zip_archive(entries(), &[]).unwrap());
         let mut archive = zip::ZipArchive::new(std::io::Cursor::new(first)).unwrap();
-        let names: Vec<String> = (0..archive.len()).map(|i| archive.by_index(i).unwrap().name().unwrap().into_owned()).collect();
+        let names: Vec<String> =
+            (0..archive.len()).map(|i| archive.by_index(i).unwrap().name().unwrap().into_owned()).collect();
         assert_eq!(
             names,
-            ["binaries/", "binaries/linux64/", "binaries/linux64/M.so", "modelDescription.xml", "resources/", "resources/a/", "resources/a/b.csv"]
+            [
+                "binaries/",
+                "binaries/linux64/",
+                "binaries/linux64/M.so",
+                "modelDescription.xml",
+                "resources/",
+                "resources/a/",
+                "resources/a/b.csv"
+            ]
         );
     }
 
@@ -911,7 +1043,11 @@ mod tests {
         for model in read_models(&[]).unwrap() {
             let html = documentation::page(&model.root, Some("<p>summary</p>"), &[]);
             for sv in model.root.child("ModelVariables").unwrap().children_named("ScalarVariable") {
-                assert!(html.contains(&format!("id=\"var-{}\"", sv.attr("name").unwrap())), "{}", sv.attr("name").unwrap());
+                assert!(
+                    html.contains(&format!("id=\"var-{}\"", sv.attr("name").unwrap())),
+                    "{}",
+                    sv.attr("name").unwrap()
+                );
             }
             assert!(html.contains(model.root.attr("guid").unwrap()));
         }

@@ -206,7 +206,9 @@ impl Model for ShiftControllerFmu {
         let ts = c.params().sample_period;
         let next = self.start_time + self.next_sample as f64 * ts;
         if !(self.start_time.is_finite() && (next - time).abs() <= ts * (1.0 + 1e-6)) {
-            return Err(format!("the next controller sample at {next} s is not within one sample period of t = {time} s"));
+            return Err(format!(
+                "the next controller sample at {next} s is not within one sample period of t = {time} s"
+            ));
         }
         Ok(())
     }
@@ -215,7 +217,14 @@ impl Model for ShiftControllerFmu {
         // Outputs are held between samples; none depends directly on an input.
     }
 
-    fn do_step(&mut self, values: &mut Values, time: f64, step: f64, _settings: &StepSettings, log: &mut dyn ModelLog) -> ModelResult {
+    fn do_step(
+        &mut self,
+        values: &mut Values,
+        time: f64,
+        step: f64,
+        _settings: &StepSettings,
+        log: &mut dyn ModelLog,
+    ) -> ModelResult {
         let c = self.controller.as_mut().ok_or_else(|| ModelError::Error("do_step before initialization".into()))?;
         if !(step.is_finite() && step > 0.0) {
             return Err(ModelError::Discard(format!("communication step {step} s must be finite and > 0")));
@@ -250,7 +259,8 @@ mod tests {
     #[test]
     fn check_state_refuses_a_broken_sample_clock() {
         let mut values = Values::from_start(&DESCRIPTION);
-        let mut m = ShiftControllerFmu::new(&InstanceContext { instance_name: "t".into(), resource_dir: None }).unwrap();
+        let mut m =
+            ShiftControllerFmu::new(&InstanceContext { instance_name: "t".into(), resource_dir: None }).unwrap();
         m.initialize(&mut values, 0.0, &mut NoLog).unwrap();
         m.do_step(&mut values, 0.0, 0.01, &StepSettings { tolerance: 1e-7 }, &mut NoLog).unwrap();
         assert_eq!(m.check_state(0.01), Ok(()));

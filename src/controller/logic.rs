@@ -1,4 +1,4 @@
-//! The sampled shift controller: phase machine, clutch commands, engine control (MODEL.md §3).
+//! The sampled shift controller: phase machine, clutch commands, engine control (docs/MODEL.md §3).
 //!
 //! [`Controller::sample`] runs one sample at time t with the inputs of that sample and updates
 //! the held outputs; the caller (the FMU binding, or a test loop) decides the sample instants.
@@ -172,7 +172,23 @@ pub struct Controller {
     /// the first steady sample in a gear.
     engaged_torque: Option<f64>,
 }
-crate::clone_reuse::clone_reusing_buffers!(Controller { params, map, gear, phase, shift, last_requested_gear, time_trigger_done, samples, torque_restoration, last_good, warned, out, history, full_current_pressure, engaged_torque });
+crate::clone_reuse::clone_reusing_buffers!(Controller {
+    params,
+    map,
+    gear,
+    phase,
+    shift,
+    last_requested_gear,
+    time_trigger_done,
+    samples,
+    torque_restoration,
+    last_good,
+    warned,
+    out,
+    history,
+    full_current_pressure,
+    engaged_torque
+});
 
 /// Samples in the least-squares acceleration window.
 fn history_len(p: &ControllerParams) -> usize {
@@ -360,7 +376,13 @@ impl Controller {
         };
         if !bad.is_empty() && may_warn && !self.warned.non_finite {
             self.warned.non_finite = true;
-            self.warn(log, format_args!("non-finite input(s) {} replaced by their last finite value (warned once)", bad.join(", ")));
+            self.warn(
+                log,
+                format_args!(
+                    "non-finite input(s) {} replaced by their last finite value (warned once)",
+                    bad.join(", ")
+                ),
+            );
         }
         self.last_good = v;
         v
@@ -394,7 +416,11 @@ impl Controller {
         match p.actuation {
             Actuation::Hydraulic => {
                 let pressure = self.full_current_pressure;
-                ClutchCommand { pressure, current: Some(p.max_current), torque: p.torque_for_pressure(pressure, p.static_friction_coefficient) }
+                ClutchCommand {
+                    pressure,
+                    current: Some(p.max_current),
+                    torque: p.torque_for_pressure(pressure, p.static_friction_coefficient),
+                }
             }
             Actuation::Ideal => ClutchCommand {
                 pressure: p.pressure_for_force(p.ideal_lock_force()),
@@ -412,7 +438,11 @@ impl Controller {
     fn kinetic(&self, torque: f64) -> ClutchCommand {
         let p = &self.params;
         let floor = p.kiss_point_pressure() + p.kiss_point_margin;
-        ClutchCommand { pressure: p.pressure_for_torque(torque, p.kinetic_friction_coefficient).max(floor), current: None, torque }
+        ClutchCommand {
+            pressure: p.pressure_for_torque(torque, p.kinetic_friction_coefficient).max(floor),
+            current: None,
+            torque,
+        }
     }
 
     /// Steady in `self.gear`: engaged clutch full, the other open, throttle from the pedal.
@@ -445,7 +475,11 @@ impl Controller {
         if !x.is_finite() {
             return;
         }
-        let a = if p.torque_estimate_filter_time > 0.0 { p.sample_period / (p.torque_estimate_filter_time + p.sample_period) } else { 1.0 };
+        let a = if p.torque_estimate_filter_time > 0.0 {
+            p.sample_period / (p.torque_estimate_filter_time + p.sample_period)
+        } else {
+            1.0
+        };
         self.engaged_torque = Some(match self.engaged_torque {
             Some(y) => y + a * (x - y),
             None => x,
@@ -476,14 +510,16 @@ impl Controller {
             fallback
         };
         let slip = (u.drum_speed - p.gear_ratio[on] * u.transmission_speed).max(0.0);
-        let extra = if p.deceleration_torque_time > 0.0 { p.input_inertia() * slip / p.deceleration_torque_time } else { 0.0 };
+        let extra =
+            if p.deceleration_torque_time > 0.0 { p.input_inertia() * slip / p.deceleration_torque_time } else { 0.0 };
         let t_req = ratio * t_avg_off + extra;
         let target = match p.target_torque_mode {
             TargetTorqueMode::Estimate => p.torque_estimate_gain * t_req,
             TargetTorqueMode::Fixed => p.fixed_target_torque,
         };
         let ramp_end = p.handover_torque_ratio * p.torque_estimate_gain * t_avg_off;
-        let hold_pressure = p.pressure_for_torque(t_avg_off, p.static_friction_coefficient) + p.offgoing_pressure_margin;
+        let hold_pressure =
+            p.pressure_for_torque(t_avg_off, p.static_friction_coefficient) + p.offgoing_pressure_margin;
         let hold_torque = p.torque_for_pressure(hold_pressure, p.static_friction_coefficient);
         self.shift = Some(Shift {
             off,
@@ -531,7 +567,10 @@ impl Controller {
                 self.start_upshift(t, u, "shift_start_time", log);
             } else {
                 let (start, gear, phase) = (p.shift_start_time, self.gear, self.phase as i32);
-                self.warn(log, format_args!("shift_start_time = {start} s: no 3->4 upshift (gear {gear}, phase {phase})"));
+                self.warn(
+                    log,
+                    format_args!("shift_start_time = {start} s: no 3->4 upshift (gear {gear}, phase {phase})"),
+                );
             }
         }
         let r = u.requested_gear;
@@ -553,7 +592,10 @@ impl Controller {
         } else if r == self.gear + 1 {
             self.start_upshift(t, u, "requested_gear", log);
         } else {
-            self.warn(log, format_args!("requested_gear = {r} at t={t:.3} s: downshifts are not implemented; request refused"));
+            self.warn(
+                log,
+                format_args!("requested_gear = {r} at t={t:.3} s: downshifts are not implemented; request refused"),
+            );
         }
     }
 
@@ -563,7 +605,12 @@ impl Controller {
         let eps = 1e-6 * p.sample_period;
         let ts = p.sample_period;
         let u = self.sanitize(inputs, log, true);
-        if self.samples == 0 && u.engine_speed == 0.0 && u.drum_speed == 0.0 && u.transmission_speed == 0.0 && !self.warned.zero_inputs {
+        if self.samples == 0
+            && u.engine_speed == 0.0
+            && u.drum_speed == 0.0
+            && u.transmission_speed == 0.0
+            && !self.warned.zero_inputs
+        {
             self.warned.zero_inputs = true;
             self.warn(log, format_args!("t={t:.3} s: engine, drum and transmission speeds are all 0 (inputs not connected or not yet valid?)"));
         }
@@ -666,7 +713,11 @@ impl Controller {
                 let fill = if since < p.fast_fill_time - eps && p.actuation == Actuation::Hydraulic {
                     ClutchCommand { pressure: 0.0, current: Some(p.fast_fill_current), torque: 0.0 }
                 } else {
-                    ClutchCommand { pressure: p.kiss_point_pressure() + p.kiss_point_margin, current: None, torque: 0.0 }
+                    ClutchCommand {
+                        pressure: p.kiss_point_pressure() + p.kiss_point_margin,
+                        current: None,
+                        torque: 0.0,
+                    }
                 };
                 self.apply(s.on, fill);
             }
@@ -679,7 +730,11 @@ impl Controller {
                     Self::open()
                 } else {
                     let torque = (1.0 - r) * s.hold_torque;
-                    ClutchCommand { pressure: p.pressure_for_torque(torque, p.static_friction_coefficient), current: None, torque }
+                    ClutchCommand {
+                        pressure: p.pressure_for_torque(torque, p.static_friction_coefficient),
+                        current: None,
+                        torque,
+                    }
                 };
                 self.apply(s.off, off);
             }
@@ -695,7 +750,9 @@ impl Controller {
                 } else {
                     0.0
                 };
-                let on = self.kinetic((oncoming_torque(&s, since, p.target_ramp_time) - p.oncoming_damping_gain * deviation).max(0.0));
+                let on = self.kinetic(
+                    (oncoming_torque(&s, since, p.target_ramp_time) - p.oncoming_damping_gain * deviation).max(0.0),
+                );
                 self.apply(s.on, on);
                 self.apply(s.off, Self::open());
             }
@@ -736,7 +793,8 @@ impl Controller {
         }
         let ramp_rate = s.ramp_end / p.torque_phase_time;
         let carried = if u.locked[s.off] { u.torque_estimate[s.off].max(0.0) } else { 0.0 };
-        let rate = if p.handover_tracking_time > 0.0 { ramp_rate.min(carried / p.handover_tracking_time) } else { ramp_rate };
+        let rate =
+            if p.handover_tracking_time > 0.0 { ramp_rate.min(carried / p.handover_tracking_time) } else { ramp_rate };
         s.oncoming_command = (s.oncoming_command + rate * ts).min(s.ramp_end);
         s.oncoming_command
     }

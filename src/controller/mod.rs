@@ -1,4 +1,4 @@
-//! The shift controller of W2011 §3 (MODEL.md §3), in plain Rust: a sampled 3→4
+//! The shift controller of W2011 §3 (docs/MODEL.md §3), in plain Rust: a sampled 3→4
 //! clutch-to-clutch power-on upshift controller.
 //!
 //! * [`params`]: calibration and the torque → pressure → current map (steady hydraulics).

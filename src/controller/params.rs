@@ -1,4 +1,4 @@
-//! Calibration of the shift controller (MODEL.md §3) and the torque → pressure → current map.
+//! Calibration of the shift controller (docs/MODEL.md §3) and the torque → pressure → current map.
 //! Values marked *est.* in the FMU descriptions are engineering estimates; every field is an FMU
 //! parameter of the same name.
 
@@ -233,8 +233,9 @@ impl ControllerParams {
     /// steady spool position at P_c; clamped to [0, i_max].
     pub fn current_for_pressure(&self, pressure: f64) -> f64 {
         let x = if pressure > 0.0 { self.steady_spool_position(pressure) } else { 0.0 };
-        let i = (pressure * self.feedback_area_difference + self.spool_spring_preload + self.spool_spring_stiffness * x)
-            / self.solenoid_force_gain;
+        let i =
+            (pressure * self.feedback_area_difference + self.spool_spring_preload + self.spool_spring_stiffness * x)
+                / self.solenoid_force_gain;
         i.clamp(0.0, self.max_current)
     }
 
@@ -247,7 +248,9 @@ impl ControllerParams {
             return linear;
         }
         let f = |p: f64| {
-            (p * self.feedback_area_difference + self.spool_spring_preload + self.spool_spring_stiffness * self.steady_spool_position(p))
+            (p * self.feedback_area_difference
+                + self.spool_spring_preload
+                + self.spool_spring_stiffness * self.steady_spool_position(p))
                 / self.solenoid_force_gain
         };
         let (mut lo, mut hi) = (0.0, 2.0 * linear + self.supply_pressure);
@@ -373,7 +376,7 @@ mod tests {
         for pressure in [0.5e5, 1.27e5, 7e5, 19e5] {
             assert!((p.current_for_pressure(pressure) - h.current_for_pressure(pressure)).abs() < 1e-2);
         }
-        // 300 N.m ≈ 6.7 bar, 1000 N.m ≈ 19 bar (MODEL.md §2.4).
+        // 300 N.m ≈ 6.7 bar, 1000 N.m ≈ 19 bar (docs/MODEL.md §2.4).
         assert!((p.pressure_for_torque(300.0, 0.12) - 6.7e5).abs() < 0.1e5);
         assert!((p.pressure_for_torque(1000.0, 0.12) - 19.0e5).abs() < 0.7e5);
     }

@@ -79,11 +79,12 @@ impl Variable {
     pub fn settable_in(&self, phase: SetPhase) -> bool {
         let has_start_to_set = self.variability != Variability::Constant
             && matches!(self.initial, Initial::Exact | Initial::Approx)
-            && !matches!(self.causality, Causality::Output | Causality::CalculatedParameter | Causality::Local | Causality::Independent);
+            && !matches!(
+                self.causality,
+                Causality::Output | Causality::CalculatedParameter | Causality::Local | Causality::Independent
+            );
         match phase {
-            SetPhase::Instantiated | SetPhase::Initialization => {
-                has_start_to_set || self.causality == Causality::Input
-            }
+            SetPhase::Instantiated | SetPhase::Initialization => has_start_to_set || self.causality == Causality::Input,
             SetPhase::Simulation => {
                 self.causality == Causality::Input
                     || (self.causality == Causality::Parameter && self.variability == Variability::Tunable)

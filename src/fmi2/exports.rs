@@ -111,7 +111,12 @@ fn too_long<T>(n: usize) -> bool {
 }
 
 /// The C array `ptr[0..n]` as a slice; `n > 0` with NULL (or a misaligned pointer) is an error.
-unsafe fn input<'a, T>(instance: &mut dyn FmuInstance, ptr: *const T, n: usize, what: &str) -> Result<&'a [T], fmi2Status> {
+unsafe fn input<'a, T>(
+    instance: &mut dyn FmuInstance,
+    ptr: *const T,
+    n: usize,
+    what: &str,
+) -> Result<&'a [T], fmi2Status> {
     if n == 0 {
         return Ok(&[]);
     }
@@ -126,7 +131,12 @@ unsafe fn input<'a, T>(instance: &mut dyn FmuInstance, ptr: *const T, n: usize, 
 }
 
 /// The C array `ptr[0..n]` as a mutable slice; `n > 0` with NULL is an error.
-unsafe fn output<'a, T>(instance: &mut dyn FmuInstance, ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], fmi2Status> {
+unsafe fn output<'a, T>(
+    instance: &mut dyn FmuInstance,
+    ptr: *mut T,
+    n: usize,
+    what: &str,
+) -> Result<&'a mut [T], fmi2Status> {
     if n == 0 {
         return Ok(&mut []);
     }
@@ -168,7 +178,11 @@ fn require_state_capability(instance: &mut dyn FmuInstance, serialize: bool) -> 
 }
 
 /// One of our FMU states behind `state`, or an error naming the argument.
-unsafe fn state_arg<'a>(instance: &mut dyn FmuInstance, state: fmi2FMUstate, what: &str) -> Result<&'a mut StateBox, fmi2Status> {
+unsafe fn state_arg<'a>(
+    instance: &mut dyn FmuInstance,
+    state: fmi2FMUstate,
+    what: &str,
+) -> Result<&'a mut StateBox, fmi2Status> {
     if state.is_null() {
         return Err(instance.fail(&format!("{what} is NULL")));
     }
@@ -203,7 +217,18 @@ pub unsafe extern "C" fn fmi2Instantiate(
     visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
-    unsafe { instantiate_from(registry::MODELS, instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, visible, loggingOn) }
+    unsafe {
+        instantiate_from(
+            registry::MODELS,
+            instanceName,
+            fmuType,
+            fmuGUID,
+            fmuResourceLocation,
+            functions,
+            visible,
+            loggingOn,
+        )
+    }
 }
 
 /// fmi2Instantiate over an explicit list of models (the export uses `registry::MODELS`; tests
@@ -240,7 +265,8 @@ unsafe fn instantiate_inner(
     // SAFETY: non-NULL; the importer passes a valid struct (copied: it need not outlive the call).
     let callbacks = unsafe { *functions };
     let name = unsafe { c_str(instance_name) };
-    let mut early = Logger::new(callbacks.logger, callbacks.componentEnvironment, name.as_deref().unwrap_or(""), &[], false);
+    let mut early =
+        Logger::new(callbacks.logger, callbacks.componentEnvironment, name.as_deref().unwrap_or(""), &[], false);
     let Some(name) = name.filter(|n| !n.is_empty()) else {
         early.error("fmi2Instantiate: instanceName is NULL or empty");
         return std::ptr::null_mut();
@@ -252,7 +278,9 @@ unsafe fn instantiate_inner(
             return std::ptr::null_mut();
         }
         other => {
-            early.error(&format!("fmi2Instantiate: fmuType {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"));
+            early.error(&format!(
+                "fmi2Instantiate: fmuType {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+            ));
             return std::ptr::null_mut();
         }
     }
@@ -262,7 +290,8 @@ unsafe fn instantiate_inner(
     };
     let Some(entry) = registry::find(models, &guid) else {
         let described = crate::generated::ALL.iter().find(|d| d.guid == guid);
-        let served: Vec<String> = models.iter().map(|m| format!("{} {}", (m.description)().model_name, (m.description)().guid)).collect();
+        let served: Vec<String> =
+            models.iter().map(|m| format!("{} {}", (m.description)().model_name, (m.description)().guid)).collect();
         let served = if served.is_empty() { "no model".to_owned() } else { served.join(", ") };
         let message = match described {
             Some(d) => format!("fmi2Instantiate: GUID {guid} is the model {}, which this binary does not implement (it serves: {served})", d.model_name),
@@ -272,8 +301,13 @@ unsafe fn instantiate_inner(
         return std::ptr::null_mut();
     };
     let description = (entry.description)();
-    let mut logger =
-        Logger::new(callbacks.logger, callbacks.componentEnvironment, &name, description.log_categories, logging_on != fmi2False);
+    let mut logger = Logger::new(
+        callbacks.logger,
+        callbacks.componentEnvironment,
+        &name,
+        description.log_categories,
+        logging_on != fmi2False,
+    );
     let location = unsafe { c_str(resource_location) };
     logger.debug(
         super::logger::LOG_CALLS,
@@ -322,7 +356,12 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 // ---- Debug logging, experiment, initialization, termination ------------------------------
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, loggingOn: fmi2Boolean, nCategories: usize, categories: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         call(
             c,
@@ -357,7 +396,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
         call(
             c,
             Function::SetupExperiment,
-            || format!("fmi2SetupExperiment(toleranceDefined={toleranceDefined}, tolerance={tolerance}, startTime={startTime}, stopTimeDefined={stopTimeDefined}, stopTime={stopTime})"),
+            || {
+                format!("fmi2SetupExperiment(toleranceDefined={toleranceDefined}, tolerance={tolerance}, startTime={startTime}, stopTimeDefined={stopTimeDefined}, stopTime={stopTime})")
+            },
             |instance| {
                 instance.setup_experiment(
                     (toleranceDefined != fmi2False).then_some(tolerance),
@@ -371,12 +412,26 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, Function::EnterInitializationMode, || "fmi2EnterInitializationMode()".into(), |i| i.enter_initialization_mode()) }
+    unsafe {
+        call(
+            c,
+            Function::EnterInitializationMode,
+            || "fmi2EnterInitializationMode()".into(),
+            |i| i.enter_initialization_mode(),
+        )
+    }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, Function::ExitInitializationMode, || "fmi2ExitInitializationMode()".into(), |i| i.exit_initialization_mode()) }
+    unsafe {
+        call(
+            c,
+            Function::ExitInitializationMode,
+            || "fmi2ExitInitializationMode()".into(),
+            |i| i.exit_initialization_mode(),
+        )
+    }
 }
 
 #[no_mangle]
@@ -394,7 +449,12 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 macro_rules! getter {
     ($name:ident, $function:ident, $t:ty, $method:ident) => {
         #[no_mangle]
-        pub unsafe extern "C" fn $name(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut $t) -> fmi2Status {
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut $t,
+        ) -> fmi2Status {
             unsafe {
                 call(
                     c,
@@ -414,12 +474,24 @@ macro_rules! getter {
 macro_rules! setter {
     ($name:ident, $function:ident, $t:ty, $method:ident) => {
         #[no_mangle]
-        pub unsafe extern "C" fn $name(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const $t) -> fmi2Status {
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const $t,
+        ) -> fmi2Status {
             unsafe {
                 call(
                     c,
                     Function::$function,
-                    || format!("{}(nvr={nvr}, vr={:?}, value={:?})", stringify!($name), input_for_log(vr, nvr), input_for_log(value, nvr)),
+                    || {
+                        format!(
+                            "{}(nvr={nvr}, vr={:?}, value={:?})",
+                            stringify!($name),
+                            input_for_log(vr, nvr),
+                            input_for_log(value, nvr)
+                        )
+                    },
                     |instance| {
                         let vr = attempt!(input(instance, vr, nvr, "vr[]"));
                         let value = attempt!(input(instance, value, nvr, "value[]"));
@@ -450,20 +522,27 @@ setter!(fmi2SetInteger, SetInteger, fmi2Integer, set_integer);
 setter!(fmi2SetBoolean, SetBoolean, fmi2Boolean, set_boolean);
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         call(
             c,
             Function::SetString,
             || {
-                let texts: Vec<Option<String>> = input_for_log(value, nvr).iter().map(|&p| c_str(p).map(|s| s.into_owned())).collect();
+                let texts: Vec<Option<String>> =
+                    input_for_log(value, nvr).iter().map(|&p| c_str(p).map(|s| s.into_owned())).collect();
                 format!("fmi2SetString(nvr={nvr}, vr={:?}, value={texts:?})", input_for_log(vr, nvr))
             },
             |instance| {
                 let vr = attempt!(input(instance, vr, nvr, "vr[]"));
                 let pointers = attempt!(input(instance, value, nvr, "value[]"));
                 // SAFETY: the importer passes NUL-terminated strings (or NULL, rejected later).
-                let strings: Vec<Option<&CStr>> = pointers.iter().map(|&p| (!p.is_null()).then(|| CStr::from_ptr(p))).collect();
+                let strings: Vec<Option<&CStr>> =
+                    pointers.iter().map(|&p| (!p.is_null()).then(|| CStr::from_ptr(p))).collect();
                 instance.set_string(vr, &strings)
             },
         )
@@ -475,109 +554,153 @@ pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueRef
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
-        call(c, Function::GetFMUstate, || "fmi2GetFMUstate()".into(), |instance| {
-            attempt!(require_state_capability(instance, false));
-            let slot = attempt!(out_ref(instance, FMUstate, "FMUstate"));
-            if slot.is_null() {
-                match instance.get_state(None) {
-                    Ok(Some(state)) => {
-                        *slot = state.into_raw();
-                        OK
+        call(
+            c,
+            Function::GetFMUstate,
+            || "fmi2GetFMUstate()".into(),
+            |instance| {
+                attempt!(require_state_capability(instance, false));
+                let slot = attempt!(out_ref(instance, FMUstate, "FMUstate"));
+                if slot.is_null() {
+                    match instance.get_state(None) {
+                        Ok(Some(state)) => {
+                            *slot = state.into_raw();
+                            OK
+                        }
+                        Ok(None) => OK,
+                        Err(status) => status,
                     }
-                    Ok(None) => OK,
-                    Err(status) => status,
+                } else {
+                    let existing = attempt!(state_arg(instance, *slot, "*FMUstate (not NULL, so updated in place)"));
+                    match instance.get_state(Some(existing)) {
+                        Ok(_) => OK,
+                        Err(status) => status,
+                    }
                 }
-            } else {
-                let existing = attempt!(state_arg(instance, *slot, "*FMUstate (not NULL, so updated in place)"));
-                match instance.get_state(Some(existing)) {
-                    Ok(_) => OK,
-                    Err(status) => status,
-                }
-            }
-        })
+            },
+        )
     }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     unsafe {
-        call(c, Function::SetFMUstate, || "fmi2SetFMUstate()".into(), |instance| {
-            attempt!(require_state_capability(instance, false));
-            let state = attempt!(state_arg(instance, FMUstate, "FMUstate"));
-            instance.set_state(state)
-        })
+        call(
+            c,
+            Function::SetFMUstate,
+            || "fmi2SetFMUstate()".into(),
+            |instance| {
+                attempt!(require_state_capability(instance, false));
+                let state = attempt!(state_arg(instance, FMUstate, "FMUstate"));
+                instance.set_state(state)
+            },
+        )
     }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
-        call(c, Function::FreeFMUstate, || "fmi2FreeFMUstate()".into(), |instance| {
-            attempt!(require_state_capability(instance, false));
-            let slot = attempt!(out_ref(instance, FMUstate, "FMUstate"));
-            if slot.is_null() {
-                return OK; // nothing to free
-            }
-            let state = attempt!(state_arg(instance, *slot, "*FMUstate"));
-            if !instance.check_state(state) {
-                return ERROR;
-            }
-            StateBox::free(state);
-            *slot = std::ptr::null_mut();
-            OK
-        })
+        call(
+            c,
+            Function::FreeFMUstate,
+            || "fmi2FreeFMUstate()".into(),
+            |instance| {
+                attempt!(require_state_capability(instance, false));
+                let slot = attempt!(out_ref(instance, FMUstate, "FMUstate"));
+                if slot.is_null() {
+                    return OK; // nothing to free
+                }
+                let state = attempt!(state_arg(instance, *slot, "*FMUstate"));
+                if !instance.check_state(state) {
+                    return ERROR;
+                }
+                StateBox::free(state);
+                *slot = std::ptr::null_mut();
+                OK
+            },
+        )
     }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
-        call(c, Function::SerializedFMUstateSize, || "fmi2SerializedFMUstateSize()".into(), |instance| {
-            attempt!(require_state_capability(instance, true));
-            let size = attempt!(out_ref(instance, size, "size"));
-            let state = attempt!(state_arg(instance, FMUstate, "FMUstate"));
-            *size = attempt!(instance.serialized_size(state));
-            OK
-        })
+        call(
+            c,
+            Function::SerializedFMUstateSize,
+            || "fmi2SerializedFMUstateSize()".into(),
+            |instance| {
+                attempt!(require_state_capability(instance, true));
+                let size = attempt!(out_ref(instance, size, "size"));
+                let state = attempt!(state_arg(instance, FMUstate, "FMUstate"));
+                *size = attempt!(instance.serialized_size(state));
+                OK
+            },
+        )
     }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate, serializedState: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     unsafe {
-        call(c, Function::SerializeFMUstate, || format!("fmi2SerializeFMUstate(size={size})"), |instance| {
-            attempt!(require_state_capability(instance, true));
-            let state = attempt!(state_arg(instance, FMUstate, "FMUstate"));
-            let bytes = attempt!(output(instance, serializedState.cast::<u8>(), size, "serializedState"));
-            instance.serialize_state(state, bytes)
-        })
+        call(
+            c,
+            Function::SerializeFMUstate,
+            || format!("fmi2SerializeFMUstate(size={size})"),
+            |instance| {
+                attempt!(require_state_capability(instance, true));
+                let state = attempt!(state_arg(instance, FMUstate, "FMUstate"));
+                let bytes = attempt!(output(instance, serializedState.cast::<u8>(), size, "serializedState"));
+                instance.serialize_state(state, bytes)
+            },
+        )
     }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, serializedState: *const fmi2Byte, size: usize, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
-        call(c, Function::DeSerializeFMUstate, || format!("fmi2DeSerializeFMUstate(size={size})"), |instance| {
-            attempt!(require_state_capability(instance, true));
-            let bytes = attempt!(input(instance, serializedState.cast::<u8>(), size, "serializedState"));
-            let slot = attempt!(out_ref(instance, FMUstate, "FMUstate"));
-            if slot.is_null() {
-                match instance.deserialize_state(bytes, None) {
-                    Ok(Some(state)) => {
-                        *slot = state.into_raw();
-                        OK
+        call(
+            c,
+            Function::DeSerializeFMUstate,
+            || format!("fmi2DeSerializeFMUstate(size={size})"),
+            |instance| {
+                attempt!(require_state_capability(instance, true));
+                let bytes = attempt!(input(instance, serializedState.cast::<u8>(), size, "serializedState"));
+                let slot = attempt!(out_ref(instance, FMUstate, "FMUstate"));
+                if slot.is_null() {
+                    match instance.deserialize_state(bytes, None) {
+                        Ok(Some(state)) => {
+                            *slot = state.into_raw();
+                            OK
+                        }
+                        Ok(None) => OK,
+                        Err(status) => status,
                     }
-                    Ok(None) => OK,
-                    Err(status) => status,
+                } else {
+                    let existing = attempt!(state_arg(instance, *slot, "*FMUstate (not NULL, so overwritten)"));
+                    match instance.deserialize_state(bytes, Some(existing)) {
+                        Ok(_) => OK,
+                        Err(status) => status,
+                    }
                 }
-            } else {
-                let existing = attempt!(state_arg(instance, *slot, "*FMUstate (not NULL, so overwritten)"));
-                match instance.deserialize_state(bytes, Some(existing)) {
-                    Ok(_) => OK,
-                    Err(status) => status,
-                }
-            }
-        })
+            },
+        )
     }
 }
 
@@ -594,9 +717,12 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        call(c, Function::GetDirectionalDerivative, || "fmi2GetDirectionalDerivative()".into(), |instance| {
-            instance.fail("not supported: the modelDescription has providesDirectionalDerivative=\"false\"")
-        })
+        call(
+            c,
+            Function::GetDirectionalDerivative,
+            || "fmi2GetDirectionalDerivative()".into(),
+            |instance| instance.fail("not supported: the modelDescription has providesDirectionalDerivative=\"false\""),
+        )
     }
 }
 
@@ -609,9 +735,14 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _value: *const fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        call(c, Function::SetRealInputDerivatives, || "fmi2SetRealInputDerivatives()".into(), |instance| {
-            instance.fail("not supported: the modelDescription has canInterpolateInputs=\"false\" (inputs are held constant over a step)")
-        })
+        call(
+            c,
+            Function::SetRealInputDerivatives,
+            || "fmi2SetRealInputDerivatives()".into(),
+            |instance| {
+                instance.fail("not supported: the modelDescription has canInterpolateInputs=\"false\" (inputs are held constant over a step)")
+            },
+        )
     }
 }
 
@@ -624,18 +755,26 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _value: *mut fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        call(c, Function::GetRealOutputDerivatives, || "fmi2GetRealOutputDerivatives()".into(), |instance| {
-            instance.fail("not supported: the modelDescription has maxOutputDerivativeOrder=\"0\"")
-        })
+        call(
+            c,
+            Function::GetRealOutputDerivatives,
+            || "fmi2GetRealOutputDerivatives()".into(),
+            |instance| instance.fail("not supported: the modelDescription has maxOutputDerivativeOrder=\"0\""),
+        )
     }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call(c, Function::CancelStep, || "fmi2CancelStep()".into(), |instance| {
-            instance.fail("not supported: canRunAsynchronuously=\"false\", fmi2DoStep never returns fmi2Pending")
-        })
+        call(
+            c,
+            Function::CancelStep,
+            || "fmi2CancelStep()".into(),
+            |instance| {
+                instance.fail("not supported: canRunAsynchronuously=\"false\", fmi2DoStep never returns fmi2Pending")
+            },
+        )
     }
 }
 
@@ -652,8 +791,16 @@ pub unsafe extern "C" fn fmi2DoStep(
         call(
             c,
             Function::DoStep,
-            || format!("fmi2DoStep(currentCommunicationPoint={currentCommunicationPoint}, communicationStepSize={communicationStepSize}, noSetFMUStatePriorToCurrentPoint={noSetFMUStatePriorToCurrentPoint})"),
-            |instance| instance.do_step(currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint != fmi2False),
+            || {
+                format!("fmi2DoStep(currentCommunicationPoint={currentCommunicationPoint}, communicationStepSize={communicationStepSize}, noSetFMUStatePriorToCurrentPoint={noSetFMUStatePriorToCurrentPoint})")
+            },
+            |instance| {
+                instance.do_step(
+                    currentCommunicationPoint,
+                    communicationStepSize,
+                    noSetFMUStatePriorToCurrentPoint != fmi2False,
+                )
+            },
         )
     }
 }
@@ -663,10 +810,15 @@ macro_rules! status_getter {
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: fmi2Component, s: fmi2StatusKind, value: *mut $t) -> fmi2Status {
             unsafe {
-                call(c, Function::$function, || format!("{}(s={s})", stringify!($name)), |instance| {
-                    let value = attempt!(out_ref(instance, value, "value"));
-                    instance.$method(s, value)
-                })
+                call(
+                    c,
+                    Function::$function,
+                    || format!("{}(s={s})", stringify!($name)),
+                    |instance| {
+                        let value = attempt!(out_ref(instance, value, "value"));
+                        instance.$method(s, value)
+                    },
+                )
             }
         }
     };

@@ -50,7 +50,7 @@ use std::ffi::{c_char, CStr, CString};
 
 use serde::{Deserialize, Serialize};
 
-use super::description::{Causality, ModelDescription, SetPhase, Values, VarType, Variable, Variability};
+use super::description::{Causality, ModelDescription, SetPhase, Values, VarType, Variability, Variable};
 use super::ffi::{self, fmi2Status};
 use super::logger::{c_string, Logger, LOG_CALLS};
 use super::model::{InstanceContext, Model, ModelError, StepSettings};
@@ -210,9 +210,12 @@ impl Function {
             Terminate => SC | SF,
             GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative => getters,
             SetReal | SetInteger | SetBoolean | SetString | SetRealInputDerivatives => INS | INI | SC,
-            GetFMUstate | SetFMUstate | FreeFMUstate | SerializedFMUstateSize | SerializeFMUstate | DeSerializeFMUstate => {
-                instance_functions
-            }
+            GetFMUstate
+            | SetFMUstate
+            | FreeFMUstate
+            | SerializedFMUstateSize
+            | SerializeFMUstate
+            | DeSerializeFMUstate => instance_functions,
             GetRealOutputDerivatives => SC | SF | SCN | TER | ERR,
             DoStep => SC,
             CancelStep => SIP,
@@ -279,9 +282,14 @@ pub trait FmuInstance: Send {
     fn serialized_size(&mut self, state: &mut StateBox) -> Result<usize, fmi2Status>;
     fn serialize_state(&mut self, state: &mut StateBox, out: &mut [u8]) -> fmi2Status;
     /// fmi2DeSerializeFMUstate: a new state, or `existing` overwritten (then `Ok(None)`).
-    fn deserialize_state(&mut self, bytes: &[u8], existing: Option<&mut StateBox>) -> Result<Option<Box<StateBox>>, fmi2Status>;
+    fn deserialize_state(
+        &mut self,
+        bytes: &[u8],
+        existing: Option<&mut StateBox>,
+    ) -> Result<Option<Box<StateBox>>, fmi2Status>;
 
-    fn do_step(&mut self, current_communication_point: f64, step_size: f64, no_set_fmu_state_prior: bool) -> fmi2Status;
+    fn do_step(&mut self, current_communication_point: f64, step_size: f64, no_set_fmu_state_prior: bool)
+        -> fmi2Status;
     fn get_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut fmi2Status) -> fmi2Status;
     fn get_real_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut f64) -> fmi2Status;
     fn get_integer_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut i32) -> fmi2Status;
@@ -345,7 +353,9 @@ pub fn set_refusal(variable: &Variable, phase: SetPhase) -> Option<String> {
     Some(match (variable.causality, variable.variability) {
         (_, Variability::Constant) => format!("{name} is a constant"),
         (Causality::Output, _) => format!("{name} is an output: the FMU computes it"),
-        (Causality::CalculatedParameter, _) => format!("{name} is a calculated parameter: the FMU computes it from the parameters"),
+        (Causality::CalculatedParameter, _) => {
+            format!("{name} is a calculated parameter: the FMU computes it from the parameters")
+        }
         (Causality::Local, _) => format!("{name} is a local variable"),
         (Causality::Independent, _) => format!("{name} is the independent variable"),
         (Causality::Parameter, Variability::Fixed) if phase == SetPhase::Simulation => {
@@ -477,8 +487,9 @@ impl<M: Model> Instance<M> {
 
     /// Bring computed values up to date before they are read (lazy evaluation).
     fn prepare_get(&mut self, variables: &[&'static Variable]) -> Result<(), fmi2Status> {
-        let computed =
-            variables.iter().any(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter | Causality::Local));
+        let computed = variables
+            .iter()
+            .any(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter | Causality::Local));
         if !computed {
             return Ok(());
         }
@@ -493,7 +504,13 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn get<T>(&mut self, var_type: VarType, vrs: &[u32], out: &mut [T], read: impl Fn(&Values, &Variable) -> T) -> fmi2Status {
+    fn get<T>(
+        &mut self,
+        var_type: VarType,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&Values, &Variable) -> T,
+    ) -> fmi2Status {
         let variables = match self.resolve(var_type, vrs) {
             Ok(v) => v,
             Err(s) => return s,
@@ -606,7 +623,11 @@ impl<M: Model> Instance<M> {
     fn check_snapshot_shape(&self, snapshot: &Snapshot<M>) -> Result<(), String> {
         let d = self.description;
         let v = &snapshot.values;
-        if v.real.len() != d.n_real || v.integer.len() != d.n_integer || v.boolean.len() != d.n_boolean || v.string.len() != d.n_string {
+        if v.real.len() != d.n_real
+            || v.integer.len() != d.n_integer
+            || v.boolean.len() != d.n_boolean
+            || v.string.len() != d.n_string
+        {
             return Err(format!(
                 "serialized FMU state has {}/{}/{}/{} Real/Integer/Boolean/String values; the model has {}/{}/{}/{}",
                 v.real.len(),
@@ -619,8 +640,14 @@ impl<M: Model> Instance<M> {
                 d.n_string
             ));
         }
-        if !matches!(snapshot.phase, Phase::Instantiated | Phase::InitializationMode | Phase::StepComplete | Phase::Terminated) {
-            return Err(format!("serialized FMU state has the phase {}, which a state cannot be in", snapshot.phase.name()));
+        if !matches!(
+            snapshot.phase,
+            Phase::Instantiated | Phase::InitializationMode | Phase::StepComplete | Phase::Terminated
+        ) {
+            return Err(format!(
+                "serialized FMU state has the phase {}, which a state cannot be in",
+                snapshot.phase.name()
+            ));
         }
         state::check_snapshot(d, snapshot)?;
         snapshot.model.check_state(snapshot.time).map_err(|e| format!("serialized FMU state is inconsistent: {e}"))
@@ -664,7 +691,12 @@ fn check_real(v: &Variable, x: f64) -> Result<(), String> {
     let below = v.min.is_some_and(|lo| x < lo);
     let above = v.max.is_some_and(|hi| x > hi);
     if below || above {
-        return Err(format!("{} = {x} is outside its range [{}, {}]", v.name, bound(v.min, "-inf"), bound(v.max, "inf")));
+        return Err(format!(
+            "{} = {x} is outside its range [{}, {}]",
+            v.name,
+            bound(v.min, "-inf"),
+            bound(v.max, "inf")
+        ));
     }
     Ok(())
 }
@@ -676,7 +708,12 @@ fn check_integer(v: &Variable, x: i32) -> Result<(), String> {
     }
     let x = f64::from(x);
     if v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
-        return Err(format!("{} = {x} is outside its range [{}, {}]", v.name, bound(v.min, "-inf"), bound(v.max, "inf")));
+        return Err(format!(
+            "{} = {x} is outside its range [{}, {}]",
+            v.name,
+            bound(v.min, "-inf"),
+            bound(v.max, "inf")
+        ));
     }
     Ok(())
 }
@@ -721,7 +758,8 @@ impl<M: Model> FmuInstance for Instance<M> {
     }
 
     fn on_panic(&mut self, message: &str) {
-        let restored = if self.step_running { "; the model and values of the last communication point were restored" } else { "" };
+        let restored =
+            if self.step_running { "; the model and values of the last communication point were restored" } else { "" };
         self.restore_step_backup();
         self.fail(&format!("internal error (panic): {message}; the instance is now in the error state{restored}"));
         self.enter_error();
@@ -825,7 +863,12 @@ impl<M: Model> FmuInstance for Instance<M> {
     }
 
     fn get_boolean(&mut self, vr: &[u32], values: &mut [i32]) -> fmi2Status {
-        self.get(VarType::Boolean, vr, values, |vals, v| if vals.boolean[v.index] { ffi::fmi2True } else { ffi::fmi2False })
+        self.get(
+            VarType::Boolean,
+            vr,
+            values,
+            |vals, v| if vals.boolean[v.index] { ffi::fmi2True } else { ffi::fmi2False },
+        )
     }
 
     fn get_string(&mut self, vr: &[u32], values: &mut [*const c_char]) -> fmi2Status {
@@ -855,14 +898,22 @@ impl<M: Model> FmuInstance for Instance<M> {
     }
 
     fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> fmi2Status {
-        self.set(VarType::Integer, vr, values, check_integer, |vals, v, x| std::mem::replace(&mut vals.integer[v.index], x) != x)
+        self.set(VarType::Integer, vr, values, check_integer, |vals, v, x| {
+            std::mem::replace(&mut vals.integer[v.index], x) != x
+        })
     }
 
     fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> fmi2Status {
-        self.set(VarType::Boolean, vr, values, |_, _| Ok(()), |vals, v, x| {
-            let x = x != ffi::fmi2False;
-            std::mem::replace(&mut vals.boolean[v.index], x) != x
-        })
+        self.set(
+            VarType::Boolean,
+            vr,
+            values,
+            |_, _| Ok(()),
+            |vals, v, x| {
+                let x = x != ffi::fmi2False;
+                std::mem::replace(&mut vals.boolean[v.index], x) != x
+            },
+        )
     }
 
     fn set_string(&mut self, vr: &[u32], values: &[Option<&CStr>]) -> fmi2Status {
@@ -889,7 +940,10 @@ impl<M: Model> FmuInstance for Instance<M> {
 
     fn check_state(&mut self, state: &StateBox) -> bool {
         if state.guid != self.description.guid {
-            self.fail(&format!("the FMU state belongs to the model with GUID {}, not to this {} ({})", state.guid, self.description.model_name, self.description.guid));
+            self.fail(&format!(
+                "the FMU state belongs to the model with GUID {}, not to this {} ({})",
+                state.guid, self.description.model_name, self.description.guid
+            ));
             return false;
         }
         if !state.snapshot.is::<Snapshot<M>>() {
@@ -939,13 +993,20 @@ impl<M: Model> FmuInstance for Instance<M> {
             Err(s) => return s,
         };
         if out.len() != size {
-            return self.fail(&format!("size is {} but the serialized FMU state has {size} bytes (see fmi2SerializedFMUstateSize)", out.len()));
+            return self.fail(&format!(
+                "size is {} but the serialized FMU state has {size} bytes (see fmi2SerializedFMUstateSize)",
+                out.len()
+            ));
         }
         out.copy_from_slice(state.serialized.as_deref().expect("computed"));
         OK
     }
 
-    fn deserialize_state(&mut self, bytes: &[u8], existing: Option<&mut StateBox>) -> Result<Option<Box<StateBox>>, fmi2Status> {
+    fn deserialize_state(
+        &mut self,
+        bytes: &[u8],
+        existing: Option<&mut StateBox>,
+    ) -> Result<Option<Box<StateBox>>, fmi2Status> {
         let snapshot = match state::deserialize::<M>(self.description.guid, bytes) {
             Ok(s) => s,
             Err(e) => return Err(self.fail(&e)),
@@ -974,7 +1035,8 @@ impl<M: Model> FmuInstance for Instance<M> {
         let end = t + h;
         if let Some(stop) = self.experiment.stop_time {
             if end > stop + time_tolerance(stop) {
-                return self.fail(&format!("the step to t + h = {end} goes past the stop time {stop} of fmi2SetupExperiment"));
+                return self
+                    .fail(&format!("the step to t + h = {end} goes past the stop time {stop} of fmi2SetupExperiment"));
             }
         }
         if !self.description.capabilities.can_handle_variable_communication_step_size {
@@ -1014,7 +1076,9 @@ impl<M: Model> FmuInstance for Instance<M> {
 
     fn get_status(&mut self, kind: ffi::fmi2StatusKind, _value: &mut fmi2Status) -> fmi2Status {
         match kind {
-            ffi::fmi2DoStepStatus => self.status_unavailable(kind, "fmi2DoStep never runs asynchronously (canRunAsynchronuously=false)"),
+            ffi::fmi2DoStepStatus => {
+                self.status_unavailable(kind, "fmi2DoStep never runs asynchronously (canRunAsynchronuously=false)")
+            }
             _ => self.status_unavailable(kind, "fmi2GetStatus only gives fmi2DoStepStatus"),
         }
     }
@@ -1051,7 +1115,11 @@ impl<M: Model> FmuInstance for Instance<M> {
 impl<M: Model> Instance<M> {
     /// A new FMU state box for `snapshot`, or `existing` (one of ours, checked) overwritten with
     /// it in place, as fmi2GetFMUstate / fmi2DeSerializeFMUstate do when *FMUstate is non-NULL.
-    fn store_snapshot(&mut self, existing: Option<&mut StateBox>, snapshot: Snapshot<M>) -> Result<Option<Box<StateBox>>, fmi2Status> {
+    fn store_snapshot(
+        &mut self,
+        existing: Option<&mut StateBox>,
+        snapshot: Snapshot<M>,
+    ) -> Result<Option<Box<StateBox>>, fmi2Status> {
         match existing {
             None => Ok(Some(StateBox::new(self.description.guid, snapshot))),
             Some(state) => {

@@ -103,7 +103,10 @@ impl Logger {
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<(), String> {
         if let Some(unknown) = categories.iter().find(|c| !self.categories.iter().any(|(known, _)| known == *c)) {
             let known: Vec<&str> = self.categories.iter().map(|(c, _)| *c).collect();
-            return Err(format!("unknown log category \"{unknown}\" (the modelDescription declares: {})", known.join(", ")));
+            return Err(format!(
+                "unknown log category \"{unknown}\" (the modelDescription declares: {})",
+                known.join(", ")
+            ));
         }
         for (category, on) in &mut self.categories {
             if categories.is_empty() || categories.contains(category) {
@@ -123,7 +126,14 @@ impl Logger {
         // is a valid NUL-terminated string that outlives the call, and the format "%s" takes
         // exactly the one string argument that follows.
         unsafe {
-            callback(self.environment.0, self.instance_name.as_ptr(), status, category.as_ptr(), c"%s".as_ptr(), message.as_ptr());
+            callback(
+                self.environment.0,
+                self.instance_name.as_ptr(),
+                status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            );
         }
     }
 
@@ -164,7 +174,9 @@ impl Logger {
         if self.model_warnings <= MODEL_WARNING_LIMIT {
             self.warning(message);
         } else if self.model_warnings == MODEL_WARNING_LIMIT + 1 {
-            self.warning(&format!("{MODEL_WARNING_LIMIT} warnings logged; further warnings of this instance are not logged"));
+            self.warning(&format!(
+                "{MODEL_WARNING_LIMIT} warnings logged; further warnings of this instance are not logged"
+            ));
         }
     }
 }

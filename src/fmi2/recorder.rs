@@ -60,7 +60,13 @@ unsafe extern "C" fn record_logger(
     format: fmi2String,
     argument: *const c_char,
 ) {
-    let text = |p: *const c_char| if p.is_null() { "<NULL>".to_owned() } else { unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned() };
+    let text = |p: *const c_char| {
+        if p.is_null() {
+            "<NULL>".to_owned()
+        } else {
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+        }
+    };
     if env.is_null() {
         return;
     }

@@ -142,7 +142,9 @@ pub fn deserialize<M: DeserializeOwned>(guid: &str, bytes: &[u8]) -> Result<Snap
     }
     let version = u32::from_le_bytes(take(4, "format version")?.try_into().unwrap());
     if version != SERIAL_VERSION {
-        return Err(format!("serialized FMU state has format version {version}; this binary reads version {SERIAL_VERSION}"));
+        return Err(format!(
+            "serialized FMU state has format version {version}; this binary reads version {SERIAL_VERSION}"
+        ));
     }
     let guid_len = u32::from_le_bytes(take(4, "GUID length")?.try_into().unwrap()) as usize;
     let state_guid = take(guid_len, "GUID")?;
@@ -162,10 +164,12 @@ pub fn deserialize<M: DeserializeOwned>(guid: &str, bytes: &[u8]) -> Result<Snap
     }
     let crc = crc32fast::hash(&bytes[..body_len]);
     if crc != crc_stored {
-        return Err(format!("serialized FMU state is corrupt: CRC {crc:08x} does not match the stored {crc_stored:08x}"));
+        return Err(format!(
+            "serialized FMU state is corrupt: CRC {crc:08x} does not match the stored {crc_stored:08x}"
+        ));
     }
-    let (snapshot, rest) =
-        postcard::take_from_bytes::<Snapshot<M>>(payload).map_err(|e| format!("serialized FMU state payload cannot be decoded: {e}"))?;
+    let (snapshot, rest) = postcard::take_from_bytes::<Snapshot<M>>(payload)
+        .map_err(|e| format!("serialized FMU state payload cannot be decoded: {e}"))?;
     if !rest.is_empty() {
         return Err(format!("serialized FMU state payload has {} undecoded trailing bytes", rest.len()));
     }
@@ -204,7 +208,9 @@ pub fn check_snapshot<M>(description: &ModelDescription, snapshot: &Snapshot<M>)
         }
         let bounded = settable && matches!(v.causality, Causality::Input | Causality::Parameter);
         let outside = v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi);
-        let not_an_item = v.var_type == VarType::Integer && !v.enumeration_values.is_empty() && !v.enumeration_values.contains(&(x as i32));
+        let not_an_item = v.var_type == VarType::Integer
+            && !v.enumeration_values.is_empty()
+            && !v.enumeration_values.contains(&(x as i32));
         if bounded && (outside || not_an_item) {
             return Err(format!("serialized FMU state has {} = {x}, outside what the variable allows", v.name));
         }
@@ -219,7 +225,12 @@ mod tests {
     fn snapshot() -> Snapshot<(u32, f64)> {
         Snapshot {
             model: (7, 0.1 + 0.2),
-            values: Values { real: vec![1.5, f64::MIN_POSITIVE], integer: vec![-3], boolean: vec![true], string: vec!["é%s".into()] },
+            values: Values {
+                real: vec![1.5, f64::MIN_POSITIVE],
+                integer: vec![-3],
+                boolean: vec![true],
+                string: vec!["é%s".into()],
+            },
             phase: Phase::StepComplete,
             experiment: Experiment { start_time: 0.0, stop_time: Some(3.0), tolerance: 1e-7, tolerance_defined: false },
             time: 1.25,

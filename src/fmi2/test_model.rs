@@ -37,7 +37,11 @@ impl Model for TestModel {
         if context.instance_name.contains("fail-new") {
             return Err(ModelError::Error("the test model refuses this instance name".into()));
         }
-        Ok(TestModel { engine_speed: 0.0, steps: 0, resources: context.resource_dir.as_ref().map(|p| p.display().to_string()) })
+        Ok(TestModel {
+            engine_speed: 0.0,
+            steps: 0,
+            resources: context.resource_dir.as_ref().map(|p| p.display().to_string()),
+        })
     }
 
     fn initialize(&mut self, values: &mut Values, _start_time: f64, log: &mut dyn ModelLog) -> ModelResult {
@@ -52,7 +56,10 @@ impl Model for TestModel {
         values.set_real(var::EFFECTIVE_DRIVESHAFT_STIFFNESS, values.real(var::DRIVESHAFT_STIFFNESS));
         values.set_integer(var::ENGAGED_GEAR, values.integer(var::INITIAL_GEAR));
         self.write_outputs(values);
-        log.log(LogCategory::Events, &format!("initialized; resources: {}", self.resources.as_deref().unwrap_or("none")));
+        log.log(
+            LogCategory::Events,
+            &format!("initialized; resources: {}", self.resources.as_deref().unwrap_or("none")),
+        );
         Ok(())
     }
 
@@ -60,7 +67,14 @@ impl Model for TestModel {
         values.set_real(var::ENGINE_TORQUE, 2.0 * values.real(var::THROTTLE));
     }
 
-    fn do_step(&mut self, values: &mut Values, time: f64, step: f64, settings: &StepSettings, log: &mut dyn ModelLog) -> ModelResult {
+    fn do_step(
+        &mut self,
+        values: &mut Values,
+        time: f64,
+        step: f64,
+        settings: &StepSettings,
+        log: &mut dyn ModelLog,
+    ) -> ModelResult {
         let throttle = values.real(var::THROTTLE);
         self.engine_speed += step * (100.0 * throttle - 0.5 * self.engine_speed + self.engine_speed.sin());
         self.steps += 1;
@@ -78,7 +92,10 @@ impl Model for TestModel {
         if throttle == 1.0 {
             log.log(LogCategory::Warning, "full throttle (100%s%n)");
         }
-        log.log(LogCategory::Events, &format!("step {} at t = {time} (tolerance {}): 100% done %n%s", self.steps, settings.tolerance));
+        log.log(
+            LogCategory::Events,
+            &format!("step {} at t = {time} (tolerance {}): 100% done %n%s", self.steps, settings.tolerance),
+        );
         Ok(())
     }
 }
@@ -96,7 +113,15 @@ impl TestModel {
 
 pub const MINI_GUID: &str = "{mini-test-model}";
 
-const fn real(name: &'static str, vr: u32, index: usize, causality: Causality, variability: Variability, initial: Initial, start: Start) -> Variable {
+const fn real(
+    name: &'static str,
+    vr: u32,
+    index: usize,
+    causality: Causality,
+    variability: Variability,
+    initial: Initial,
+    start: Start,
+) -> Variable {
     Variable {
         name,
         value_reference: vr,
@@ -192,7 +217,14 @@ impl Model for MiniModel {
     fn update_outputs(&mut self, values: &mut Values) {
         self.outputs(values);
     }
-    fn do_step(&mut self, values: &mut Values, _time: f64, step: f64, _settings: &StepSettings, _log: &mut dyn ModelLog) -> ModelResult {
+    fn do_step(
+        &mut self,
+        values: &mut Values,
+        _time: f64,
+        step: f64,
+        _settings: &StepSettings,
+        _log: &mut dyn ModelLog,
+    ) -> ModelResult {
         self.x += step * values.real[0];
         self.outputs(values);
         Ok(())

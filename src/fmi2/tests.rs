@@ -35,7 +35,16 @@ fn instantiate(
     let uri = uri.map(|u| CString::new(u).unwrap());
     let ptr = |s: &Option<CString>| s.as_ref().map_or(null(), |s| s.as_ptr());
     let c = unsafe {
-        instantiate_from(models, ptr(&name), fmu_type, ptr(&guid), ptr(&uri), &callbacks, fmi2False, logging_on as fmi2Boolean)
+        instantiate_from(
+            models,
+            ptr(&name),
+            fmu_type,
+            ptr(&guid),
+            ptr(&uri),
+            &callbacks,
+            fmi2False,
+            logging_on as fmi2Boolean,
+        )
     };
     (c, recorder)
 }
@@ -198,7 +207,13 @@ use standard::{call_legally, standard_table, ALL_FUNCTIONS};
 fn masks_equal_the_standard_table_in_every_state() {
     for f in ALL_FUNCTIONS {
         for phase in Phase::ALL {
-            assert_eq!(f.allowed_in(phase), standard_table(f.name()).contains(&phase.name()), "{} in {}", f.name(), phase.name());
+            assert_eq!(
+                f.allowed_in(phase),
+                standard_table(f.name()).contains(&phase.name()),
+                "{} in {}",
+                f.name(),
+                phase.name()
+            );
         }
     }
 }
@@ -238,11 +253,21 @@ fn call_sequence_matrix_through_the_c_api() {
     donor.init();
     let donor_state = donor.get_state();
     let donor_bytes = donor.serialize(donor_state);
-    let reachable = [Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete, Phase::StepFailed, Phase::Terminated, Phase::Error];
+    let reachable = [
+        Phase::Instantiated,
+        Phase::InitializationMode,
+        Phase::StepComplete,
+        Phase::StepFailed,
+        Phase::Terminated,
+        Phase::Error,
+    ];
     let mut cells = 0;
     for phase in reachable {
         for f in ALL_FUNCTIONS {
-            if matches!(f, Function::GetTypesPlatform | Function::GetVersion | Function::Instantiate | Function::FreeInstance) {
+            if matches!(
+                f,
+                Function::GetTypesPlatform | Function::GetVersion | Function::Instantiate | Function::FreeInstance
+            ) {
                 continue;
             }
             let fmu = in_phase(phase);
@@ -259,7 +284,9 @@ fn call_sequence_matrix_through_the_c_api() {
             } else {
                 assert_eq!(status, fmi2Error, "{cell} must be refused");
                 assert!(
-                    message.contains(f.name()) && message.contains("illegal call sequence") && message.contains(&format!("state {}", phase.name())),
+                    message.contains(f.name())
+                        && message.contains("illegal call sequence")
+                        && message.contains(&format!("state {}", phase.name())),
                     "{cell}: {message}"
                 );
             }
@@ -307,7 +334,10 @@ fn instantiate_checks_guid_type_and_arguments() {
         let (c, recorder) = instantiate(TEST_MODELS, name, fmu_type, guid, None, false);
         assert!(c.is_null(), "{expected}");
         let records = recorder.records.lock().unwrap();
-        assert!(records.iter().any(|r| r.status == fmi2Error && r.message.contains(expected)), "{expected}: {records:?}");
+        assert!(
+            records.iter().any(|r| r.status == fmi2Error && r.message.contains(expected)),
+            "{expected}: {records:?}"
+        );
     }
     // The unknown-GUID message lists what the binary serves.
     let (_, recorder) = instantiate(TEST_MODELS, Some("a"), fmi2CoSimulation, Some("{nope}"), None, false);
@@ -316,11 +346,14 @@ fn instantiate_checks_guid_type_and_arguments() {
     let only_mini: &[ModelEntry] = &[entry::<MiniModel>()];
     let (c, recorder) = instantiate(only_mini, Some("a"), fmi2CoSimulation, Some(GUID), None, false);
     assert!(c.is_null());
-    assert!(recorder.records.lock().unwrap()[0].message.contains("is the model Powertrain, which this binary does not implement"));
+    assert!(recorder.records.lock().unwrap()[0]
+        .message
+        .contains("is the model Powertrain, which this binary does not implement"));
     // NULL callback struct.
     let name = CString::new("x").unwrap();
     let guid = CString::new(GUID).unwrap();
-    let c = unsafe { instantiate_from(TEST_MODELS, name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), null(), null(), 0, 0) };
+    let c =
+        unsafe { instantiate_from(TEST_MODELS, name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), null(), null(), 0, 0) };
     assert!(c.is_null());
 }
 
@@ -328,8 +361,13 @@ fn instantiate_checks_guid_type_and_arguments() {
 fn a_null_logger_is_accepted() {
     let name = CString::new("quiet").unwrap();
     let guid = CString::new(GUID).unwrap();
-    let callbacks =
-        fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: null_mut() };
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    };
     unsafe {
         let c = instantiate_from(TEST_MODELS, name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), null(), &callbacks, 0, 1);
         assert!(!c.is_null());
@@ -362,7 +400,10 @@ fn resource_location_cases() {
     ] {
         let f = Fmu::with("uri", GUID, Some(uri), true);
         f.init();
-        assert!(f.records().iter().any(|r| r.category == "logEvents" && r.message.ends_with(&format!("resources: {dir}"))), "{uri}");
+        assert!(
+            f.records().iter().any(|r| r.category == "logEvents" && r.message.ends_with(&format!("resources: {dir}"))),
+            "{uri}"
+        );
     }
     let f = Fmu::with("uri", GUID, Some("ftp://x/y"), true);
     f.init();
@@ -386,9 +427,13 @@ fn format_is_always_percent_s_and_percent_in_names_is_harmless() {
         assert_eq!(r.format, "%s", "{r:?}");
         assert_eq!(r.instance, name);
     }
-    assert!(records.iter().any(|r| r.status == fmi2Warning && r.category == "logStatusWarning" && r.message == "full throttle (100%s%n)"));
+    assert!(records.iter().any(|r| r.status == fmi2Warning
+        && r.category == "logStatusWarning"
+        && r.message == "full throttle (100%s%n)"));
     assert!(records.iter().any(|r| r.category == "logEvents" && r.message.contains("100% done %n%s")));
-    assert!(records.iter().any(|r| r.category == "logCalls" && r.message.starts_with("fmi2DoStep(currentCommunicationPoint=0")));
+    assert!(records
+        .iter()
+        .any(|r| r.category == "logCalls" && r.message.starts_with("fmi2DoStep(currentCommunicationPoint=0")));
 }
 
 #[test]
@@ -404,7 +449,9 @@ fn model_warnings_are_rate_limited_and_never_a_status() {
     let warnings: Vec<String> = f
         .records()
         .into_iter()
-        .filter(|r| r.status == fmi2Warning && r.category == "logStatusWarning" && !r.message.contains("fmuResourceLocation"))
+        .filter(|r| {
+            r.status == fmi2Warning && r.category == "logStatusWarning" && !r.message.contains("fmuResourceLocation")
+        })
         .map(|r| r.message)
         .collect();
     assert_eq!(warnings.len(), MODEL_WARNING_LIMIT + 1, "{warnings:?}");
@@ -466,7 +513,10 @@ fn every_bad_value_is_refused_with_the_variable_named() {
     f.expect_error(f.set_r(vr::THROTTLE, f64::NEG_INFINITY), &["throttle", "-inf"]);
     f.expect_error(f.set_r(vr::THROTTLE, 1.5), &["throttle = 1.5 is outside its range [0, 1]"]);
     f.expect_error(f.set_r(vr::ROAD_GRADE, -0.75), &["road_grade = -0.75", "[-0.5, 0.5]"]);
-    f.expect_error(f.set_i(vr::PARAMETER_PRESET, 7), &["parameter_preset = 7 is not an item of its enumeration (items: 1, 2, 3)"]);
+    f.expect_error(
+        f.set_i(vr::PARAMETER_PRESET, 7),
+        &["parameter_preset = 7 is not an item of its enumeration (items: 1, 2, 3)"],
+    );
     f.expect_error(f.set_i(vr::FRICTION_SURFACES, 41), &["friction_surfaces = 41 is outside its range [1, 40]"]);
     f.expect_error(f.set_s(vr::ENGINE_MAP_FILE, None), &["engine_map_file", "NULL"]);
     // Valid sets in instantiated.
@@ -477,7 +527,10 @@ fn every_bad_value_is_refused_with_the_variable_named() {
     let bad = [0.5, -1.0];
     f.expect_error(unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, bad.as_ptr()) }, &["clutch1_clamp_force = -1"]);
     let vrs_i = [vr::FRICTION_SURFACES, 4242];
-    f.expect_error(unsafe { fmi2SetInteger(f.c, vrs_i.as_ptr(), 2, [3, 3].as_ptr()) }, &["unknown Integer value reference 4242"]);
+    f.expect_error(
+        unsafe { fmi2SetInteger(f.c, vrs_i.as_ptr(), 2, [3, 3].as_ptr()) },
+        &["unknown Integer value reference 4242"],
+    );
     assert_eq!(f.setup(None), fmi2OK);
     assert_eq!(f.enter(), fmi2OK);
     assert_eq!(f.get_r(vr::THROTTLE), 0.3);
@@ -485,9 +538,15 @@ fn every_bad_value_is_refused_with_the_variable_named() {
     assert_eq!(f.get_i(vr::PARAMETER_PRESET), 2);
     assert_eq!(f.get_s(vr::ENGINE_MAP_FILE), "maps/é 100%.csv");
     let mut x = 0;
-    f.expect_error(unsafe { fmi2GetInteger(f.c, &vr::THROTTLE, 1, &mut x) }, &["vr 1 is a Real (throttle), not an Integer"]);
+    f.expect_error(
+        unsafe { fmi2GetInteger(f.c, &vr::THROTTLE, 1, &mut x) },
+        &["vr 1 is a Real (throttle), not an Integer"],
+    );
     assert_eq!(f.exit(), fmi2OK);
-    f.expect_error(f.set_r(vr::ENGINE_INERTIA, 0.5), &["engine_inertia is a fixed parameter", "fmi2ExitInitializationMode"]);
+    f.expect_error(
+        f.set_r(vr::ENGINE_INERTIA, 0.5),
+        &["engine_inertia is a fixed parameter", "fmi2ExitInitializationMode"],
+    );
     f.expect_error(f.set_i(vr::INITIAL_GEAR, 4), &["initial_gear is a fixed parameter"]);
     f.expect_error(f.set_s(vr::ENGINE_MAP_FILE, Some("x")), &["engine_map_file is a fixed parameter"]);
     assert_eq!(f.set_r(vr::THROTTLE, 0.0), fmi2OK, "inputs stay settable");
@@ -538,7 +597,10 @@ fn null_pointers_and_lengths() {
     let vrs = [vr::THROTTLE, vr::ROAD_GRADE];
     let mut out = [0.0; 2];
     unsafe {
-        f.expect_error(fmi2GetReal(f.c, null(), 2, out.as_mut_ptr()), &["fmi2GetReal", "vr[] is NULL but its length is 2"]);
+        f.expect_error(
+            fmi2GetReal(f.c, null(), 2, out.as_mut_ptr()),
+            &["fmi2GetReal", "vr[] is NULL but its length is 2"],
+        );
         f.expect_error(fmi2GetReal(f.c, vrs.as_ptr(), 2, null_mut()), &["value[] is NULL"]);
         f.expect_error(fmi2SetReal(f.c, vrs.as_ptr(), 2, null()), &["fmi2SetReal", "value[] is NULL"]);
         f.expect_error(fmi2SetString(f.c, null(), 1, null()), &["vr[] is NULL"]);
@@ -558,7 +620,10 @@ fn null_pointers_and_lengths() {
         f.expect_error(fmi2SerializedFMUstateSize(f.c, s, null_mut()), &["size is NULL"]);
         f.expect_error(fmi2SerializeFMUstate(f.c, s, null_mut(), 10), &["serializedState is NULL"]);
         let mut small = [0 as fmi2Byte; 4];
-        f.expect_error(fmi2SerializeFMUstate(f.c, s, small.as_mut_ptr(), 4), &["size is 4 but the serialized FMU state has"]);
+        f.expect_error(
+            fmi2SerializeFMUstate(f.c, s, small.as_mut_ptr(), 4),
+            &["size is 4 but the serialized FMU state has"],
+        );
         f.expect_error(fmi2DeSerializeFMUstate(f.c, null(), 10, &mut p), &["serializedState is NULL"]);
         f.free_state(s);
         f.expect_error(fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, null_mut()), &["value is NULL"]);
@@ -584,7 +649,10 @@ fn unsupported_functions_say_why() {
     let f = Fmu::new("unsupported");
     f.init();
     unsafe {
-        f.expect_error(fmi2GetDirectionalDerivative(f.c, null(), 0, null(), 0, null(), null_mut()), &["providesDirectionalDerivative"]);
+        f.expect_error(
+            fmi2GetDirectionalDerivative(f.c, null(), 0, null(), 0, null(), null_mut()),
+            &["providesDirectionalDerivative"],
+        );
         f.expect_error(fmi2SetRealInputDerivatives(f.c, null(), 0, null(), null()), &["canInterpolateInputs"]);
         f.expect_error(fmi2GetRealOutputDerivatives(f.c, null(), 0, null(), null_mut()), &["maxOutputDerivativeOrder"]);
         f.expect_error(fmi2CancelStep(f.c), &["fmi2CancelStep", "illegal call sequence"]);
@@ -598,7 +666,11 @@ fn unsupported_functions_say_why() {
     // The capability flags of every model in this crate advertise nothing the layer lacks.
     for d in crate::generated::ALL {
         let c = &d.capabilities;
-        assert!(!c.provides_directional_derivative && !c.can_interpolate_inputs && c.max_output_derivative_order == 0, "{}", d.model_name);
+        assert!(
+            !c.provides_directional_derivative && !c.can_interpolate_inputs && c.max_output_derivative_order == 0,
+            "{}",
+            d.model_name
+        );
         assert!(!c.can_run_asynchronuously && !c.can_be_instantiated_only_once_per_process, "{}", d.model_name);
         for required in ["logStatusError", "logStatusWarning", "logStatusDiscard", "logEvents", "logCalls"] {
             assert!(d.log_categories.contains(&required));
@@ -654,7 +726,10 @@ fn initialization_failure() {
     assert_eq!(f.setup(None), fmi2OK);
     assert_eq!(f.enter(), fmi2OK);
     let mut x = 0.0;
-    f.expect_error(unsafe { fmi2GetReal(f.c, &vr::ENGINE_SPEED, 1, &mut x) }, &["initialization failed", "friction_surfaces = 40"]);
+    f.expect_error(
+        unsafe { fmi2GetReal(f.c, &vr::ENGINE_SPEED, 1, &mut x) },
+        &["initialization failed", "friction_surfaces = 40"],
+    );
     f.expect_error(f.exit(), &["state error"]);
     assert_eq!(unsafe { fmi2Reset(f.c) }, fmi2OK);
     f.init();
@@ -918,7 +993,10 @@ fn setup_experiment_checks_and_tolerance_reaches_the_model() {
         f.expect_error(fmi2SetupExperiment(f.c, 1, 0.0, 0.0, 0, 0.0), &["tolerance 0 must be a finite number > 0"]);
         f.expect_error(fmi2SetupExperiment(f.c, 1, -1e-6, 0.0, 0, 0.0), &["tolerance -0.000001"]);
         f.expect_error(fmi2SetupExperiment(f.c, 1, f64::NAN, 0.0, 0, 0.0), &["tolerance NaN"]);
-        f.expect_error(fmi2SetupExperiment(f.c, 0, 0.0, 2.0, 1, 1.0), &["stopTime 1 must be finite and not before startTime 2"]);
+        f.expect_error(
+            fmi2SetupExperiment(f.c, 0, 0.0, 2.0, 1, 1.0),
+            &["stopTime 1 must be finite and not before startTime 2"],
+        );
         f.expect_error(fmi2SetupExperiment(f.c, 0, 0.0, f64::INFINITY, 0, 0.0), &["startTime inf"]);
         assert_eq!(fmi2SetupExperiment(f.c, 0, -5.0, 1.5, 0, 0.0), fmi2OK, "an undefined tolerance is not checked");
         assert_eq!(f.enter(), fmi2OK);
@@ -930,7 +1008,12 @@ fn setup_experiment_checks_and_tolerance_reaches_the_model() {
 
     let tolerance_of = |tolerance: Option<f64>| {
         let f = Fmu::with("tol", GUID, None, true);
-        unsafe { assert_eq!(fmi2SetupExperiment(f.c, tolerance.is_some() as i32, tolerance.unwrap_or(0.0), 0.0, 0, 0.0), fmi2OK) };
+        unsafe {
+            assert_eq!(
+                fmi2SetupExperiment(f.c, tolerance.is_some() as i32, tolerance.unwrap_or(0.0), 0.0, 0, 0.0),
+                fmi2OK
+            )
+        };
         assert_eq!(f.enter(), fmi2OK);
         assert_eq!(f.exit(), fmi2OK);
         assert_eq!(f.step(0.0, 0.1), fmi2OK);

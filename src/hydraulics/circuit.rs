@@ -1,4 +1,4 @@
-//! The clutch circuit of MODEL.md §2: seven pressure volumes, the spool and the piston (11
+//! The clutch circuit of docs/MODEL.md §2: seven pressure volumes, the spool and the piston (11
 //! physical states), plus the coil current (the optional lag τ_i, 12th state) and the volume
 //! that has flowed into the clutch (a quadrature state for diagnostics and the conservation
 //! check), as one 13-vector; the hybrid parts (end stops, plate contact) as a [`Mode`].
@@ -184,7 +184,10 @@ impl Circuit {
     /// Net spool force (without end-stop reaction).
     pub fn spool_force(&self, y: &State, inputs: &Inputs) -> f64 {
         let p = &self.params;
-        p.solenoid_force_gain * self.current(y, inputs) - p.spool_spring_preload - p.spool_spring_stiffness * y[X] - p.spool_damping * y[V]
+        p.solenoid_force_gain * self.current(y, inputs)
+            - p.spool_spring_preload
+            - p.spool_spring_stiffness * y[X]
+            - p.spool_damping * y[V]
             - self.clamp_p(y[PF1]) * self.a1
             + self.clamp_p(y[PF2]) * self.a2
     }
@@ -202,7 +205,10 @@ impl Circuit {
     /// Net piston force (without end-stop reaction).
     pub fn piston_force(&self, y: &State, mode: &Mode) -> f64 {
         let p = &self.params;
-        self.clamp_p(y[PK]) * p.piston_area - p.return_spring_preload - p.return_spring_stiffness * y[XP] - p.piston_damping * y[VP]
+        self.clamp_p(y[PK]) * p.piston_area
+            - p.return_spring_preload
+            - p.return_spring_stiffness * y[XP]
+            - p.piston_damping * y[VP]
             - self.pack_force(y, mode)
     }
 
@@ -439,11 +445,19 @@ impl Circuit {
         if y[X] >= xm || (mode.spool == SpoolMode::AtSupplyStop) {
             y[X] = xm;
             y[V] = y[V].min(0.0);
-            mode.spool = if y[V] == 0.0 && self.spool_force(y, inputs) > 0.0 { SpoolMode::AtSupplyStop } else { SpoolMode::Free };
+            mode.spool = if y[V] == 0.0 && self.spool_force(y, inputs) > 0.0 {
+                SpoolMode::AtSupplyStop
+            } else {
+                SpoolMode::Free
+            };
         } else if y[X] <= -xm || mode.spool == SpoolMode::AtExhaustStop {
             y[X] = -xm;
             y[V] = y[V].max(0.0);
-            mode.spool = if y[V] == 0.0 && self.spool_force(y, inputs) < 0.0 { SpoolMode::AtExhaustStop } else { SpoolMode::Free };
+            mode.spool = if y[V] == 0.0 && self.spool_force(y, inputs) < 0.0 {
+                SpoolMode::AtExhaustStop
+            } else {
+                SpoolMode::Free
+            };
         } else {
             mode.spool = SpoolMode::Free;
         }
@@ -454,7 +468,8 @@ impl Circuit {
         if y[XP] <= 0.0 || mode.piston == PistonMode::AtStop {
             y[XP] = 0.0;
             y[VP] = y[VP].max(0.0);
-            mode.piston = if y[VP] == 0.0 && self.piston_force(y, mode) <= 0.0 { PistonMode::AtStop } else { PistonMode::Free };
+            mode.piston =
+                if y[VP] == 0.0 && self.piston_force(y, mode) <= 0.0 { PistonMode::AtStop } else { PistonMode::Free };
         } else {
             mode.piston = PistonMode::Free;
         }
@@ -521,7 +536,7 @@ impl Circuit {
         (PS..=VP).map(|k| (f[k] / n[k]).abs()).fold(0.0, f64::max)
     }
 
-    /// The empty circuit at rest (MODEL.md §2.4): every pressure 0, piston on its stop, spool on
+    /// The empty circuit at rest (docs/MODEL.md §2.4): every pressure 0, piston on its stop, spool on
     /// its exhaust stop x = −x_max. With no pressure the spool spring's preload F_v0 holds it
     /// there (F_v0/k_v > x_max), so x = 0 is not a rest position; a current that overcomes the
     /// preload moves it off the stop from the first step.
@@ -553,10 +568,15 @@ impl Circuit {
             force / p.return_spring_stiffness
         } else {
             p.contact_travel
-                + (force - p.return_spring_stiffness * p.contact_travel) / (p.return_spring_stiffness + p.plate_pack_stiffness)
+                + (force - p.return_spring_stiffness * p.contact_travel)
+                    / (p.return_spring_stiffness + p.plate_pack_stiffness)
         };
         y[I] = inputs.current;
-        let mut mode = Mode { spool: SpoolMode::Free, piston: if y[XP] > 0.0 { PistonMode::Free } else { PistonMode::AtStop }, contact: false };
+        let mut mode = Mode {
+            spool: SpoolMode::Free,
+            piston: if y[XP] > 0.0 { PistonMode::Free } else { PistonMode::AtStop },
+            contact: false,
+        };
         self.settle(&mut y, &inputs, &mut mode);
 
         let mut sim = Simulator::new(y, mode);
@@ -716,13 +736,24 @@ pub static JACOBIAN_STRUCTURE: stiff::Structure<N> =
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Event {
     /// The spool reached an end stop (`side`) at `velocity`; `held` if the force presses it there.
-    SpoolAtStop { side: &'static str, velocity: f64, held: bool },
-    SpoolLeavesStop { side: &'static str },
+    SpoolAtStop {
+        side: &'static str,
+        velocity: f64,
+        held: bool,
+    },
+    SpoolLeavesStop {
+        side: &'static str,
+    },
     /// The piston returned to its end stop at `velocity`; `held` if the force presses it there.
-    PistonAtStop { velocity: f64, held: bool },
+    PistonAtStop {
+        velocity: f64,
+        held: bool,
+    },
     PistonLeavesStop,
     /// The piston reached the plate pack at `velocity`.
-    Contact { velocity: f64 },
+    Contact {
+        velocity: f64,
+    },
     Separation,
 }
 
@@ -736,10 +767,16 @@ impl std::fmt::Display for Event {
             ),
             Event::SpoolLeavesStop { side } => write!(f, "spool leaves its {side} end stop"),
             Event::PistonAtStop { velocity, held } => {
-                write!(f, "piston returned to its end stop at {velocity:.4e} m/s (inelastic){}", if held { ", held" } else { "" })
+                write!(
+                    f,
+                    "piston returned to its end stop at {velocity:.4e} m/s (inelastic){}",
+                    if held { ", held" } else { "" }
+                )
             }
             Event::PistonLeavesStop => f.write_str("piston leaves its end stop (stroke begins)"),
-            Event::Contact { velocity } => write!(f, "piston contacts the plate pack (x_p = X_0) at {velocity:.4e} m/s"),
+            Event::Contact { velocity } => {
+                write!(f, "piston contacts the plate pack (x_p = X_0) at {velocity:.4e} m/s")
+            }
             Event::Separation => f.write_str("piston separates from the plate pack (clamp force 0)"),
         }
     }
@@ -831,14 +868,25 @@ impl Simulator {
         }
         while time < t_end {
             let system = ModeSystem { circuit, inputs, mode: self.mode };
-            let outcome = stiff::integrate(&system, &mut time, &mut self.y, t_end, &mut self.h, &settings, &mut self.stats, &mut self.kept)
-                .map_err(|e| format!("hydraulics solver failed: {e}"))?;
+            let outcome = stiff::integrate(
+                &system,
+                &mut time,
+                &mut self.y,
+                t_end,
+                &mut self.h,
+                &settings,
+                &mut self.stats,
+                &mut self.kept,
+            )
+            .map_err(|e| format!("hydraulics solver failed: {e}"))?;
             match outcome {
                 Outcome::Reached => break,
                 Outcome::Event { index, time: te } => {
                     events += 1;
                     if events > MAX_EVENTS_PER_STEP {
-                        return Err(format!("more than {MAX_EVENTS_PER_STEP} events in one step at t = {te} s (chattering)"));
+                        return Err(format!(
+                            "more than {MAX_EVENTS_PER_STEP} events in one step at t = {te} s (chattering)"
+                        ));
                     }
                     let event = circuit.apply_event(index, &mut self.y, &inputs, &mut self.mode);
                     self.kept.clear(); // another mode: another Jacobian

@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::circuit::{Circuit, Inputs, PistonMode, Simulator, SpoolMode};
-use crate::clone_reuse::Shared;
 use super::params::{InitialState, Params};
+use crate::clone_reuse::Shared;
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, StepSettings};
 use crate::generated::clutch_hydraulics::{enums, var, DESCRIPTION};
@@ -33,7 +33,11 @@ pub fn read_params(values: &Values) -> ModelResult<Params> {
     let initial_state = match values.integer(var::INITIAL_STATE) {
         enums::initial_state::STEADY => InitialState::Steady,
         enums::initial_state::EMPTY => InitialState::Empty,
-        other => return Err(ModelError::Error(format!("initial_state = {other} is not an item of InitialState (1 steady, 2 empty)"))),
+        other => {
+            return Err(ModelError::Error(format!(
+                "initial_state = {other} is not an item of InitialState (1 steady, 2 empty)"
+            )))
+        }
     };
     Ok(Params {
         fluid_density: r(var::FLUID_DENSITY),
@@ -147,13 +151,18 @@ impl Model for ClutchHydraulicsFmu {
         let params = read_params(values)?;
         let tolerance = values.real(var::SOLVER_TOLERANCE);
         if !(tolerance.is_finite() && (tolerance == 0.0 || (1e-12..=0.1).contains(&tolerance))) {
-            return Err(ModelError::Error(format!("solver_tolerance must be 0 (use the experiment's) or in [1e-12, 0.1] (is {tolerance})")));
+            return Err(ModelError::Error(format!(
+                "solver_tolerance must be 0 (use the experiment's) or in [1e-12, 0.1] (is {tolerance})"
+            )));
         }
         let circuit = Circuit::new(params).map_err(ModelError::Error)?;
         values.set_real(var::CLOSING_FEEDBACK_AREA, circuit.params.closing_feedback_area());
         values.set_real(var::OPENING_FEEDBACK_AREA, circuit.params.opening_feedback_area());
         values.set_real(var::KISS_POINT_PRESSURE, circuit.params.kiss_point_pressure());
-        values.set_real(var::KISS_POINT_CURRENT, circuit.params.current_for_pressure(circuit.params.kiss_point_pressure()));
+        values.set_real(
+            var::KISS_POINT_CURRENT,
+            circuit.params.current_for_pressure(circuit.params.kiss_point_pressure()),
+        );
         values.set_real(var::PRESSURE_PER_CURRENT, circuit.params.pressure_per_current());
         let inputs = circuit.clamp_inputs(read_inputs(values));
         let (y, mode) = circuit.initial(&inputs).map_err(|e| ModelError::Error(format!("initial_state: {e}")))?;
@@ -188,7 +197,14 @@ impl Model for ClutchHydraulicsFmu {
         // the last step, so changed inputs change nothing until the next step.
     }
 
-    fn do_step(&mut self, values: &mut Values, time: f64, step: f64, settings: &StepSettings, log: &mut dyn ModelLog) -> ModelResult {
+    fn do_step(
+        &mut self,
+        values: &mut Values,
+        time: f64,
+        step: f64,
+        settings: &StepSettings,
+        log: &mut dyn ModelLog,
+    ) -> ModelResult {
         let (Some(circuit), Some(sim)) = (&self.circuit, &mut self.sim) else {
             return Err(ModelError::Error("do_step before initialization".to_owned()));
         };
@@ -197,7 +213,11 @@ impl Model for ClutchHydraulicsFmu {
         }
         let parameter = values.real(var::SOLVER_TOLERANCE);
         let rtol = if parameter > 0.0 { parameter } else { settings.tolerance };
-        let rtol = if rtol.is_finite() && rtol > 0.0 { rtol.clamp(1e-12, 0.1) } else { DESCRIPTION.default_experiment.tolerance };
+        let rtol = if rtol.is_finite() && rtol > 0.0 {
+            rtol.clamp(1e-12, 0.1)
+        } else {
+            DESCRIPTION.default_experiment.tolerance
+        };
         let inputs = circuit.clamp_inputs(read_inputs(values));
         // On failure the FMI layer restores this model and the values from its rollback copy
         // (Model::do_step), so the step is not undone here.

@@ -1,4 +1,4 @@
-//! Clutch hydraulics of W2011 §2.4 (MODEL.md §2): one direct-acting VFS pressure-reducing
+//! Clutch hydraulics of W2011 §2.4 (docs/MODEL.md §2): one direct-acting VFS pressure-reducing
 //! valve feeding one clutch piston. Plain Rust (no FMI types) except [`fmu`], the binding.
 //!
 //! * [`params`]: parameters with defaults and validation;

@@ -1,4 +1,4 @@
-//! The orifice law of MODEL.md §2.1 (W2011 Eqs. 17–19, dimensionally corrected).
+//! The orifice law of docs/MODEL.md §2.1 (W2011 Eqs. 17–19, dimensionally corrected).
 //!
 //! Q = C_d A √(2/ρ) · r(ΔP) with r(ΔP) = sign(ΔP)√|ΔP| for |ΔP| ≥ p_tr and the C¹ laminar
 //! blend r(ΔP) = √p_tr (5u − u³)/4, u = ΔP/p_tr, inside. The blend has the same value and

@@ -1,4 +1,4 @@
-//! Parameters of one clutch circuit (MODEL.md §2.4). Every value is an engineering estimate
+//! Parameters of one clutch circuit (docs/MODEL.md §2.4). Every value is an engineering estimate
 //! (W2011 gives none); every one is an FMU parameter of the same name as the field.
 
 use serde::{Deserialize, Serialize};

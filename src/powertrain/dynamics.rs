@@ -1,4 +1,4 @@
-//! The equations of motion (MODEL.md §1.2–1.6): road load, clutch friction, the open 4-DOF
+//! The equations of motion (docs/MODEL.md §1.2–1.6): road load, clutch friction, the open 4-DOF
 //! model, the locked 3-DOF model with its constraint torque, and the energy quadratures.
 //!
 //! State vector (twist coordinates, not absolute angles, so that nothing grows without bound):
@@ -190,7 +190,7 @@ pub fn evaluate_with(p: &PowertrainParams, map: &EngineMap, f: &Forcing, modes: 
             dw_t = (-t_s + g1 * t_c[0] + g2 * t_c[1]) / p.i_t;
         }
         Some(k) => {
-            // Clutch k locked, j slipping: MODEL.md §1.3.
+            // Clutch k locked, j slipping: docs/MODEL.md §1.3.
             let j = 1 - k;
             let (gk, gj) = (p.gamma[k], p.gamma[j]);
             dw_t = (gk * (t_d - t_c[j]) + gj * t_c[j] - t_s) / (gk * gk * p.i_d + p.i_t);
@@ -208,7 +208,7 @@ pub fn evaluate_with(p: &PowertrainParams, map: &EngineMap, f: &Forcing, modes: 
     // Friction power T_C Δω of a slipping clutch: equal to |T_C Δω| because the slip direction
     // is kept consistent by the located slip-reversal events; the signed form makes the energy
     // balance exact. A locked clutch dissipates exactly nothing (its slip is 0 up to round-off,
-    // which must not be integrated: MODEL.md §1.4).
+    // which must not be integrated: docs/MODEL.md §1.4).
     for k in 0..2 {
         dx[X_FRICTION[k]] = if modes[k] == ClutchMode::Locked { 0.0 } else { t_c[k] * slip[k] };
     }
@@ -219,7 +219,7 @@ pub fn evaluate_with(p: &PowertrainParams, map: &EngineMap, f: &Forcing, modes: 
     Eval { dx, t_e, t_d, t_s, t_v, t_c, slip, capacity }
 }
 
-/// W2011 Eqs. 11–13 as MODEL.md §1.5 writes them, from the state and its derivative.
+/// W2011 Eqs. 11–13 as docs/MODEL.md §1.5 writes them, from the state and its derivative.
 /// Equals |T_Ck| when `e.dx` is the exact derivative, in every mode.
 pub fn torque_estimate(p: &PowertrainParams, e: &Eval, k: usize) -> f64 {
     let j = 1 - k;
@@ -279,7 +279,8 @@ mod tests {
         let p = PowertrainParams::table1();
         for (w, phi) in [(69.4, 0.0), (-12.5, 0.07), (250.0, -0.12), (0.0, 0.3)] {
             let v: f64 = w * p.r_w;
-            let formula = (p.m_v * p.g * f64::sin(phi) + 0.5 * p.rho_air * p.a_v * p.c_x * v * v.abs()
+            let formula = (p.m_v * p.g * f64::sin(phi)
+                + 0.5 * p.rho_air * p.a_v * p.c_x * v * v.abs()
                 + p.m_v * p.g * p.c_r * f64::cos(phi))
                 * p.r_w;
             assert_eq!(road_load(&p, w, phi).to_bits(), formula.to_bits(), "{w} {phi}");

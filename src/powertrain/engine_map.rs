@@ -1,4 +1,4 @@
-//! Engine torque map T_E(throttle, ω_E) (MODEL.md §1.7): bilinear interpolation in a
+//! Engine torque map T_E(throttle, ω_E) (docs/MODEL.md §1.7): bilinear interpolation in a
 //! throttle × speed table, clamped at the table edges.
 //!
 //! CSV format: first data row `throttle_percent,<rpm>,<rpm>,...`, then one row per throttle
@@ -11,7 +11,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-/// The default map (an estimate, MODEL.md §1.7), also shipped as the FMU resource
+/// The default map (an estimate, docs/MODEL.md §1.7), also shipped as the FMU resource
 /// `resources/engine_map.csv`.
 pub const DEFAULT_MAP_CSV: &str = include_str!("../../resources/Powertrain/engine_map.csv");
 
@@ -29,7 +29,7 @@ pub struct EngineMap {
 crate::clone_reuse::clone_reusing_buffers!(EngineMap { throttle, speed, torque });
 
 impl EngineMap {
-    /// The default map of MODEL.md §1.7.
+    /// The default map of docs/MODEL.md §1.7.
     pub fn default_map() -> Self {
         Self::parse(DEFAULT_MAP_CSV, "<embedded engine_map.csv>").expect("the embedded default map is valid")
     }
@@ -178,6 +178,7 @@ fn locate(axis: &[f64], x: f64) -> (usize, f64) {
 /// index is the number of axis values `<= x` (NaN: none), clamped to 1..=n-1, minus 1;
 /// interval i < n - 1 is therefore the answer exactly when (i = 0 or axis[i] <= x) and
 /// (i = n - 2 or not axis[i + 1] <= x), which is what a guess is checked against.
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(a <= x)`: true for a NaN x too, as the search needs
 fn locate_from(axis: &[f64], x: f64, hint: usize) -> (usize, f64) {
     let last = axis.len() - 2;
     let is_cell = |i: usize| i <= last && (i == 0 || axis[i] <= x) && (i == last || !(axis[i + 1] <= x));
@@ -298,7 +299,7 @@ mod tests {
     #[test]
     fn shipped_resource_equals_model_md_table() {
         let m = EngineMap::default_map();
-        // Spot checks against MODEL.md §1.7 (row 60 %, 4500 rpm = 246; row 15 %, 2000 rpm = 140).
+        // Spot checks against docs/MODEL.md §1.7 (row 60 %, 4500 rpm = 246; row 15 %, 2000 rpm = 140).
         assert_eq!(m.torque(0.6, 4500.0 * RPM), 246.0);
         assert_eq!(m.torque(0.15, 2000.0 * RPM), 140.0);
         let from_disk = EngineMap::from_file(Path::new(concat!(

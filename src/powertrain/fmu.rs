@@ -36,7 +36,9 @@ pub fn read_params(values: &Values) -> Result<(PowertrainParams, Preset), String
         parameter_preset::TABLE1 => Preset::Table1,
         parameter_preset::TABLE2_FIT => Preset::Table2Fit,
         parameter_preset::CUSTOM => Preset::Custom,
-        other => return Err(format!("parameter_preset = {other} is not one of 1 (table1), 2 (table2-fit), 3 (custom)")),
+        other => {
+            return Err(format!("parameter_preset = {other} is not one of 1 (table1), 2 (table2-fit), 3 (custom)"))
+        }
     };
     let r = |v| values.real(v);
     let mut p = PowertrainParams {
@@ -225,7 +227,9 @@ impl Model for PowertrainFmu {
         log: &mut dyn ModelLog,
     ) -> ModelResult {
         let PowertrainFmu { powertrain, report, .. } = self;
-        let pt = powertrain.as_mut().ok_or_else(|| ModelError::Error("do_step before the powertrain was initialized".into()))?;
+        let pt = powertrain
+            .as_mut()
+            .ok_or_else(|| ModelError::Error("do_step before the powertrain was initialized".into()))?;
         let held = pt.hold(&read_inputs(values));
         pt.step_held(&held, time, step, settings.tolerance, report).map_err(ModelError::Discard)?;
         if log.enabled(LogCategory::Events) {
@@ -269,7 +273,7 @@ mod tests {
         assert!((v.real(var::ENGINE_SPEED) - 4.443 * 22.222_222_222_222_22 / 0.32).abs() < 1e-9);
         assert!(v.boolean(var::CLUTCH1_LOCKED) && !v.boolean(var::CLUTCH2_LOCKED));
         assert_eq!(v.integer(var::ENGAGED_GEAR), 3);
-        // ≈ 205 N.m at ≈ 2950 rpm, throttle 0.3 (MODEL.md §4).
+        // ≈ 205 N.m at ≈ 2950 rpm, throttle 0.3 (docs/MODEL.md §4).
         assert!((v.real(var::ENGINE_TORQUE) - 207.2).abs() < 1.0, "{}", v.real(var::ENGINE_TORQUE));
         assert!((v.real(var::CLUTCH1_CAPACITY) - 1000.0).abs() < 0.1);
     }
@@ -347,7 +351,8 @@ mod tests {
             }
             m.do_step(&mut v, t, h, &settings, &mut log).unwrap();
         }
-        let locks: Vec<_> = log.0.iter().filter(|(c, s)| *c == LogCategory::Events && s.contains("clutch 2 locked at t=")).collect();
+        let locks: Vec<_> =
+            log.0.iter().filter(|(c, s)| *c == LogCategory::Events && s.contains("clutch 2 locked at t=")).collect();
         assert!(!locks.is_empty(), "{:?}", log.0);
         assert!(v.integer(var::SOLVER_STEPS) > 700 && v.integer(var::SOLVER_RHS_EVALUATIONS) > 7 * 700);
         assert!(v.integer(var::CLUTCH_EVENTS) >= 2);

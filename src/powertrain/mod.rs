@@ -1,11 +1,11 @@
-//! The DCT powertrain of W2011 §2.1–2.3 (MODEL.md §1), in plain Rust.
+//! The DCT powertrain of W2011 §2.1–2.3 (docs/MODEL.md §1), in plain Rust.
 //!
 //! * [`params`]: parameters, presets, validation.
 //! * [`engine_map`]: the throttle × speed torque map and its CSV parser.
 //! * [`dynamics`]: road load, clutch friction, the open and locked equations of motion.
 //! * [`system`]: the [`Powertrain`] hybrid model: stick–slip state machine, steady start,
 //!   stepping with located events, outputs.
-//! * [`modes`]: free-vibration analysis (MODEL.md §1.9).
+//! * [`modes`]: free-vibration analysis (docs/MODEL.md §1.9).
 //! * [`fmu`]: the FMI binding (the only file here that knows about FMI).
 
 pub mod dynamics;

@@ -1,4 +1,4 @@
-//! Free-vibration analysis (W2011 §2.1.1, MODEL.md §1.9).
+//! Free-vibration analysis (W2011 §2.1.1, docs/MODEL.md §1.9).
 //!
 //! Mass, damping and stiffness matrices of the linear part of the model with the external
 //! torques removed (T_E = T_V = 0, slipping clutches carry no torque):
@@ -86,8 +86,7 @@ pub fn matrices(p: &PowertrainParams, c: Configuration) -> Matrices {
         }
         Configuration::Gear3 | Configuration::Gear4 => {
             let g = if c == Configuration::Gear3 { p.gamma[0] } else { p.gamma[1] };
-            let mass =
-                DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![p.i_e, g * g * p.i_d + p.i_t, p.i_v]));
+            let mass = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![p.i_e, g * g * p.i_d + p.i_t, p.i_v]));
             let (mut damping, mut stiffness) = (DMatrix::zeros(3, 3), DMatrix::zeros(3, 3));
             let d = [(0, 1.0), (1, -g)]; // θ_E − θ_D = θ_E − γ θ_T
             let t = [(1, 1.0), (2, -1.0)];
@@ -104,9 +103,7 @@ pub fn matrices(p: &PowertrainParams, c: Configuration) -> Matrices {
 pub fn natural_frequencies(p: &PowertrainParams, c: Configuration) -> Vec<f64> {
     let m = matrices(p, c);
     let n = m.mass.nrows();
-    let s = DMatrix::from_fn(n, n, |i, j| {
-        m.stiffness[(i, j)] / (m.mass[(i, i)] * m.mass[(j, j)]).sqrt()
-    });
+    let s = DMatrix::from_fn(n, n, |i, j| m.stiffness[(i, j)] / (m.mass[(i, i)] * m.mass[(j, j)]).sqrt());
     let scale = s.amax();
     let mut f: Vec<f64> = SymmetricEigen::new(s)
         .eigenvalues

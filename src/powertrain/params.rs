@@ -1,4 +1,4 @@
-//! Powertrain parameters (MODEL.md §1.8) and the two documented presets.
+//! Powertrain parameters (docs/MODEL.md §1.8) and the two documented presets.
 
 use serde::{Deserialize, Serialize};
 
@@ -83,7 +83,7 @@ impl Default for PowertrainParams {
 }
 
 impl PowertrainParams {
-    /// W2011 Table 1 and the MODEL.md §1.8 defaults.
+    /// W2011 Table 1 and the docs/MODEL.md §1.8 defaults.
     pub fn table1() -> Self {
         PowertrainParams {
             i_e: 0.6,

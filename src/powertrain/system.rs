@@ -1,5 +1,5 @@
 //! The hybrid powertrain: continuous state, the per-clutch stick–slip state machine
-//! (MODEL.md §1.4), the steady initial state (§1.10) and the step with located events.
+//! (docs/MODEL.md §1.4), the steady initial state (§1.10) and the step with located events.
 
 use std::fmt;
 
@@ -66,7 +66,7 @@ pub struct StepReport {
 }
 crate::clone_reuse::clone_reusing_buffers!(StepReport { events });
 
-/// Every output of the Powertrain FMU (INTERFACES.md), SI units.
+/// Every output of the Powertrain FMU (docs/INTERFACES.md), SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outputs {
     pub engine_speed: f64,
@@ -209,7 +209,7 @@ impl Powertrain {
         self.solver.stats()
     }
 
-    /// Steady start (MODEL.md §1.10) at `t0`: the initial gear's clutch locked, the other one
+    /// Steady start (docs/MODEL.md §1.10) at `t0`: the initial gear's clutch locked, the other one
     /// slipping (open when its clamp force is 0), speeds kinematically consistent and twists
     /// at the quasi-static values of the rigid-body acceleration. Resets energies, counters and
     /// the integrator. Returns a warning when the engaged clutch cannot hold the required torque
@@ -281,7 +281,14 @@ impl Powertrain {
     }
 
     /// [`Powertrain::step_into`] with inputs from [`Powertrain::hold`].
-    pub fn step_held(&mut self, held: &HeldInputs, t: f64, h: f64, tol: f64, report: &mut StepReport) -> Result<(), String> {
+    pub fn step_held(
+        &mut self,
+        held: &HeldInputs,
+        t: f64,
+        h: f64,
+        tol: f64,
+        report: &mut StepReport,
+    ) -> Result<(), String> {
         let (u, forcing) = (&held.u, &held.forcing);
         report.events.clear();
         if !(h > 0.0 && h.is_finite()) {
@@ -332,8 +339,7 @@ impl Powertrain {
         self.x = x;
         self.modes = modes;
         self.time = t_end;
-        self.clutch_events +=
-            report.events.iter().filter(|e| e.kind != ClutchEventKind::SlipReversed).count() as u64;
+        self.clutch_events += report.events.iter().filter(|e| e.kind != ClutchEventKind::SlipReversed).count() as u64;
         Ok(())
     }
 
@@ -391,7 +397,7 @@ impl Powertrain {
     }
 }
 
-/// The stick–slip state machine (MODEL.md §1.4), applied at the start of every step and after
+/// The stick–slip state machine (docs/MODEL.md §1.4), applied at the start of every step and after
 /// every located event. `forced` is the index of the event function that just fired: a locked
 /// clutch whose break-away was located breaks away even if round-off puts |T_C| a hair below
 /// T_S, and a slipping clutch whose slip reversal was located counts as synchronous.

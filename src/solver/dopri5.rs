@@ -221,7 +221,12 @@ impl Dopri5 {
             return Err(format!("integrator tolerances are not for {dim} states"));
         }
         let positive = |x: f64| x > 0.0 && !x.is_nan();
-        if !(self.rtol.is_finite() && positive(self.rtol) && positive(self.h_max) && self.h.is_finite() && self.h >= 0.0 && self.err_old.is_finite())
+        if !(self.rtol.is_finite()
+            && positive(self.rtol)
+            && positive(self.h_max)
+            && self.h.is_finite()
+            && self.h >= 0.0
+            && self.err_old.is_finite())
             || self.atol.iter().any(|a| !(a.is_finite() && *a > 0.0))
         {
             return Err("integrator settings (tolerances, step size) are not finite and positive".to_owned());
@@ -341,7 +346,8 @@ impl Dopri5 {
                         rcont[1][i] = ydiff;
                         rcont[2][i] = bspl;
                         rcont[3][i] = ydiff - h * k[6][i] - bspl;
-                        rcont[4][i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
+                        rcont[4][i] = h
+                            * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
                     }
                 }
 
@@ -381,7 +387,13 @@ impl Dopri5 {
 
     /// The five stages after k1 and before the last of a step of size `h` from (t, x); the
     /// 5th-order solution goes to `y1` (its f, k7, is evaluated by the caller).
-    fn stages<S: OdeSystem, const N: usize, const M: usize>(sys: &S, t: f64, x: &[f64; N], h: f64, work: &mut Workspace<N, M>) {
+    fn stages<S: OdeSystem, const N: usize, const M: usize>(
+        sys: &S,
+        t: f64,
+        x: &[f64; N],
+        h: f64,
+        work: &mut Workspace<N, M>,
+    ) {
         let [k1, k2, k3, k4, k5, k6, _] = &mut work.k;
         let y = &mut work.ytmp;
         for i in 0..N {

@@ -484,6 +484,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // rows r and k of one matrix: indices read clearest
     fn symbolic_fill_contains_every_non_zero_of_the_unpivoted_factors() {
         // Dense LU without pivoting of the permuted matrix, non-zeros compared with the lists.
         let mut rng = Lcg(7);

@@ -236,7 +236,9 @@ pub enum SolverError {
 impl std::fmt::Display for SolverError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SolverError::StepTooSmall { time, h } => write!(f, "step size {h:e} s fell below the minimum at t = {time} s"),
+            SolverError::StepTooSmall { time, h } => {
+                write!(f, "step size {h:e} s fell below the minimum at t = {time} s")
+            }
             SolverError::TooManySteps { time } => write!(f, "too many internal steps at t = {time} s"),
             SolverError::NonFinite { time } => write!(f, "the state became non-finite at t = {time} s"),
         }
@@ -257,7 +259,8 @@ const GAMMAS: [[f64; 4]; 4] = [
     [-9.033_805_701_304_408e-1, 5.418_067_238_809_533e-2, 0.0, 0.0],
     [2.421_238_070_609_534_6e-1, -1.223_250_583_904_514_7, 5.452_602_553_351_021e-1, 0.0],
 ];
-const B: [f64; 4] = [2.421_238_070_609_534_6e-1, -1.223_250_583_904_514_7, 1.545_260_255_335_102, 4.358_665_215_084_59e-1];
+const B: [f64; 4] =
+    [2.421_238_070_609_534_6e-1, -1.223_250_583_904_514_7, 1.545_260_255_335_102, 4.358_665_215_084_59e-1];
 const B_HAT: [f64; 4] = [3.781_090_314_581_937e-1, -9.604_229_221_242_318e-2, 0.5, 2.179_332_607_542_295e-1];
 
 // The same method in the variables u_i = Σ_{j≤i} γ_ij k_j (Hairer–Wanner II, IV.7, (7.25)), which
@@ -721,7 +724,8 @@ mod tests {
             let mut hh = h;
             let s = Settings { rtol: 1e6, h_max: h, h_min: 1e-14, max_steps: 10 };
             let t_end = t + h;
-            integrate(&Riccati(exact_jacobian), &mut t, &mut y, t_end, &mut hh, &s, &mut stats, &mut Kept::new()).unwrap();
+            integrate(&Riccati(exact_jacobian), &mut t, &mut y, t_end, &mut hh, &s, &mut stats, &mut Kept::new())
+                .unwrap();
         }
         (y[0] - 0.5).abs()
     }
@@ -755,7 +759,14 @@ mod tests {
     }
 
     /// `calls` communication steps of `h` from (t, y) with one Kept; returns the end state.
-    fn communicate(t: &mut f64, y: &mut SVector<f64, 2>, h: &mut f64, kept: &mut Kept<2>, stats: &mut SolverStats, calls: usize) {
+    fn communicate(
+        t: &mut f64,
+        y: &mut SVector<f64, 2>,
+        h: &mut f64,
+        kept: &mut Kept<2>,
+        stats: &mut SolverStats,
+        calls: usize,
+    ) {
         let s = Settings::new(1e-6);
         for _ in 0..calls {
             let t_end = *t + 1e-3;
@@ -765,7 +776,8 @@ mod tests {
 
     #[test]
     fn the_kept_jacobian_crosses_calls_and_a_copy_continues_bit_identically() {
-        let (mut t, mut y, mut h, mut kept, mut stats) = (0.0, SVector::from([1.0, 1.0]), 0.0, Kept::new(), SolverStats::default());
+        let (mut t, mut y, mut h, mut kept, mut stats) =
+            (0.0, SVector::from([1.0, 1.0]), 0.0, Kept::new(), SolverStats::default());
         communicate(&mut t, &mut y, &mut h, &mut kept, &mut stats, 1000);
         // Exact slow solution of y₀' = −y₀ − 0.1 y₀²: y₀ = 1 / ((1 + 0.1) e^t − 0.1).
         let exact = 1.0 / (1.1 * t.exp() - 0.1);
@@ -792,7 +804,10 @@ mod tests {
         let (mut tc, mut yc, mut hc, mut sc) = (t, y, h, stats);
         communicate(&mut t, &mut y, &mut h, &mut kept, &mut stats, 200);
         communicate(&mut tc, &mut yc, &mut hc, &mut copy, &mut sc, 200);
-        assert_eq!((y[0].to_bits(), y[1].to_bits(), h.to_bits(), t.to_bits()), (yc[0].to_bits(), yc[1].to_bits(), hc.to_bits(), tc.to_bits()));
+        assert_eq!(
+            (y[0].to_bits(), y[1].to_bits(), h.to_bits(), t.to_bits()),
+            (yc[0].to_bits(), yc[1].to_bits(), hc.to_bits(), tc.to_bits())
+        );
         assert_eq!(stats, sc, "rebuilding is not counted as an evaluation");
         // ... and so does one refreshed by clone_from (storage kept, content stale).
         let mut refreshed = Kept::new();
@@ -810,7 +825,8 @@ mod tests {
         // very stiff one: the outdated Jacobian makes the first step fail the error test, which
         // re-evaluates it; the result is as accurate as with a fresh one.
         let s = Settings::new(1e-6);
-        let (mut t, mut y, mut h, mut kept, mut stats) = (0.0, SVector::from([1.0]), 0.0, Kept::new(), SolverStats::default());
+        let (mut t, mut y, mut h, mut kept, mut stats) =
+            (0.0, SVector::from([1.0]), 0.0, Kept::new(), SolverStats::default());
         for _ in 0..50 {
             let t_end = t + 1e-3;
             integrate(&Linear { lambda: -1.0 }, &mut t, &mut y, t_end, &mut h, &s, &mut stats, &mut kept).unwrap();
@@ -846,8 +862,12 @@ mod tests {
             }
         }
         let (mut t, mut y, mut h, mut stats) = (0.0, SVector::from([1.0]), 0.0, SolverStats::default());
-        let out = integrate(&Poisoned, &mut t, &mut y, 10.0, &mut h, &Settings::new(1e-6), &mut stats, &mut Kept::new());
-        assert!(matches!(out, Err(SolverError::StepTooSmall { .. }) | Err(SolverError::TooManySteps { .. })), "{out:?}");
+        let out =
+            integrate(&Poisoned, &mut t, &mut y, 10.0, &mut h, &Settings::new(1e-6), &mut stats, &mut Kept::new());
+        assert!(
+            matches!(out, Err(SolverError::StepTooSmall { .. }) | Err(SolverError::TooManySteps { .. })),
+            "{out:?}"
+        );
         assert!(y[0].is_finite() && y[0] >= 0.5 - 1e-6, "the state stays at the last accepted step: {}", y[0]);
         assert!((t - std::f64::consts::LN_2).abs() < 1e-3, "stopped where f turns NaN: t = {t}");
         assert!(stats.rejected_steps > 10);
@@ -886,7 +906,17 @@ mod tests {
         let mut t = 0.0;
         let mut y = SVector::from([1.0]);
         let mut h = 0.0;
-        integrate(&Linear { lambda: -3.0 }, &mut t, &mut y, 1.0, &mut h, &Settings::new(1e-8), &mut stats, &mut Kept::new()).unwrap();
+        integrate(
+            &Linear { lambda: -3.0 },
+            &mut t,
+            &mut y,
+            1.0,
+            &mut h,
+            &Settings::new(1e-8),
+            &mut stats,
+            &mut Kept::new(),
+        )
+        .unwrap();
         assert!((y[0] - (-3.0f64).exp()).abs() < 1e-7 * 20.0, "{}", y[0]);
         assert_eq!(t, 1.0);
     }

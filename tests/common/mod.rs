@@ -164,7 +164,8 @@ impl Fmu {
     pub fn get_string(&self, vr: u32) -> (fmi2Status, String) {
         let mut p: fmi2String = null();
         let s = unsafe { fmi2GetString(self.c, &vr, 1, &mut p) };
-        let text = if p.is_null() { String::new() } else { unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned() };
+        let text =
+            if p.is_null() { String::new() } else { unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned() };
         (s, text)
     }
     /// Every variable's value as bits (Real bits, Integer, Boolean, String hash-free text).
@@ -320,7 +321,8 @@ use dct_fmu::fmi2::instance::Phase;
 /// A fresh instance in `phase`, or None where the model cannot get there.
 pub fn reach(md: &'static ModelDescription, phase: Phase, error: Option<(&'static Variable, f64)>) -> Option<Fmu> {
     let f = Fmu::new(md, "matrix");
-    let ok = |s: fmi2Status| assert!(s <= fmi2Warning, "{} to {}: {s:?} {:?}", md.model_name, phase.name(), f.records());
+    let ok =
+        |s: fmi2Status| assert!(s <= fmi2Warning, "{} to {}: {s:?} {:?}", md.model_name, phase.name(), f.records());
     match phase {
         Phase::Instantiated => {}
         Phase::InitializationMode => {

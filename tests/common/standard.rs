@@ -54,7 +54,8 @@ pub const ALL_FUNCTIONS: [Function; 34] = {
 /// FMI 2.0 §4.2.4, the co-simulation calling-sequence table, transcribed independently of
 /// `Function::allowed`: for each function, the states in which it may be called.
 pub fn standard_table(name: &str) -> &'static [&'static str] {
-    const FREE: &[&str] = &["instantiated", "initializationMode", "stepComplete", "stepFailed", "stepCanceled", "terminated", "error"];
+    const FREE: &[&str] =
+        &["instantiated", "initializationMode", "stepComplete", "stepFailed", "stepCanceled", "terminated", "error"];
     const GET: &[&str] = &["initializationMode", "stepComplete", "stepFailed", "stepCanceled", "terminated", "error"];
     const SET: &[&str] = &["instantiated", "initializationMode", "stepComplete"];
     const STATUS: &[&str] = &["stepComplete", "stepInProgress", "stepFailed", "terminated"];
@@ -70,9 +71,16 @@ pub fn standard_table(name: &str) -> &'static [&'static str] {
             "error",
             "fatal",
         ],
-        "fmi2SetDebugLogging" => {
-            &["instantiated", "initializationMode", "stepComplete", "stepInProgress", "stepFailed", "stepCanceled", "terminated", "error"]
-        }
+        "fmi2SetDebugLogging" => &[
+            "instantiated",
+            "initializationMode",
+            "stepComplete",
+            "stepInProgress",
+            "stepFailed",
+            "stepCanceled",
+            "terminated",
+            "error",
+        ],
         "fmi2Instantiate" => &[],
         "fmi2FreeInstance" | "fmi2Reset" => FREE,
         "fmi2SetupExperiment" | "fmi2EnterInitializationMode" => &["instantiated"],
@@ -80,18 +88,31 @@ pub fn standard_table(name: &str) -> &'static [&'static str] {
         "fmi2Terminate" => &["stepComplete", "stepFailed"],
         "fmi2GetReal" | "fmi2GetInteger" | "fmi2GetBoolean" | "fmi2GetString" | "fmi2GetDirectionalDerivative" => GET,
         "fmi2SetReal" | "fmi2SetInteger" | "fmi2SetBoolean" | "fmi2SetString" | "fmi2SetRealInputDerivatives" => SET,
-        "fmi2GetFMUstate" | "fmi2SetFMUstate" | "fmi2FreeFMUstate" | "fmi2SerializedFMUstateSize" | "fmi2SerializeFMUstate"
+        "fmi2GetFMUstate"
+        | "fmi2SetFMUstate"
+        | "fmi2FreeFMUstate"
+        | "fmi2SerializedFMUstateSize"
+        | "fmi2SerializeFMUstate"
         | "fmi2DeSerializeFMUstate" => FREE,
         "fmi2GetRealOutputDerivatives" => &["stepComplete", "stepFailed", "stepCanceled", "terminated", "error"],
         "fmi2DoStep" => &["stepComplete"],
         "fmi2CancelStep" => &["stepInProgress"],
-        "fmi2GetStatus" | "fmi2GetRealStatus" | "fmi2GetIntegerStatus" | "fmi2GetBooleanStatus" | "fmi2GetStringStatus" => STATUS,
+        "fmi2GetStatus"
+        | "fmi2GetRealStatus"
+        | "fmi2GetIntegerStatus"
+        | "fmi2GetBooleanStatus"
+        | "fmi2GetStringStatus" => STATUS,
         other => panic!("{other} is not in the table"),
     }
 }
 
 /// Call `f` with legal arguments; the status it must return when the state allows it.
-pub fn call_legally(f: Function, c: fmi2Component, donor_state: fmi2FMUstate, donor_bytes: &[u8]) -> (fmi2Status, fmi2Status) {
+pub fn call_legally(
+    f: Function,
+    c: fmi2Component,
+    donor_state: fmi2FMUstate,
+    donor_bytes: &[u8],
+) -> (fmi2Status, fmi2Status) {
     use Function::*;
     let none: *const u32 = null();
     unsafe {
@@ -139,7 +160,9 @@ pub fn call_legally(f: Function, c: fmi2Component, donor_state: fmi2FMUstate, do
                 }
                 (status, fmi2OK)
             }
-            GetDirectionalDerivative => (fmi2GetDirectionalDerivative(c, none, 0, none, 0, null(), null_mut()), fmi2Error),
+            GetDirectionalDerivative => {
+                (fmi2GetDirectionalDerivative(c, none, 0, none, 0, null(), null_mut()), fmi2Error)
+            }
             SetRealInputDerivatives => (fmi2SetRealInputDerivatives(c, none, 0, null(), null()), fmi2Error),
             GetRealOutputDerivatives => (fmi2GetRealOutputDerivatives(c, none, 0, null(), null_mut()), fmi2Error),
             DoStep => (fmi2DoStep(c, 0.0, 0.01, fmi2True), fmi2OK),
@@ -172,4 +195,3 @@ pub fn call_legally(f: Function, c: fmi2Component, donor_state: fmi2FMUstate, do
         }
     }
 }
-

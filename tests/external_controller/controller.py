@@ -23,12 +23,26 @@ _RO, _RI, _N, _MU_D, _MU_S = 0.1, 0.075, 8, 0.12, 0.14
 _R_EFF = 2.0 / 3.0 * (_RO**3 - _RI**3) / (_RO**2 - _RI**2)
 
 UNITS = {
-    "accelerator_pedal": "1", "engine_speed": "rad/s", "drum_speed": "rad/s", "transmission_speed": "rad/s",
-    "clutch1_pressure": "Pa", "clutch2_pressure": "Pa", "clutch1_torque_estimate": "N.m",
-    "clutch2_torque_estimate": "N.m", "engine_torque": "N.m", "clutch1_solenoid_current": "A",
-    "clutch2_solenoid_current": "A", "clutch1_force_command": "N", "clutch2_force_command": "N",
-    "throttle": "1", "target_clutch_torque": "N.m", "shift_start_time": "s", "sample_period": "s",
-    "ramp_time": "s", "target_torque": "N.m", "lock_capacity": "N.m",
+    "accelerator_pedal": "1",
+    "engine_speed": "rad/s",
+    "drum_speed": "rad/s",
+    "transmission_speed": "rad/s",
+    "clutch1_pressure": "Pa",
+    "clutch2_pressure": "Pa",
+    "clutch1_torque_estimate": "N.m",
+    "clutch2_torque_estimate": "N.m",
+    "engine_torque": "N.m",
+    "clutch1_solenoid_current": "A",
+    "clutch2_solenoid_current": "A",
+    "clutch1_force_command": "N",
+    "clutch2_force_command": "N",
+    "throttle": "1",
+    "target_clutch_torque": "N.m",
+    "shift_start_time": "s",
+    "sample_period": "s",
+    "ramp_time": "s",
+    "target_torque": "N.m",
+    "lock_capacity": "N.m",
 }
 
 
@@ -61,14 +75,29 @@ class ExternalShiftController(Fmi2Slave):
         self.target_clutch_torque = 0.0
         self._next_sample = 0.0
 
-        for n in ("accelerator_pedal", "engine_speed", "drum_speed", "transmission_speed", "clutch1_pressure",
-                  "clutch2_pressure", "clutch1_torque_estimate", "clutch2_torque_estimate", "engine_torque"):
+        for n in (
+            "accelerator_pedal",
+            "engine_speed",
+            "drum_speed",
+            "transmission_speed",
+            "clutch1_pressure",
+            "clutch2_pressure",
+            "clutch1_torque_estimate",
+            "clutch2_torque_estimate",
+            "engine_torque",
+        ):
             self.register_variable(Real(n, causality=INP, variability=CONT))
         self.register_variable(Integer("requested_gear", causality=INP, variability=DISC))
         self.register_variable(Boolean("clutch1_locked", causality=INP, variability=DISC))
         self.register_variable(Boolean("clutch2_locked", causality=INP, variability=DISC))
-        for n in ("clutch1_solenoid_current", "clutch2_solenoid_current", "clutch1_force_command",
-                  "clutch2_force_command", "throttle", "target_clutch_torque"):
+        for n in (
+            "clutch1_solenoid_current",
+            "clutch2_solenoid_current",
+            "clutch1_force_command",
+            "clutch2_force_command",
+            "throttle",
+            "target_clutch_torque",
+        ):
             self.register_variable(Real(n, causality=OUT, variability=CONT))
         self.register_variable(Integer("shift_phase", causality=OUT, variability=DISC))
         self.register_variable(Integer("current_gear", causality=OUT, variability=DISC))
@@ -110,8 +139,8 @@ class ExternalShiftController(Fmi2Slave):
             self._next_sample += self.sample_period
         return True
 
-    def to_xml(self, model_options=dict()):
-        root = super().to_xml(model_options)
+    def to_xml(self, model_options=None):
+        root = super().to_xml({} if model_options is None else model_options)
         units = Element("UnitDefinitions")
         for u in sorted(set(UNITS.values())):
             SubElement(units, "Unit", attrib={"name": u})
@@ -125,5 +154,5 @@ class ExternalShiftController(Fmi2Slave):
                         child.set("unit", UNITS[sv.get("name")])
         for outputs in root.iter("Outputs"):
             for u in outputs:
-                u.set("dependencies", "")   # sampled: no direct feedthrough
+                u.set("dependencies", "")  # sampled: no direct feedthrough
         return root

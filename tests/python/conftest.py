@@ -74,7 +74,10 @@ def package(binaries):
     def run(out_dir):
         result = subprocess.run(
             ["cargo", "run", "--release", "--quiet", "--bin", "package", "--", "--out", str(out_dir), *extra],
-            cwd=REPO, check=False, capture_output=True, text=True,
+            cwd=REPO,
+            check=False,
+            capture_output=True,
+            text=True,
         )
         assert result.returncode == 0, result.stderr
         return result.stdout
@@ -93,15 +96,27 @@ def installed(tmp_path_factory):
 
     base = tmp_path_factory.mktemp("installed")
     source = base / "source"
-    shutil.copytree(REPO / "python" / "dct", source / "python" / "dct",
-                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(REPO / "python" / "dct", source / "python" / "dct", ignore=shutil.ignore_patterns("__pycache__"))
     for name in ("pyproject.toml", "README.md"):
         shutil.copy(REPO / name, source / name)
     venv = base / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
-    result = subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet", "--no-input",
-                             "--disable-pip-version-check", f"{source}[sweep,parquet]"],
-                            check=False, capture_output=True, text=True, env=clean_env())
+    result = subprocess.run(
+        [
+            str(venv / "bin" / "python"),
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--no-input",
+            "--disable-pip-version-check",
+            f"{source}[sweep,parquet]",
+        ],
+        check=False,
+        capture_output=True,
+        text=True,
+        env=clean_env(),
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     shutil.rmtree(source)  # the installed copy must not need its source either
     return venv, venv / "bin"

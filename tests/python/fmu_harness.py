@@ -5,6 +5,7 @@ value at the start of each communication step, which is what an FMI master does)
 
 from __future__ import annotations
 
+import contextlib
 import math
 import pathlib
 import shutil
@@ -24,7 +25,6 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "fmus"
 sys.path.insert(0, str(ROOT / "python"))
 from dct.fmilog import ALLOCATE, FREE, Callbacks  # noqa: E402  (the process-wide logger fmpy's proxy needs)
-
 
 STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 
@@ -50,7 +50,7 @@ class Fmu:
     def cleanup(self):
         shutil.rmtree(self._tmp, ignore_errors=True)
 
-    def instance(self, name="instance", logging=False, raw_logger=False) -> "Instance":
+    def instance(self, name="instance", logging=False, raw_logger=False) -> Instance:
         return Instance(self, name, logging, raw_logger)
 
 
@@ -136,10 +136,8 @@ class Instance:
         self.time = self.time + h
 
     def free(self):
-        try:
+        with contextlib.suppress(FMICallException):
             self.slave.terminate()
-        except FMICallException:
-            pass
         self.slave.freeInstance()
 
     def messages(self, min_status=0):

@@ -19,14 +19,23 @@ from fmu_harness import Instance, ramp
 
 # ------------------------------------------------------------------------------------------
 # Powertrain: clutch handover. From T0 clutch 1 releases over 50 ms while clutch 2 applies to
-# the clamp force of 300 N.m kinetic torque (MODEL.md §1.4: T = n mu_D R_eff F).
+# the clamp force of 300 N.m kinetic torque (docs/MODEL.md §1.4: T = n mu_D R_eff F).
 # ------------------------------------------------------------------------------------------
 
 T0, RAMP = 0.1, 0.05
 
-POWERTRAIN_PARAMS = ["engine_inertia", "drum_inertia", "vehicle_inertia", "clutch1_gear_ratio", "clutch2_gear_ratio",
-                     "effective_transmission_inertia", "clutch_effective_radius", "kinetic_friction_coefficient",
-                     "static_friction_coefficient", "friction_surfaces"]
+POWERTRAIN_PARAMS = [
+    "engine_inertia",
+    "drum_inertia",
+    "vehicle_inertia",
+    "clutch1_gear_ratio",
+    "clutch2_gear_ratio",
+    "effective_transmission_inertia",
+    "clutch_effective_radius",
+    "kinetic_friction_coefficient",
+    "static_friction_coefficient",
+    "friction_surfaces",
+]
 
 
 def powertrain_params(inst):
@@ -47,7 +56,7 @@ def powertrain_handover(inst):
 
 # ------------------------------------------------------------------------------------------
 # ClutchHydraulics: fast fill (i = i_max for 25 ms) then the current for ~6.7 bar
-# (≈ 300 N.m with the Powertrain's clutch, MODEL.md §2.4).
+# (≈ 300 N.m with the Powertrain's clutch, docs/MODEL.md §2.4).
 # ------------------------------------------------------------------------------------------
 
 FAST_FILL = 0.025
@@ -56,10 +65,13 @@ HOLD_PRESSURE = 6.7e5
 
 def valve_current(inst, pressure, spool_position=0.0):
     """Current whose static valve balance K_i i - F_v0 - k_v x = P (A1 - A2) gives the control
-    pressure `pressure` at spool position x (MODEL.md §2.2), from the FMU's own parameters."""
+    pressure `pressure` at spool position x (docs/MODEL.md §2.2), from the FMU's own parameters."""
     k_i = inst.get("solenoid_force_gain")
-    return (pressure * inst.get("feedback_area_difference") + inst.get("spool_spring_preload")
-            + inst.get("spool_spring_stiffness") * spool_position) / k_i
+    return (
+        pressure * inst.get("feedback_area_difference")
+        + inst.get("spool_spring_preload")
+        + inst.get("spool_spring_stiffness") * spool_position
+    ) / k_i
 
 
 def fast_fill_inputs(inst, hold_pressure=HOLD_PRESSURE, t_fill=FAST_FILL):
@@ -95,9 +107,21 @@ class Scenario:
 SCENARIOS = {
     "Powertrain": Scenario(
         inputs=powertrain_handover,
-        observed=("engine_speed", "drum_speed", "transmission_speed", "wheel_speed", "clutch1_torque",
-                  "clutch2_torque", "clutch1_slip_speed", "clutch2_slip_speed", "wheel_acceleration"),
-        stop=0.4, rollback_at=0.12, serialize_at=0.13, reset_stop=0.3,
+        observed=(
+            "engine_speed",
+            "drum_speed",
+            "transmission_speed",
+            "wheel_speed",
+            "clutch1_torque",
+            "clutch2_torque",
+            "clutch1_slip_speed",
+            "clutch2_slip_speed",
+            "wheel_acceleration",
+        ),
+        stop=0.4,
+        rollback_at=0.12,
+        serialize_at=0.13,
+        reset_stop=0.3,
         other_start={"throttle": 0.8, "initial_vehicle_speed": 15.0},
         other_inputs={"clutch1_clamp_force": lambda t: 5000.0 + 1000.0 * math.sin(50 * t)},
         # clutch 1 locked after one step; the perturbations reach slipping and locked cases
@@ -107,13 +131,29 @@ SCENARIOS = {
     ),
     "ClutchHydraulics": Scenario(
         inputs=fast_fill_inputs,
-        observed=("clutch_pressure", "control_pressure", "piston_position", "spool_position", "clamp_force",
-                  "flow_to_clutch", "spool_velocity", "piston_velocity", "piston_contact", "spool_at_stop",
-                  "solver_steps", "solver_rhs_evaluations", "solver_rejected_steps", "solver_events"),
+        observed=(
+            "clutch_pressure",
+            "control_pressure",
+            "piston_position",
+            "spool_position",
+            "clamp_force",
+            "flow_to_clutch",
+            "spool_velocity",
+            "piston_velocity",
+            "piston_contact",
+            "spool_at_stop",
+            "solver_steps",
+            "solver_rhs_evaluations",
+            "solver_rejected_steps",
+            "solver_events",
+        ),
         # The plates touch at ≈ 51 ms: both checkpoints lie inside the fill, with the spool moving
         # and the step-size hint far below the communication step, and the continuation crosses
         # the contact event.
-        stop=0.15, rollback_at=0.03, serialize_at=0.04, reset_stop=0.1,
+        stop=0.15,
+        rollback_at=0.03,
+        serialize_at=0.04,
+        reset_stop=0.1,
         other_start={"initial_state": 2, "supply_pressure": 2.0e6},
         other_inputs={"solenoid_current": lambda t: 0.5 + 0.4 * math.sin(200 * t)},
         perturb={"solenoid_current": 0.8, "supply_pressure": 1.0e6},
@@ -121,11 +161,22 @@ SCENARIOS = {
     ),
     "ShiftController": Scenario(
         inputs=lambda inst: controller_plant_signals(),
-        observed=("clutch1_solenoid_current", "clutch2_solenoid_current", "clutch1_force_command",
-                  "clutch2_force_command", "throttle", "shift_phase", "current_gear", "target_clutch_torque"),
+        observed=(
+            "clutch1_solenoid_current",
+            "clutch2_solenoid_current",
+            "clutch1_force_command",
+            "clutch2_force_command",
+            "throttle",
+            "shift_phase",
+            "current_gear",
+            "target_clutch_torque",
+        ),
         # The upshift requested at 50 ms: both checkpoints lie in the preparation phase and the
         # continuation crosses the start of the torque phase (50 ms + 100 ms preparation).
-        stop=0.3, rollback_at=0.12, serialize_at=0.13, reset_stop=0.3,
+        stop=0.3,
+        rollback_at=0.12,
+        serialize_at=0.13,
+        reset_stop=0.3,
         other_start={"accelerator_pedal": 0.6, "strategy": 2},
         other_inputs={"accelerator_pedal": lambda t: 0.6 + 0.2 * math.sin(20 * t)},
         # In steady state (phase 0) the controller reads only the pedal; the others matter in a shift.
@@ -138,22 +189,30 @@ SCENARIOS = {
 
 
 def controller_plant_signals():
-    """A steady 3rd-gear plant at 80 km/h (MODEL.md §1.10), and the driver asking for 4th at 50 ms."""
+    """A steady 3rd-gear plant at 80 km/h (docs/MODEL.md §1.10), and the driver asking for 4th at 50 ms."""
     omega_t = 22.222 / 0.32
     constant = {
-        "engine_speed": 4.443 * omega_t, "drum_speed": 4.443 * omega_t, "transmission_speed": omega_t,
-        "clutch1_pressure": 19.0e5, "clutch2_pressure": 0.0, "clutch1_torque_estimate": 180.0,
-        "clutch2_torque_estimate": 0.0, "engine_torque": 207.0, "clutch1_locked": True, "clutch2_locked": False,
+        "engine_speed": 4.443 * omega_t,
+        "drum_speed": 4.443 * omega_t,
+        "transmission_speed": omega_t,
+        "clutch1_pressure": 19.0e5,
+        "clutch2_pressure": 0.0,
+        "clutch1_torque_estimate": 180.0,
+        "clutch2_torque_estimate": 0.0,
+        "engine_torque": 207.0,
+        "clutch1_locked": True,
+        "clutch2_locked": False,
     }
-    signals = {name: (lambda value: lambda t: value)(value) for name, value in constant.items()}
+    signals = {name: (lambda value: lambda t: value)(value) for name, value in constant.items()}  # noqa: B023 (bound)
     signals["requested_gear"] = lambda t: 4 if t >= 0.05 - 1e-12 else 3
     return signals
 
 
 def default_scenario(md):
     outputs = tuple(u.variable.name for u in md.outputs)
-    return Scenario(inputs=lambda inst: {}, observed=outputs, stop=0.2, rollback_at=0.05, serialize_at=0.07,
-                    reset_stop=0.1)
+    return Scenario(
+        inputs=lambda inst: {}, observed=outputs, stop=0.2, rollback_at=0.05, serialize_at=0.07, reset_stop=0.1
+    )
 
 
 def scenario_for(model, md):

@@ -13,6 +13,7 @@ import sys
 import zipfile
 
 import pytest
+
 from conftest import EXTENSIONS, REPO, target_dir
 
 ALL_PLATFORMS = ["linux64", "aarch64-linux", "win64", "darwin64"]
@@ -45,8 +46,10 @@ def shipped(fmu_path, model, tmp_path):
 @pytest.fixture(autouse=True)
 def shipped_build():
     if not (target_dir() / "fmu-binaries").is_dir():
-        pytest.skip("the FMUs hold the native development build (no target/fmu-binaries): "
-                    "scripts/package builds the shipped binaries")
+        pytest.skip(
+            "the FMUs hold the native development build (no target/fmu-binaries): "
+            "scripts/package builds the shipped binaries"
+        )
 
 
 @pytest.fixture

@@ -19,17 +19,20 @@ import time
 from pathlib import Path
 
 import pytest
+
 from conftest import REPO, clean_env
 
 sys.path.insert(0, str(REPO / "python"))
 
-from dct import sweep as sw  # noqa: E402
-from dct.proc_cluster import ProcessCluster  # noqa: E402
+from dct import sweep as sw
+from dct.proc_cluster import ProcessCluster
 
 SHORT = {"controller.shift_start_time": 0.1}
 STOP = 0.95
-AXES = {"controller.torque_estimate_gain": [0.9, 0.95, 1.0, 10.5, 1.05, 1.1],
-        "controller.strategy": ["speed", "speed_torque"]}  # 12 points, 2 of them failing (10.5 > max 10)
+AXES = {
+    "controller.torque_estimate_gain": [0.9, 0.95, 1.0, 10.5, 1.05, 1.1],
+    "controller.strategy": ["speed", "speed_torque"],
+}  # 12 points, 2 of them failing (10.5 > max 10)
 
 
 def _namespaces_work():
@@ -47,8 +50,9 @@ def _hidden(cmd, hide):
 
 def model_part(row):
     m = {k: v for k, v in row["metrics"].items() if k not in sw.TIMING_COLUMNS}
-    return json.dumps(dict(key=row["key"], status=row["status"], error=row["error"], point=row["point"], metrics=m),
-                      sort_keys=True)
+    return json.dumps(
+        dict(key=row["key"], status=row["status"], error=row["error"], point=row["point"], metrics=m), sort_keys=True
+    )
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +65,8 @@ def serial_rows(tmp_path_factory):
 
 
 def test_sweep_on_workers_without_shared_files_equals_serial_and_survives_a_killed_worker(
-        installed, serial_rows, tmp_path):
+    installed, serial_rows, tmp_path
+):
     from dask.distributed import Client
 
     def worker_view(checkout, client_fmus):
@@ -69,23 +74,32 @@ def test_sweep_on_workers_without_shared_files_equals_serial_and_survives_a_kill
         FMU folder are readable, its FMU files (by SHA-256), its cwd and HOME. (A local function:
         cloudpickle sends it by value, the workers cannot import this test module.)"""
         import dask
+
         import dct
         from dct import fmustore
 
-        return dict(dct=dct.__file__, checkout=os.path.exists(os.path.join(checkout, "Cargo.toml")),
-                    client_fmus=os.path.exists(client_fmus), store=fmustore.store(), cwd=os.getcwd(),
-                    home=os.environ.get("HOME"), profiler=dask.config.get("distributed.worker.profile.enabled"))
+        return dict(
+            dct=dct.__file__,
+            checkout=os.path.exists(os.path.join(checkout, "Cargo.toml")),
+            client_fmus=os.path.exists(client_fmus),
+            store=fmustore.store(),
+            cwd=os.getcwd(),
+            home=os.environ.get("HOME"),
+            profiler=dask.config.get("distributed.worker.profile.enabled"),
+        )
 
     _, bin_dir = installed
     client_fmus = tmp_path / "client_fmus"
     shutil.copytree(REPO / "fmus", client_fmus, ignore=shutil.ignore_patterns("*.ssp", "*.md"))
     hide = [REPO, client_fmus] if _namespaces_work() else []
-    cluster = ProcessCluster(bin_dir, tmp_path, workers=2, wrap=(lambda cmd: _hidden(cmd, hide)) if hide else None,
-                             env=clean_env())
+    cluster = ProcessCluster(
+        bin_dir, tmp_path, workers=2, wrap=(lambda cmd: _hidden(cmd, hide)) if hide else None, env=clean_env()
+    )
     with cluster, Client(cluster.address, timeout=60) as client:
         client.wait_for_workers(2, timeout=60)
-        sweep = sw.Sweep("balanced", sw.design_grid(AXES), tmp_path / "out", fixed=SHORT, stop_time=STOP,
-                         fmu_dir=client_fmus)
+        sweep = sw.Sweep(
+            "balanced", sw.design_grid(AXES), tmp_path / "out", fixed=SHORT, stop_time=STOP, fmu_dir=client_fmus
+        )
         shutil.rmtree(client_fmus)  # read once by the client: from here on nobody can open it
         result = {}
         runner = threading.Thread(target=lambda: result.update(rows=sweep.run(client, progress=False)))
@@ -117,4 +131,4 @@ def test_sweep_on_workers_without_shared_files_equals_serial_and_survives_a_kill
     assert cluster.workers[0].returncode == -signal.SIGKILL, "the first worker was killed mid-sweep"
     # after the kill (allowing for two results already on their way) only the survivor delivers
     survivor = journal[-1]["worker"]
-    assert len(journal) - at_kill >= 4 and all(r["worker"] == survivor for r in journal[at_kill + 2:])
+    assert len(journal) - at_kill >= 4 and all(r["worker"] == survivor for r in journal[at_kill + 2 :])

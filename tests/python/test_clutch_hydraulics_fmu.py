@@ -12,9 +12,19 @@ from fmu_harness import Fmu, run
 from scenarios import fast_fill_inputs
 
 STATIC = ("control_pressure", "clutch_pressure", "spool_position", "piston_position", "clamp_force")
-PARAMS = ("solenoid_force_gain", "spool_spring_preload", "spool_spring_stiffness", "feedback_area_difference",
-          "piston_area", "return_spring_preload", "return_spring_stiffness", "contact_travel",
-          "kiss_point_pressure", "kiss_point_current", "max_current")
+PARAMS = (
+    "solenoid_force_gain",
+    "spool_spring_preload",
+    "spool_spring_stiffness",
+    "feedback_area_difference",
+    "piston_area",
+    "return_spring_preload",
+    "return_spring_stiffness",
+    "contact_travel",
+    "kiss_point_pressure",
+    "kiss_point_current",
+    "max_current",
+)
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +39,7 @@ def settle(fmu, current, stop=0.6, h=1e-3):
     inst = fmu.instance("static")
     inst.initialize()
     p = inst.get_all(PARAMS)
-    r = run(inst, stop, h, {"solenoid_current": lambda t: current}, record=STATIC + ("piston_contact",))
+    r = run(inst, stop, h, {"solenoid_current": lambda t: current}, record=(*STATIC, "piston_contact"))
     inst.free()
     return p, r
 
@@ -43,11 +53,19 @@ def test_static_valve_and_piston_balance(fmu, current):
         assert abs(r[n][-1] - r[n][-101]) <= 1e-6 * abs(r[n][-1]), n
     x = last["spool_position"]
     assert abs(x) < 0.05e-3, "the spool regulates near null"
-    balance = (p["solenoid_force_gain"] * current - p["spool_spring_preload"] - p["spool_spring_stiffness"] * x) / p["feedback_area_difference"]
+    balance = (p["solenoid_force_gain"] * current - p["spool_spring_preload"] - p["spool_spring_stiffness"] * x) / p[
+        "feedback_area_difference"
+    ]
     assert last["control_pressure"] == pytest.approx(balance, rel=0.01)
-    assert last["clutch_pressure"] == pytest.approx(last["control_pressure"], rel=1e-3), "no flow, no drop to the clutch"
+    assert last["clutch_pressure"] == pytest.approx(last["control_pressure"], rel=1e-3), (
+        "no flow, no drop to the clutch"
+    )
     assert last["clutch_pressure"] > p["kiss_point_pressure"]
-    f_a = last["clutch_pressure"] * p["piston_area"] - p["return_spring_preload"] - p["return_spring_stiffness"] * last["piston_position"]
+    f_a = (
+        last["clutch_pressure"] * p["piston_area"]
+        - p["return_spring_preload"]
+        - p["return_spring_stiffness"] * last["piston_position"]
+    )
     assert last["clamp_force"] == pytest.approx(f_a, rel=0.005)
     assert last["clamp_force"] > 0 and r["piston_contact"][-1]
     assert last["piston_position"] > p["contact_travel"]
@@ -73,7 +91,7 @@ def test_no_clamp_force_below_the_kiss_point(fmu, fraction):
 def test_steady_initialization_has_no_transient(fmu, current, locked):
     inst = fmu.instance("steady")
     inst.initialize(solenoid_current=current)
-    names = STATIC + ("control_pressure", "flow_to_clutch", "piston_velocity")
+    names = (*STATIC, "control_pressure", "flow_to_clutch", "piston_velocity")
     start = inst.get_all(names)
     assert inst.get("piston_contact") == locked
     assert inst.get("piston_at_stop") == (not locked)
@@ -95,13 +113,24 @@ def test_steady_initialization_has_no_transient(fmu, current, locked):
 
 
 def test_empty_initial_state_starts_from_rest(fmu):
-    """initial_state = empty (MODEL.md §2.4): every pressure 0, piston on its stop, spool on its
+    """initial_state = empty (docs/MODEL.md §2.4): every pressure 0, piston on its stop, spool on its
     exhaust stop x = -x_max (the spring preload holds it there: F_v0/k_v > x_max), at rest."""
     inst = fmu.instance("empty")
     inst.initialize(initial_state=2, solenoid_current=0.6)
-    for n in ("clutch_pressure", "control_pressure", "outlet_pressure", "feedback1_pressure", "feedback2_pressure",
-              "supply_gallery_pressure", "exhaust_gallery_pressure", "spool_velocity",
-              "piston_position", "piston_velocity", "clamp_force", "clutch_inflow_volume"):
+    for n in (
+        "clutch_pressure",
+        "control_pressure",
+        "outlet_pressure",
+        "feedback1_pressure",
+        "feedback2_pressure",
+        "supply_gallery_pressure",
+        "exhaust_gallery_pressure",
+        "spool_velocity",
+        "piston_position",
+        "piston_velocity",
+        "clamp_force",
+        "clutch_inflow_volume",
+    ):
         assert inst.get(n) == 0.0, n
     assert inst.get("spool_position") == -inst.get("spool_travel")
     assert inst.get("spool_spring_preload") / inst.get("spool_spring_stiffness") > inst.get("spool_travel")
@@ -120,8 +149,13 @@ def test_empty_circuit_without_current_stays_at_rest(fmu):
     inst.initialize(initial_state=2, solenoid_current=0.0)
     x_max = inst.get("spool_travel")
     kiss = inst.get("kiss_point_pressure")
-    r = run(inst, 0.2, 1e-3, {"solenoid_current": lambda t: 0.0},
-            record=("spool_position", "spool_at_stop", "piston_position", "piston_at_stop", "clutch_pressure"))
+    r = run(
+        inst,
+        0.2,
+        1e-3,
+        {"solenoid_current": lambda t: 0.0},
+        record=("spool_position", "spool_at_stop", "piston_position", "piston_at_stop", "clutch_pressure"),
+    )
     inst.free()
     assert all(x == -x_max for x in r["spool_position"]) and all(r["spool_at_stop"])
     assert all(x == 0.0 for x in r["piston_position"]) and all(r["piston_at_stop"])
@@ -133,6 +167,7 @@ def test_fast_fill_from_empty_matches_the_exhausted_steady_start(fmu):
     gallery and the leakage into the control gallery: a fast fill reaches the plates at the same
     time (to 0.1 ms) and the same pressure (an independent check of the rest state: a spool
     started at x = 0 instead of on its stop makes the plates touch 3.6 ms early here)."""
+
     def contact(initial_state):
         inst = fmu.instance(f"fill{initial_state}")
         inst.initialize(initial_state=initial_state, solenoid_current=0.0)
@@ -140,6 +175,7 @@ def test_fast_fill_from_empty_matches_the_exhausted_steady_start(fmu):
         inst.free()
         k = r["piston_contact"].index(True)
         return r["time"][k], r["clutch_pressure"][-1]
+
     (t_steady, p_steady), (t_empty, p_empty) = contact(1), contact(2)
     assert abs(t_empty - t_steady) <= 1e-4, (t_empty, t_steady)
     assert p_empty == pytest.approx(p_steady, rel=1e-3)
@@ -149,15 +185,32 @@ def test_fast_fill_from_empty_matches_the_exhausted_steady_start(fmu):
 # Convergence of the fast-fill + step case
 # ------------------------------------------------------------------------------------------
 
+
 def fast_fill(fmu, h, tolerance=None, stop=0.15):
     inst = fmu.instance("fill", logging=True)
     inst.initialize(tolerance=tolerance)
     inst.slave.setDebugLogging(True, ["logEvents"])
     x0 = inst.get("contact_travel")
-    r = run(inst, stop, h, fast_fill_inputs(inst),
-            record=("piston_contact", "piston_position", "piston_velocity", "clutch_pressure", "solver_steps",
-                    "solver_rejected_steps", "solver_rhs_evaluations", "solver_jacobian_evaluations", "solver_events"))
-    located = [float(m.group(1)) for m in (re.search(r"t = ([0-9.eE+-]+) s: piston contacts", s) for s in inst.messages()) if m]
+    r = run(
+        inst,
+        stop,
+        h,
+        fast_fill_inputs(inst),
+        record=(
+            "piston_contact",
+            "piston_position",
+            "piston_velocity",
+            "clutch_pressure",
+            "solver_steps",
+            "solver_rejected_steps",
+            "solver_rhs_evaluations",
+            "solver_jacobian_evaluations",
+            "solver_events",
+        ),
+    )
+    located = [
+        float(m.group(1)) for m in (re.search(r"t = ([0-9.eE+-]+) s: piston contacts", s) for s in inst.messages()) if m
+    ]
     inst.free()
     return r, x0, located
 
@@ -184,7 +237,7 @@ def contact_time(r, x0):
 
 def test_fast_fill_converges_in_tolerance_and_communication_step(fmu):
     base, x0, located = fast_fill(fmu, 1e-3)
-    tight, _, _ = fast_fill(fmu, 1e-3, tolerance=1e-8)       # default 1e-6, 100x tighter
+    tight, _, _ = fast_fill(fmu, 1e-3, tolerance=1e-8)  # default 1e-6, 100x tighter
     fine, _, located_fine = fast_fill(fmu, 1e-5)
     tc = {k: contact_time(r, x0) for k, r in (("base", base), ("tight", tight), ("fine", fine))}
     pk = {k: r["clutch_pressure"][-1] for k, r in (("base", base), ("tight", tight), ("fine", fine))}
@@ -200,15 +253,20 @@ def test_fast_fill_converges_in_tolerance_and_communication_step(fmu):
 
 def test_solver_statistics_increase_and_are_plausible(fmu):
     r, _, _ = fast_fill(fmu, 1e-3, stop=0.5)
-    names = ("solver_steps", "solver_rejected_steps", "solver_rhs_evaluations", "solver_jacobian_evaluations",
-             "solver_events")
+    names = (
+        "solver_steps",
+        "solver_rejected_steps",
+        "solver_rhs_evaluations",
+        "solver_jacobian_evaluations",
+        "solver_events",
+    )
     for n in names:
         assert all(b >= a for a, b in zip(r[n], r[n][1:])), f"{n} decreases"
     steps = r["solver_steps"]
     assert all(b > a for a, b in zip(steps, steps[1:])), "at least one accepted step per communication step"
     s, rej, rhs, jac, ev = (r[n][-1] for n in names)
     attempts = s + rej
-    assert 3 * attempts <= rhs <= 8 * attempts, (rhs, attempts)       # 4 stages, FSAL, event location
+    assert 3 * attempts <= rhs <= 8 * attempts, (rhs, attempts)  # 4 stages, FSAL, event location
     assert 1 <= jac <= attempts + ev + len(steps)
     assert rej < 0.5 * s
     assert 2 <= ev < 50, "spool stop(s) and the plate contact, not chatter"

@@ -17,8 +17,14 @@ sys.path.insert(0, str(REPO / "python"))
 
 from dct import check_controller as cc  # noqa: E402
 from dct.runner import Runner, simulate_case  # noqa: E402
-from dct.system import (CONTROLLER_CONTRACT, CONTROLLER_CONTRACT_PARAMETERS,  # noqa: E402
-                        CONTROLLER_MODEL_DESCRIPTION, FMU_DIR, SYSTEMS, controller_contract)
+from dct.system import (  # noqa: E402
+    CONTROLLER_CONTRACT,
+    CONTROLLER_CONTRACT_PARAMETERS,
+    CONTROLLER_MODEL_DESCRIPTION,
+    FMU_DIR,
+    SYSTEMS,
+    controller_contract,
+)
 
 OURS = FMU_DIR / "ShiftController.fmu"
 EXTERNAL_SRC = REPO / "tests" / "external_controller" / "controller.py"
@@ -30,7 +36,9 @@ def external_fmu(tmp_path_factory):
     out = tmp_path_factory.mktemp("external_controller")
     pythonfmu = Path(sys.executable).with_name("pythonfmu")
     cmd = [str(pythonfmu)] if pythonfmu.is_file() else [sys.executable, "-m", "pythonfmu"]
-    r = subprocess.run(cmd + ["build", "-f", str(EXTERNAL_SRC), "-d", str(out)], capture_output=True, text=True)
+    r = subprocess.run(
+        [*cmd, "build", "-f", str(EXTERNAL_SRC), "-d", str(out)], capture_output=True, text=True, check=False
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     fmu = out / "ExternalShiftController.fmu"
     assert fmu.is_file(), r.stdout + r.stderr
@@ -63,8 +71,10 @@ def errors(findings):
 
 # ---- the contract ----------------------------------------------------------------------------
 
+
 def test_contract_names_exist_in_our_model_description():
     from fmpy import read_model_description
+
     ours = {v.name: v for v in read_model_description(str(CONTROLLER_MODEL_DESCRIPTION), validate=False).modelVariables}
     for name in list(CONTROLLER_CONTRACT) + CONTROLLER_CONTRACT_PARAMETERS:
         assert name in ours, name
@@ -88,6 +98,7 @@ def test_contract_covers_the_connections(actuation):
 
 # ---- the checker ------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("actuation", ["hydraulic", "ideal"])
 def test_checker_accepts_our_controller(ours, actuation):
     findings = cc.check_controller(ours, actuation)
@@ -105,8 +116,11 @@ def test_checker_accepts_the_external_controller(external_fmu, capsys):
 
 
 def test_checker_rejects_a_missing_input(ours, tmp_path, capsys):
-    bad = rewritten(ours, tmp_path / "no_clutch2_locked.fmu",
-                    lambda x: x.replace('name="clutch2_locked"', 'name="clutch2_is_locked"'))
+    bad = rewritten(
+        ours,
+        tmp_path / "no_clutch2_locked.fmu",
+        lambda x: x.replace('name="clutch2_locked"', 'name="clutch2_is_locked"'),
+    )
     findings = cc.check_controller(bad, "ideal")
     assert [(f.variable, f.kind) for f in errors(findings)] == [("clutch2_locked", "missing")]
     assert cc.main([str(bad), "--actuation", "ideal"]) == 1
@@ -116,16 +130,23 @@ def test_checker_rejects_a_missing_input(ours, tmp_path, capsys):
 
 def _edit_variable(name, fn):
     """An edit of the ScalarVariable element `name` only."""
+
     def edit(text):
-        pat = re.compile(r'<ScalarVariable name="%s".*?</ScalarVariable>' % re.escape(name), re.S)
+        pat = re.compile(rf'<ScalarVariable name="{re.escape(name)}".*?</ScalarVariable>', re.S)
         return pat.sub(lambda m: fn(m.group(0)), text, count=1)
+
     return edit
 
 
 def test_checker_rejects_a_wrong_unit_and_type(ours, tmp_path, capsys):
-    step1 = rewritten(ours, tmp_path / "a.fmu", _edit_variable("engine_speed", lambda s: s.replace('unit="rad/s"', 'unit="rpm"')))
-    bad = rewritten(step1, tmp_path / "wrong.fmu",
-                    _edit_variable("clutch1_locked", lambda s: s.replace('<Boolean start="false"/>', '<Integer start="0"/>')))
+    step1 = rewritten(
+        ours, tmp_path / "a.fmu", _edit_variable("engine_speed", lambda s: s.replace('unit="rad/s"', 'unit="rpm"'))
+    )
+    bad = rewritten(
+        step1,
+        tmp_path / "wrong.fmu",
+        _edit_variable("clutch1_locked", lambda s: s.replace('<Boolean start="false"/>', '<Integer start="0"/>')),
+    )
     findings = cc.check_controller(bad, "hydraulic")
     assert {(f.variable, f.kind) for f in errors(findings)} == {("engine_speed", "unit"), ("clutch1_locked", "type")}
     assert cc.main([str(bad)]) == 1
@@ -137,10 +158,16 @@ def test_checker_unit_warning_feedthrough_and_fmi_level(ours, tmp_path):
     """A Real without a unit and an output with direct feedthrough are warnings; no CoSimulation
     or another FMI version are errors; Integer for an Enumeration is accepted."""
     from fmpy import read_model_description
-    cand = rewritten(ours, tmp_path / "c.fmu", lambda x: _edit_variable(
-        "throttle", lambda s: s.replace('<Real unit="1"/>', '<Real/>'))(
-        _edit_variable("strategy", lambda s: re.sub(r'<Enumeration declaredType="Strategy"', '<Integer', s))(x)
-        .replace('<Unknown index="17" dependencies=""/>', '<Unknown index="17" dependencies="1 3"/>', 1)))
+
+    cand = rewritten(
+        ours,
+        tmp_path / "c.fmu",
+        lambda x: _edit_variable("throttle", lambda s: s.replace('<Real unit="1"/>', "<Real/>"))(
+            _edit_variable("strategy", lambda s: re.sub(r'<Enumeration declaredType="Strategy"', "<Integer", s))(
+                x
+            ).replace('<Unknown index="17" dependencies=""/>', '<Unknown index="17" dependencies="1 3"/>', 1)
+        ),
+    )
     findings = cc.check_controller(cand, "ideal")
     assert not errors(findings), [str(f) for f in findings]
     got = {(f.variable, f.kind, f.level) for f in findings}
@@ -156,13 +183,17 @@ def test_checker_unit_warning_feedthrough_and_fmi_level(ours, tmp_path):
 
 # ---- the system with the external controller -----------------------------------------------------
 
+
 def test_ideal_system_shifts_with_the_external_controller(external_fmu):
     with Runner("ideal", controller=external_fmu) as runner:
         res = simulate_case("ideal", {"controller.shift_start_time": 0.5}, stop_time=1.5, step=1e-4, runner=runner)
     assert np.all(np.isfinite(res.data))
     # the ideal case's parameters that the external controller lacks are skipped (with a warning)
-    assert set(res.info["skipped_parameters"]) >= {"controller.actuation", "controller.fixed_target_torque",
-                                                   "controller.torque_restoration_rate"}
+    assert set(res.info["skipped_parameters"]) >= {
+        "controller.actuation",
+        "controller.fixed_target_torque",
+        "controller.torque_restoration_rate",
+    }
     t = res["time"]
     locked2 = res["powertrain.clutch2_locked"] > 0.5
     assert not locked2[t < 0.5].any()
@@ -173,13 +204,29 @@ def test_ideal_system_shifts_with_the_external_controller(external_fmu):
     t_lock = t[np.argmax(locked2)]
     assert 0.55 < t_lock < 1.4
     # in 4th: engine speed = gamma_2 * transmission speed
-    assert res["powertrain.engine_speed"][-1] == pytest.approx(3.3912 * res["powertrain.transmission_speed"][-1], rel=0.01)
+    assert res["powertrain.engine_speed"][-1] == pytest.approx(
+        3.3912 * res["powertrain.transmission_speed"][-1], rel=0.01
+    )
 
 
 def test_cli_runs_with_the_external_controller(external_fmu, tmp_path, capsys):
     from dct.cli import main
-    rc = main(["simulate", "ideal", "--controller", str(external_fmu), "--stop", "1.2", "--no-plot",
-               "--set", "controller.shift_start_time=0.5", "--out", str(tmp_path)])
+
+    rc = main(
+        [
+            "simulate",
+            "ideal",
+            "--controller",
+            str(external_fmu),
+            "--stop",
+            "1.2",
+            "--no-plot",
+            "--set",
+            "controller.shift_start_time=0.5",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert rc == 0
     assert "ideal: shift" in capsys.readouterr().out
     assert (tmp_path / "ideal.csv").is_file()

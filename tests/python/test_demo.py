@@ -9,7 +9,7 @@ import pytest
 from fmpy import platform, read_model_description
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[2] / "python"))
-import demo_open_loop as demo  # noqa: E402
+import demo_open_loop as demo
 
 
 def test_handover_forces():
@@ -29,8 +29,10 @@ class FakeSlave:
     def __init__(self, guid, unzipDirectory, modelIdentifier, instanceName):
         md = read_model_description(FakeSlave.fmu)
         assert guid == md.guid
-        self.values = {v.valueReference: (float(v.start) if v.start not in (None, "") and v.type != "String" else 0.0)
-                       for v in md.modelVariables}
+        self.values = {
+            v.valueReference: (float(v.start) if v.start not in (None, "") and v.type != "String" else 0.0)
+            for v in md.modelVariables
+        }
         vr = {v.name: v.valueReference for v in md.modelVariables}
         self.values[vr["clutch_effective_radius"]] = self.R_EFF
         self.forces = (vr["clutch1_clamp_force"], vr["clutch2_clamp_force"])

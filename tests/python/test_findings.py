@@ -26,8 +26,20 @@ SAMPLES = 12
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
     out = tmp_path_factory.mktemp("findings")
-    args = SimpleNamespace(samples=SAMPLES, seed=1, preset=None, stop=3.0, step=1e-4, fmu_dir=None, out=str(out),
-                           serial=False, scheduler=None, workers=2, no_progress=True, retry_failed=False)
+    args = SimpleNamespace(
+        samples=SAMPLES,
+        seed=1,
+        preset=None,
+        stop=3.0,
+        step=1e-4,
+        fmu_dir=None,
+        out=str(out),
+        serial=False,
+        scheduler=None,
+        workers=2,
+        no_progress=True,
+        retry_failed=False,
+    )
     rows, _ = findings.run(args)
     return rows, out
 
@@ -66,7 +78,8 @@ def test_design_common_points_and_tolerances():
     p1 = np.array([p["clutch1_hydraulics.piston_area"] for p in points])
     p2 = np.array([p["clutch2_hydraulics.piston_area"] for p in points])
     assert abs(np.corrcoef(p1, p2)[0, 1]) < 0.3, "the two clutch circuits are drawn independently"
-    assert all(p["clutch1_hydraulics.supply_pressure"] == p["clutch2_hydraulics.supply_pressure"] for p in points), \
+    assert all(p["clutch1_hydraulics.supply_pressure"] == p["clutch2_hydraulics.supply_pressure"] for p in points), (
         "one line pressure for both circuits"
+    )
     ideal = findings.points_for("ideal", points)
     assert all(set(p) == {name} for p in ideal) and [p[name] for p in ideal] == list(t)

@@ -54,13 +54,19 @@ def _steps(t0, t1):
 # Variables for the bad-value cases, from the model description
 # ------------------------------------------------------------------------------------------
 
+
 def _num(s):
     return None if s is None else float(s)
 
 
 def variables(md, causality, types=None, variability=None):
-    return [v for v in md.modelVariables if v.causality == causality
-            and (types is None or v.type in types) and (variability is None or v.variability == variability)]
+    return [
+        v
+        for v in md.modelVariables
+        if v.causality == causality
+        and (types is None or v.type in types)
+        and (variability is None or v.variability == variability)
+    ]
 
 
 def other_value(v):
@@ -112,12 +118,12 @@ def bad_value_cases(inst, md):
     unknown = next(n for n in (9999, 99999, 999999) if n not in used)
     cases += [
         (lambda: s.setReal([unknown], [1.0]), str(unknown)),
-        (lambda: s.getInteger(vr(inputs[0])), inputs[0].name),       # wrong type
+        (lambda: s.getInteger(vr(inputs[0])), inputs[0].name),  # wrong type
         (lambda: s.doStep(0.0, 0.0), "fmi2DoStep"),
         (lambda: s.doStep(0.0, -1e-3), "fmi2DoStep"),
-        (lambda: s.doStep(0.5, 1e-3), "fmi2DoStep"),   # not the current time
-        (lambda: s.doStep(0.0, 2.0), "fmi2DoStep"),    # past the stop time
-        (lambda: s.enterInitializationMode(), "fmi2EnterInitializationMode"),
+        (lambda: s.doStep(0.5, 1e-3), "fmi2DoStep"),  # not the current time
+        (lambda: s.doStep(0.0, 2.0), "fmi2DoStep"),  # past the stop time
+        (s.enterInitializationMode, "fmi2EnterInitializationMode"),
     ]
     return cases, bounded
 
@@ -125,6 +131,7 @@ def bad_value_cases(inst, md):
 # ------------------------------------------------------------------------------------------
 # Tests
 # ------------------------------------------------------------------------------------------
+
 
 def test_deterministic(fmu, scenario):
     assert trajectory(fmu, scenario) == trajectory(fmu, scenario)
@@ -292,8 +299,9 @@ def test_initial_unknowns_depend_on_the_inputs_model_structure_lists(fmu, scenar
     unknowns = [u for u in md.initialUnknowns if u.variable.causality == "output"]
     names = [u.variable.name for u in unknowns]
     every_input = {v.name for v in variables(md, "input")}
-    declared = {u.variable.name: (every_input if u.dependencies is None else {d.name for d in u.dependencies})
-                for u in unknowns}
+    declared = {
+        u.variable.name: (every_input if u.dependencies is None else {d.name for d in u.dependencies}) for u in unknowns
+    }
     for v in variables(md, "input"):
         inst = fmu.instance("initial-unknowns")
         inst.slave.setupExperiment(startTime=0.0)
@@ -306,7 +314,9 @@ def test_initial_unknowns_depend_on_the_inputs_model_structure_lists(fmu, scenar
         changed = {n for n in names if after[n] != before[n]}
         undeclared = {n for n in changed if v.name not in declared[n]}
         assert not undeclared, f"{v.name} changes initial unknowns that do not list it: {undeclared}"
-        listed = {u.variable.name for u in unknowns if u.dependencies is not None and v.name in declared[u.variable.name]}
+        listed = {
+            u.variable.name for u in unknowns if u.dependencies is not None and v.name in declared[u.variable.name]
+        }
         assert listed <= changed, f"{v.name} is listed but does not change {listed - changed}"
 
 

@@ -14,9 +14,8 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
-import hydraulic_sensitivity as hs  # noqa: E402
-
-from fmu_harness import Fmu  # noqa: E402
+import hydraulic_sensitivity as hs
+from fmu_harness import Fmu
 
 TOLERANCE_PERCENT = 0.05
 
@@ -44,10 +43,12 @@ def test_map_inverts_the_clutch_law(hyd):
     back the clamp force, and the clamp force gives back the torque."""
     p = hyd.params
     for torque in (100.0, 250.0, 385.0):
-        current, clamp, pressure, x = hs.torque_to_current(p, torque)
+        _current, clamp, pressure, x = hs.torque_to_current(p, torque)
         x_p = p["contact_travel"] + clamp / p["plate_pack_stiffness"]
         f_s0 = p["kiss_point_pressure"] * p["piston_area"] - p["return_spring_stiffness"] * p["contact_travel"]
-        assert pressure * p["piston_area"] - f_s0 - p["return_spring_stiffness"] * x_p == pytest.approx(clamp, rel=1e-12)
+        assert pressure * p["piston_area"] - f_s0 - p["return_spring_stiffness"] * x_p == pytest.approx(
+            clamp, rel=1e-12
+        )
         assert hs.clamp_to_torque(clamp) == pytest.approx(torque, rel=1e-12)
         assert -20e-6 < x < 0.0, "the spool sits slightly on the exhaust side at these pressures"
 

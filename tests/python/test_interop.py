@@ -44,18 +44,23 @@ from fmpy import read_model_description, simulate_fmu
 
 REPO = Path(__file__).resolve().parents[2]
 FMU_DIR = REPO / "fmus"
-SSPS = {"hydraulic": FMU_DIR / "DualClutchTransmission.ssp",  # INTERFACES.md; written by dct.ssp
-        "ideal": FMU_DIR / "DualClutchTransmission_ideal.ssp"}
+SSPS = {
+    "hydraulic": FMU_DIR / "DualClutchTransmission.ssp",  # docs/INTERFACES.md; written by dct.ssp
+    "ideal": FMU_DIR / "DualClutchTransmission_ideal.ssp",
+}
 SSP_STOP = 3.0  # s: the SSDs' DefaultExperiment
 SSP_STEP = 1e-4  # s: the step test_system.py runs fmpy.ssp with, and the SSPs' OMSimulator master step
 LOCK_TOLERANCE = 2e-3  # s
 OMS_RTOL, OMS_ATOL = 1e-9, 1e-10  # OMSimulator's accumulated time and 12 printed digits (docstring)
-NS = {"ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
-      "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-      "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+NS = {
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd",
+}
 
 
 # ---- the tools ------------------------------------------------------------------------------------
+
 
 def _tool(env: str, name: str) -> str:
     """The tool's path from $env, else from PATH; skip when neither has it."""
@@ -82,8 +87,9 @@ def fmusim():
 
 def _start(cmd, cwd: Path, env=None) -> subprocess.Popen:
     """The tool started; its log (stdout and stderr interleaved) goes to a pipe."""
-    return subprocess.Popen([str(c) for c in cmd], cwd=cwd, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    return subprocess.Popen(
+        [str(c) for c in cmd], cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
 
 
 def _finish(popen: subprocess.Popen) -> subprocess.CompletedProcess:
@@ -103,6 +109,7 @@ def _assert_ran(proc: subprocess.CompletedProcess, tool: str, hint: str = ""):
 
 
 # ---- result files ---------------------------------------------------------------------------------
+
 
 def _read_csv(path: Path, columns=None) -> dict:
     """name -> float array. Quotes are stripped, and OMSimulator's '<model>.<system>.' prefix of an
@@ -124,6 +131,7 @@ def _last_per_time(result: dict) -> dict:
 
 
 # ---- each FMU alone -------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class Experiment:
@@ -149,8 +157,9 @@ def _reference(fmu: Path) -> np.ndarray:
     """fmpy's simulate_fmu of the DefaultExperiment (once per FMU)."""
     if fmu not in _REFERENCES:
         e = _experiment(fmu)
-        _REFERENCES[fmu] = simulate_fmu(str(fmu), stop_time=e.stop, output_interval=e.step,
-                                        relative_tolerance=e.tolerance)
+        _REFERENCES[fmu] = simulate_fmu(
+            str(fmu), stop_time=e.stop, output_interval=e.step, relative_tolerance=e.tolerance
+        )
     return _REFERENCES[fmu]
 
 
@@ -192,12 +201,28 @@ def _assert_close(ref: np.ndarray, got: dict, rtol: float, atol: float):
 
 # `model` (and with it fmu_path) is parametrized by conftest.py: every FMU of modelDescription/.
 
+
 def test_fmu_alone_in_fmusim(fmusim, fmu_path, tmp_path):
     e = _experiment(fmu_path)
     out = tmp_path / "out.csv"
-    proc = _run([fmusim, "--interface-type", "cs", "--stop-time", repr(e.stop), "--output-interval", repr(e.step),
-                 "--tolerance", repr(e.tolerance), "--output-file", out, fmu_path],
-                cwd=tmp_path, env=dict(os.environ, TMPDIR=str(tmp_path)))
+    proc = _run(
+        [
+            fmusim,
+            "--interface-type",
+            "cs",
+            "--stop-time",
+            repr(e.stop),
+            "--output-interval",
+            repr(e.step),
+            "--tolerance",
+            repr(e.tolerance),
+            "--output-file",
+            out,
+            fmu_path,
+        ],
+        cwd=tmp_path,
+        env=dict(os.environ, TMPDIR=str(tmp_path)),
+    )
     _assert_ran(proc, "fmusim")
     got, ref = _read_csv(out), _reference(fmu_path)
     _assert_reaches_stop(ref, got, e, "fmusim")
@@ -207,9 +232,20 @@ def test_fmu_alone_in_fmusim(fmusim, fmu_path, tmp_path):
 def test_fmu_alone_in_omsimulator(omsimulator, fmu_path, tmp_path):
     e = _experiment(fmu_path)
     out = tmp_path / "out.csv"
-    proc = _run([omsimulator, fmu_path, "--mode=cs", f"--stopTime={e.stop!r}", f"--stepSize={e.step!r}",
-                 f"--intervals={e.points}", f"--tolerance={e.tolerance!r}", f"--resultFile={out}",
-                 f"--tempDir={tmp_path}"], cwd=tmp_path)
+    proc = _run(
+        [
+            omsimulator,
+            fmu_path,
+            "--mode=cs",
+            f"--stopTime={e.stop!r}",
+            f"--stepSize={e.step!r}",
+            f"--intervals={e.points}",
+            f"--tolerance={e.tolerance!r}",
+            f"--resultFile={out}",
+            f"--tempDir={tmp_path}",
+        ],
+        cwd=tmp_path,
+    )
     _assert_ran(proc, "OMSimulator")
     got, ref = _last_per_time(_read_csv(out)), _reference(fmu_path)
     _assert_reaches_stop(ref, got, e, "OMSimulator")
@@ -217,6 +253,7 @@ def test_fmu_alone_in_omsimulator(omsimulator, fmu_path, tmp_path):
 
 
 # ---- the SSPs -------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class Shift:
@@ -228,8 +265,12 @@ class Shift:
 
 def _shift(time, clutch1_locked, clutch2_locked) -> Shift:
     locked = np.flatnonzero(np.asarray(clutch2_locked, dtype=float) > 0.5)
-    return Shift(float(time[locked[0]]) if locked.size else float("nan"), float(time[-1]),
-                 bool(clutch1_locked[-1] > 0.5), bool(clutch2_locked[-1] > 0.5))
+    return Shift(
+        float(time[locked[0]]) if locked.size else float("nan"),
+        float(time[-1]),
+        bool(clutch1_locked[-1] > 0.5),
+        bool(clutch2_locked[-1] > 0.5),
+    )
 
 
 _FMPY_SHIFTS = {}
@@ -245,18 +286,21 @@ def _fmpy_ssp_shift(system: str) -> Shift:
         path = str(SSPS[system])
         pset = read_ssv(path, resource=read_ssd(path).system.parameterBindings[0].source)
         r = simulate_ssp(path, stop_time=SSP_STOP, step_size=SSP_STEP, parameter_set=pset)
-        _FMPY_SHIFTS[system] = _shift(r["time"] + SSP_STEP, r["powertrain.clutch1_locked"],
-                                      r["powertrain.clutch2_locked"])
+        _FMPY_SHIFTS[system] = _shift(
+            r["time"] + SSP_STEP, r["powertrain.clutch1_locked"], r["powertrain.clutch2_locked"]
+        )
     return _FMPY_SHIFTS[system]
 
 
 def _omsimulator_hint(proc: subprocess.CompletedProcess) -> str:
     """The known cause of an initialization failure, named in the failure message."""
     if "Alg. loop" in proc.stdout and "[getReal] Unknown signal" in proc.stdout:
-        return (" -- OMSimulator found an algebraic loop in initialization through every connection: an "
-                "InitialUnknown without `dependencies` depends on all inputs (FMI 2.0), and its loop "
-                "solver reads the Boolean clutchK_locked as Real. The ShiftController's initial outputs "
-                "do not read the connected inputs: give its ModelStructure/InitialUnknowns their dependencies")
+        return (
+            " -- OMSimulator found an algebraic loop in initialization through every connection: an "
+            "InitialUnknown without `dependencies` depends on all inputs (FMI 2.0), and its loop "
+            "solver reads the Boolean clutchK_locked as Real. The ShiftController's initial outputs "
+            "do not read the connected inputs: give its ModelStructure/InitialUnknowns their dependencies"
+        )
     return ""
 
 
@@ -270,9 +314,18 @@ def _assert_shift_complete(shift: Shift, tool: str):
 def test_ssp_in_omsimulator(omsimulator, system, tmp_path):
     out = tmp_path / "out.csv"
     # cwd: this OMSimulator build puts its temp folder in the working directory, whatever --tempDir says
-    popen = _start([omsimulator, SSPS[system], f"--stopTime={SSP_STOP!r}", f"--stepSize={SSP_STEP!r}",
-                    f"--intervals={round(SSP_STOP / SSP_STEP)}", f"--resultFile={out}", f"--tempDir={tmp_path}"],
-                   cwd=tmp_path)
+    popen = _start(
+        [
+            omsimulator,
+            SSPS[system],
+            f"--stopTime={SSP_STOP!r}",
+            f"--stepSize={SSP_STEP!r}",
+            f"--intervals={round(SSP_STOP / SSP_STEP)}",
+            f"--resultFile={out}",
+            f"--tempDir={tmp_path}",
+        ],
+        cwd=tmp_path,
+    )
     try:
         ref = _fmpy_ssp_shift(system)  # while OMSimulator runs
     except BaseException:
@@ -285,8 +338,9 @@ def test_ssp_in_omsimulator(omsimulator, system, tmp_path):
     got = _shift(r["time"], r["powertrain.clutch1_locked"], r["powertrain.clutch2_locked"])
     _assert_shift_complete(ref, "fmpy.ssp")
     _assert_shift_complete(got, "OMSimulator")
-    assert abs(got.lock_time - ref.lock_time) <= LOCK_TOLERANCE, \
+    assert abs(got.lock_time - ref.lock_time) <= LOCK_TOLERANCE, (
         f"clutch 2 locks at {got.lock_time:.4f} s in OMSimulator, {ref.lock_time:.4f} s in fmpy.ssp"
+    )
 
 
 def _bound_parameters(system: str) -> dict:
@@ -295,9 +349,11 @@ def _bound_parameters(system: str) -> dict:
     from fmpy.ssp.ssd import read_ssd, read_ssv
 
     path = str(SSPS[system])
-    kinds = {f"{comp.get('name')}.{conn.get('name')}": conn.get("kind")
-             for comp in _ssd(system).findall("ssd:System/ssd:Elements/ssd:Component", NS)
-             for conn in comp.findall("ssd:Connectors/ssd:Connector", NS)}
+    kinds = {
+        f"{comp.get('name')}.{conn.get('name')}": conn.get("kind")
+        for comp in _ssd(system).findall("ssd:System/ssd:Elements/ssd:Component", NS)
+        for conn in comp.findall("ssd:Connectors/ssd:Connector", NS)
+    }
     pset = read_ssv(path, resource=read_ssd(path).system.parameterBindings[0].source)
     return {p.name: float(p.value) for p in pset.parameters if kinds[p.name] == "parameter"}
 
@@ -307,8 +363,19 @@ def test_ssp_parameter_set_reaches_omsimulator(omsimulator, system, tmp_path):
     """OMSimulator applies the SSD's ParameterBinding (resources/<case>.ssv) itself, enumeration
     values given as ssv:Integer included: a 1 ms run reports the set's values."""
     out = tmp_path / "out.csv"
-    proc = _run([omsimulator, SSPS[system], "--stopTime=0.001", f"--stepSize={SSP_STEP!r}", "--intervals=10",
-                 "--addParametersToCSV=true", f"--resultFile={out}", f"--tempDir={tmp_path}"], cwd=tmp_path)
+    proc = _run(
+        [
+            omsimulator,
+            SSPS[system],
+            "--stopTime=0.001",
+            f"--stepSize={SSP_STEP!r}",
+            "--intervals=10",
+            "--addParametersToCSV=true",
+            f"--resultFile={out}",
+            f"--tempDir={tmp_path}",
+        ],
+        cwd=tmp_path,
+    )
     _assert_ran(proc, "OMSimulator", _omsimulator_hint(proc))
     expected = _bound_parameters(system)
     got = _read_csv(out, columns=set(expected))
@@ -329,8 +396,10 @@ def test_ssd_carries_what_omsimulator_needs(system):
 
     read_ssd(str(SSPS[system]))
     root = _ssd(system)
-    enums = {e.get("name"): [(i.get("name"), int(i.get("value"))) for i in e.findall("ssc:Item", NS)]
-             for e in root.findall("ssd:Enumerations/ssc:Enumeration", NS)}
+    enums = {
+        e.get("name"): [(i.get("name"), int(i.get("value"))) for i in e.findall("ssc:Item", NS)]
+        for e in root.findall("ssd:Enumerations/ssc:Enumeration", NS)
+    }
     for comp in root.findall("ssd:System/ssd:Elements/ssd:Component", NS):
         md = read_model_description(str(FMU_DIR / Path(comp.get("source")).name))
         variables = {v.name: v for v in md.modelVariables}
@@ -339,8 +408,11 @@ def test_ssd_carries_what_omsimulator_needs(system):
             var = variables[conn.get("name")]
             if var.type == "Enumeration":
                 assert enums[conn[0].get("name")] == [(i.name, int(i.value)) for i in var.declaredType.items]
-    master = root.find("ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']/oms:Annotations/"
-                       "oms:SimulationInformation/oms:FixedStepMaster", NS)
+    master = root.find(
+        "ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']/oms:Annotations/"
+        "oms:SimulationInformation/oms:FixedStepMaster",
+        NS,
+    )
     assert master is not None and float(master.get("stepSize")) == SSP_STEP
     experiment = root.find("ssd:DefaultExperiment", NS)
     assert (float(experiment.get("startTime")), float(experiment.get("stopTime"))) == (0.0, SSP_STOP)

@@ -45,8 +45,10 @@ SCHEMES = {"default": {}, "plain": dict(rates={}, skip_unchanged=False)}
 
 @pytest.fixture(scope="module")
 def fmpy_results(runner):
-    return {name: simulate_case("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner, **kw)
-            for name, kw in SCHEMES.items()}
+    return {
+        name: simulate_case("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner, **kw)
+        for name, kw in SCHEMES.items()
+    }
 
 
 @pytest.fixture(scope="module")
@@ -60,8 +62,10 @@ def _identical(a, b):
     same = (a.data == b.data) | (np.isnan(a.data) & np.isnan(b.data))
     if not same.all():
         row, col = np.argwhere(~same)[0]
-        pytest.fail(f"first difference at t = {a.data[row, 0]}: {a.names[col]} fmpy {a.data[row, col]!r} "
-                    f"native {b.data[row, col]!r}")
+        pytest.fail(
+            f"first difference at t = {a.data[row, 0]}: {a.names[col]} fmpy {a.data[row, col]!r} "
+            f"native {b.data[row, col]!r}"
+        )
 
 
 def test_the_shift_happens_in_the_window(fmpy_result):
@@ -73,8 +77,9 @@ def test_the_shift_happens_in_the_window(fmpy_result):
 @pytest.mark.parametrize("scheme", list(SCHEMES))
 @pytest.mark.parametrize("linked", [False, True], ids=["dlopen", "linked"])
 def test_native_master_is_bit_identical_to_fmpy(runner, fmpy_results, linked, scheme):
-    native = simulate_native("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner,
-                             linked=linked, **SCHEMES[scheme])
+    native = simulate_native(
+        "balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner, linked=linked, **SCHEMES[scheme]
+    )
     _identical(fmpy_results[scheme], native)
     assert native.info["set_calls"] == fmpy_results[scheme].info["set_calls"]
 
@@ -83,8 +88,7 @@ def test_do_step_never_allocates_through_the_shift(runner):
     """Steady phase, fill, torque and inertia phase, lock-up: no fmi2DoStep allocates (the
     controller's phase-change messages are formatted only when logEvents is on; the native master
     runs with logging off)."""
-    native = simulate_native("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner,
-                             linked=True)
+    native = simulate_native("balanced", overrides=OVERRIDES, stop_time=WINDOW, step=1e-4, runner=runner, linked=True)
     calls = native.info["allocating_do_steps"]
     first = native.info["first_allocating_times"]
     assert set(calls) == {"controller", "clutch1_hydraulics", "clutch2_hydraulics", "powertrain"}
@@ -97,7 +101,11 @@ def test_do_step_never_allocates_through_the_shift(runner):
 def test_steady_do_step_never_allocates(runner):
     native = simulate_native("balanced", stop_time=0.2, step=1e-3, runner=runner, linked=True)
     assert native.info["do_step_allocations"] == {
-        "controller": 0, "clutch1_hydraulics": 0, "clutch2_hydraulics": 0, "powertrain": 0}
+        "controller": 0,
+        "clutch1_hydraulics": 0,
+        "clutch2_hydraulics": 0,
+        "powertrain": 0,
+    }
 
 
 def test_native_master_takes_the_same_short_last_controller_step(runner):

@@ -76,8 +76,15 @@ def test_documentation(repo, model, fmu_path):
     assert f"<h1>{root.get('modelName')}</h1>" in html
     for sv in root.iter("ScalarVariable"):
         assert f'id="var-{sv.get("name")}"' in html, sv.get("name")
-    for section in ("Inputs", "Outputs", "Parameters", "Calculated parameters", "Capability flags",
-                    "Default experiment", "Direct feedthrough"):
+    for section in (
+        "Inputs",
+        "Outputs",
+        "Parameters",
+        "Calculated parameters",
+        "Capability flags",
+        "Default experiment",
+        "Direct feedthrough",
+    ):
         assert section in html
     fragment = repo / "docs" / "fmu" / f"{model}.html"
     assert fragment.is_file(), f"docs/fmu/{model}.html (the hand-written model summary) is missing"
@@ -87,8 +94,19 @@ def test_documentation(repo, model, fmu_path):
 def test_powertrain_documentation_states_sources(powertrain_fmu):
     with zipfile.ZipFile(powertrain_fmu) as z:
         html = z.read("documentation/index.html").decode("utf-8")
-    for phrase in ("W2011 Table 1", "W2011 §4", "<i>est.</i>", "Estimates are estimates", "table2-fit",
-                   "not data from the paper", "Eqs. 1–4", "Eqs. 5–7", "Eq. 10", "Eqs. 11–13", "Eqs. 14–15"):
+    for phrase in (
+        "W2011 Table 1",
+        "W2011 §4",
+        "<i>est.</i>",
+        "Estimates are estimates",
+        "table2-fit",
+        "not data from the paper",
+        "Eqs. 1–4",
+        "Eqs. 5–7",
+        "Eq. 10",
+        "Eqs. 11–13",
+        "Eqs. 14–15",
+    ):
         assert phrase in html, phrase
 
 
@@ -102,7 +120,9 @@ def test_packaging_is_deterministic(model, fmu_path, package, tmp_path):
 
 def test_fmpy_validates(fmu_path):
     assert validate_fmu(str(fmu_path)) == []
-    result = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(fmu_path)], capture_output=True, text=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "fmpy", "validate", str(fmu_path)], capture_output=True, text=True, check=False
+    )
     assert result.returncode == 0 and "No problems found" in result.stdout, result.stdout + result.stderr
 
 

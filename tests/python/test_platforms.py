@@ -50,6 +50,7 @@ def real(hex_bits):
 
 # ---- tools ---------------------------------------------------------------------------------
 
+
 def unavailable(reason):
     """Skip for want of a tool or binary; fail where the caller promised them."""
     if os.environ.get("DCT_REQUIRE_CROSS_TOOLS"):
@@ -87,15 +88,18 @@ def compiler(platform, repo):
     gcc = tool(None, GCC[platform])
     if gcc:
         return gcc
-    unavailable(f"no C compiler for {platform}: install zig (scripts/binaries puts it in target/cross-tools/venv), "
-                f"set DCT_ZIG, or install {GCC[platform]}")
+    unavailable(
+        f"no C compiler for {platform}: install zig (scripts/binaries puts it in target/cross-tools/venv), "
+        f"set DCT_ZIG, or install {GCC[platform]}"
+    )
 
 
 def aarch64_sysroot():
     root = Path(os.environ.get("DCT_AARCH64_SYSROOT", "/usr/aarch64-linux-gnu"))
     if not (root / "lib" / "ld-linux-aarch64.so.1").exists():
-        unavailable(f"no aarch64 glibc in {root}: install libc6-arm64-cross (scripts/interop-tools) "
-                    "or set DCT_AARCH64_SYSROOT")
+        unavailable(
+            f"no aarch64 glibc in {root}: install libc6-arm64-cross (scripts/interop-tools) or set DCT_AARCH64_SYSROOT"
+        )
     return root
 
 
@@ -133,12 +137,22 @@ def build_host(platform, repo, out_dir):
         libs = [] if platform == "win64" else ["-ldl"]
         run([*cc, "-std=c99", "-o", str(exe), str(repo / "tests/host/fmu_crosscheck.c"), *libs], "compile")
     if platform == "win64" and not (out_dir / "bcryptprimitives.dll").exists():
-        run([*cc, "-shared", "-o", str(out_dir / "bcryptprimitives.dll"),
-             str(repo / "tests/host/bcryptprimitives.c"), "-ladvapi32"], "compile")
+        run(
+            [
+                *cc,
+                "-shared",
+                "-o",
+                str(out_dir / "bcryptprimitives.dll"),
+                str(repo / "tests/host/bcryptprimitives.c"),
+                "-ladvapi32",
+            ],
+            "compile",
+        )
     return exe
 
 
 # ---- the scenario ----------------------------------------------------------------------------
+
 
 def read_table(path):
     with open(path, newline="") as f:
@@ -181,8 +195,9 @@ def value_token(kind, x):
 
 
 def set_lines(inputs, t):
-    return [f"set {kind} {vr} {value_token(kind, input_at(points, discrete, t))}"
-            for kind, vr, discrete, points in inputs]
+    return [
+        f"set {kind} {vr} {value_token(kind, input_at(points, discrete, t))}" for kind, vr, discrete, points in inputs
+    ]
 
 
 def read_inputs(path, variables):
@@ -221,13 +236,14 @@ def scenario(md, docs, library, uri):
     lines = [f"library {library}", f"guid {md.guid}", f"uri {uri}", "name crosscheck"]
     lines += [f"out {TYPE[v.type]} {v.valueReference}" for v in outputs(md)]
     lines += ["instantiate", f"setup {bits(options['RelTol'])} {bits(options['StartTime'])} -", "init"]
-    lines += set_lines(inputs, options["StartTime"]) + ["exit", "record"]
+    lines += [*set_lines(inputs, options["StartTime"]), "exit", "record"]
     for t, h in communication_points(options):
-        lines += set_lines(inputs, t) + [f"step {bits(t)} {bits(h)}", "record"]
-    return "\n".join(lines + ["terminate"]) + "\n"
+        lines += [*set_lines(inputs, t), f"step {bits(t)} {bits(h)}", "record"]
+    return "\n".join([*lines, "terminate"]) + "\n"
 
 
 # ---- running it ------------------------------------------------------------------------------
+
 
 def windows_path(path):
     """What a Windows program sees of a Unix path under Wine: drive Z: is the Unix root."""
@@ -292,6 +308,7 @@ def results(repo, tmp_path_factory):
 
 # ---- comparing -------------------------------------------------------------------------------
 
+
 def reference_rows(fmu_path, md):
     """<Model>_ref.csv as the host's tokens, in the host's output order."""
     with zipfile.ZipFile(fmu_path) as z:
@@ -309,8 +326,12 @@ def relative(a, b):
 
 def differences(rows, expected, names):
     """[(row, name, value, expected)] of every value that differs."""
-    return [(k, name, a, b) for k, (row, ref) in enumerate(zip(rows, expected))
-            for name, a, b in zip(names, row, ref) if a != b]
+    return [
+        (k, name, a, b)
+        for k, (row, ref) in enumerate(zip(rows, expected))
+        for name, a, b in zip(names, row, ref)
+        if a != b
+    ]
 
 
 def describe(rows, expected, names, what):
@@ -322,9 +343,11 @@ def describe(rows, expected, names, what):
     k, name, a, b = diff[0]
     reals = [relative(x, y) for _, _, x, y in diff if len(x) == 16 and len(y) == 16]
     first = f"{real(a)!r} vs {real(b)!r}, relative {relative(a, b):.3g}" if len(a) == len(b) == 16 else f"{a} vs {b}"
-    return (f"{what}: {len(diff)} values differ in {len({d[0] for d in diff})} of {len(rows)} rows; first at row {k} "
-            f"(communication point {k}), {name}: {first}; max relative difference {max(reals, default=0):.3g} "
-            f"over {len({d[1] for d in diff})} variables")
+    return (
+        f"{what}: {len(diff)} values differ in {len({d[0] for d in diff})} of {len(rows)} rows; first at row {k} "
+        f"(communication point {k}), {name}: {first}; max relative difference {max(reals, default=0):.3g} "
+        f"over {len({d[1] for d in diff})} variables"
+    )
 
 
 def test_linux64_reproduces_the_reference_csv(fmu_path, results):

@@ -49,6 +49,7 @@ def run_handover(fmu, h, stop=1.0, tolerance=None, record=()):
 # Physics
 # ------------------------------------------------------------------------------------------
 
+
 def test_steady_start_has_no_oscillation(fmu):
     """Throttle 0.3 in 3rd, clutch 1 holding 1000 N.m: the wheel acceleration follows the
     quasi-static rigid-body value (gamma_1 T_E - T_V)/J_total at every instant."""
@@ -58,7 +59,9 @@ def test_steady_start_has_no_oscillation(fmu):
     capacity = inst.get("clutch1_capacity")
     assert capacity == pytest.approx(1000.0, rel=1e-3)
     g1 = p["clutch1_gear_ratio"]
-    j_total = (p["engine_inertia"] + p["drum_inertia"]) * g1 ** 2 + p["effective_transmission_inertia"] + p["vehicle_inertia"]
+    j_total = (
+        (p["engine_inertia"] + p["drum_inertia"]) * g1**2 + p["effective_transmission_inertia"] + p["vehicle_inertia"]
+    )
     worst = 0.0
     for k in range(101):
         if k:
@@ -106,12 +109,21 @@ def test_handover_lock_time_converges_with_tolerance(fmu):
 
 
 def test_energy_balance_over_handover(fmu):
-    names = ("engine_work", "road_load_work", "clutch1_friction_energy", "clutch2_friction_energy",
-             "damper_energy", "kinetic_energy", "spring_energy")
+    names = (
+        "engine_work",
+        "road_load_work",
+        "clutch1_friction_energy",
+        "clutch2_friction_energy",
+        "damper_energy",
+        "kinetic_energy",
+        "spring_energy",
+    )
     r = run_handover(fmu, 1e-4, record=names)
     work_in = r["engine_work"][-1] - r["engine_work"][0]
-    losses = sum(r[n][-1] - r[n][0] for n in ("road_load_work", "clutch1_friction_energy",
-                                              "clutch2_friction_energy", "damper_energy"))
+    losses = sum(
+        r[n][-1] - r[n][0]
+        for n in ("road_load_work", "clutch1_friction_energy", "clutch2_friction_energy", "damper_energy")
+    )
     stored = sum(r[n][-1] - r[n][0] for n in ("kinetic_energy", "spring_energy"))
     assert r["clutch2_friction_energy"][-1] > 100.0, "the handover dissipates energy in clutch 2"
     residual = work_in - losses - stored
@@ -120,8 +132,9 @@ def test_energy_balance_over_handover(fmu):
 
 def test_torque_estimate_matches_clutch_torque(fmu):
     """W2011 Eqs. 11-13 with exact derivatives give |T_C| in every mode."""
-    r = run_handover(fmu, 1e-3, record=("clutch1_torque", "clutch2_torque", "clutch1_torque_estimate",
-                                         "clutch2_torque_estimate"))
+    r = run_handover(
+        fmu, 1e-3, record=("clutch1_torque", "clutch2_torque", "clutch1_torque_estimate", "clutch2_torque_estimate")
+    )
     for k in (1, 2):
         for tc, est in zip(r[f"clutch{k}_torque"], r[f"clutch{k}_torque_estimate"]):
             assert est == pytest.approx(abs(tc), abs=1e-6 * 1000)
@@ -148,12 +161,15 @@ def test_user_engine_map_file(fmu, tmp_path):
     inst.free()
 
 
-@pytest.mark.parametrize("content, line", [
-    (None, None),                                                   # missing file
-    ("", None),                                                     # empty
-    ("throttle_percent,1000,2000\n0,10,20\n100,abc,30\n", 3),      # non-numeric
-    ("throttle_percent,2000,1000\n0,10,20\n100,20,30\n", 1),       # non-monotonic speed axis
-])
+@pytest.mark.parametrize(
+    "content, line",
+    [
+        (None, None),  # missing file
+        ("", None),  # empty
+        ("throttle_percent,1000,2000\n0,10,20\n100,abc,30\n", 3),  # non-numeric
+        ("throttle_percent,2000,1000\n0,10,20\n100,20,30\n", 1),  # non-monotonic speed axis
+    ],
+)
 def test_bad_engine_map_file_fails_initialization(fmu, tmp_path, content, line):
     path = tmp_path / "engine.csv"
     if content is not None:

@@ -56,11 +56,14 @@ def test_reference_files_follow_the_cross_check_layout(model, fmu_path, tmp_path
     assert set(options) == {"StartTime", "StopTime", "StepSize", "RelTol"}
     ref = read_csv(files["ref.csv"])
     assert ref.dtype.names[0] == "time"
-    assert set(ref.dtype.names[1:]) == {v.name for v in md.modelVariables if v.causality == "output" and v.type != "String"}
+    assert set(ref.dtype.names[1:]) == {
+        v.name for v in md.modelVariables if v.causality == "output" and v.type != "String"
+    }
     assert ref["time"][0] == options["StartTime"] and ref["time"][-1] == pytest.approx(options["StopTime"])
     # The scenario crosses events: some discrete output changes.
-    discrete = [v.name for v in md.modelVariables
-                if v.causality == "output" and v.type in ("Integer", "Boolean", "Enumeration")]
+    discrete = [
+        v.name for v in md.modelVariables if v.causality == "output" and v.type in ("Integer", "Boolean", "Enumeration")
+    ]
     assert any(np.any(np.diff(ref[n]) != 0) for n in discrete), "the reference crosses no event"
     if has_inputs:
         inputs = read_csv(files["in.csv"])
@@ -72,11 +75,19 @@ def test_fresh_fmpy_simulation_matches_the_reference(model, fmu_path, tmp_path):
     options = read_options(files["ref.opt"])
     ref = read_csv(files["ref.csv"])
     inputs = read_csv(files["in.csv"]) if "in.csv" in files else None
-    result = simulate_fmu(str(fmu_path), start_time=options["StartTime"], stop_time=options["StopTime"],
-                          output_interval=options["StepSize"], relative_tolerance=options["RelTol"],
-                          input=inputs, output=list(ref.dtype.names[1:]))
+    result = simulate_fmu(
+        str(fmu_path),
+        start_time=options["StartTime"],
+        stop_time=options["StopTime"],
+        output_interval=options["StepSize"],
+        relative_tolerance=options["RelTol"],
+        input=inputs,
+        output=list(ref.dtype.names[1:]),
+    )
     assert len(result) == len(ref)
     np.testing.assert_allclose(result["time"], ref["time"], rtol=0, atol=1e-12)
     bad = {name: band_outliers(result[name], ref[name]) for name in ref.dtype.names[1:]}
     bad = {name: idx for name, idx in bad.items() if idx.size}
-    assert not bad, {name: (ref["time"][idx[:3]], result[name][idx[:3]], ref[name][idx[:3]]) for name, idx in bad.items()}
+    assert not bad, {
+        name: (ref["time"][idx[:3]], result[name][idx[:3]], ref[name][idx[:3]]) for name, idx in bad.items()
+    }

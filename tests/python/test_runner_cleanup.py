@@ -38,9 +38,9 @@ def test_an_unclosed_runner_is_cleaned_up_when_collected():
 
 
 def test_an_unclosed_runner_is_cleaned_up_at_exit(tmp_path):
-    code = ("from dct.runner import Runner\n"
-            "r = Runner('hydraulic')\n"
-            "print('\\n'.join(m._tmp for m in r.models.values()))\n")
+    code = (
+        "from dct.runner import Runner\nr = Runner('hydraulic')\nprint('\\n'.join(m._tmp for m in r.models.values()))\n"
+    )
     env = dict(os.environ, PYTHONPATH=str(PYTHON))
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     folders = [pathlib.Path(line) for line in out.stdout.split()]
@@ -60,6 +60,7 @@ def test_extract_dir_keeps_the_fmus_for_the_caller(tmp_path):
 
 def test_finished_instances_are_not_kept_alive_by_the_logger():
     from dct.runner import FmuInstance
+
     with Runner("hydraulic") as r:
         for _ in range(3):
             r.run({}, stop_time=0.002, step=1e-3)

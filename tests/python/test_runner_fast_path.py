@@ -51,8 +51,9 @@ def _run(runner, **kw):
 def plain(runner):
     res = _run(runner, rates={}, skip_unchanged=False)
     phase = res["controller.shift_phase"]
-    assert phase[0] == 0 and phase.max() >= 3 and res["controller.current_gear"][-1] == 4, \
+    assert phase[0] == 0 and phase.max() >= 3 and res["controller.current_gear"][-1] == 4, (
         "the window must hold the whole shift"
+    )
     return res
 
 
@@ -65,14 +66,18 @@ def _first_difference(a, b):
     return f"t = {a.data[row, 0]}: {a.names[col]} {a.data[row, col]!r} vs {b.data[row, col]!r}"
 
 
-@pytest.mark.parametrize("kw", [
-    dict(rates={}),                                   # skipped sets only
-    dict(rates={"controller": 10}, skip_unchanged=False),   # multi-rate only
-    dict(),                                           # the default: controller at its sample period + skip
-    dict(rates={"controller": 5}),
-    dict(rates={"controller": 2}),
-    dict(rates={"controller": "auto"}),
-], ids=["skip", "rate10", "default", "rate5", "rate2", "auto"])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(rates={}),  # skipped sets only
+        dict(rates={"controller": 10}, skip_unchanged=False),  # multi-rate only
+        dict(),  # the default: controller at its sample period + skip
+        dict(rates={"controller": 5}),
+        dict(rates={"controller": 2}),
+        dict(rates={"controller": "auto"}),
+    ],
+    ids=["skip", "rate10", "default", "rate5", "rate2", "auto"],
+)
 def test_fast_path_is_bit_identical_to_plain(runner, plain, kw):
     res = _run(runner, **kw)
     diff = _first_difference(plain, res)
@@ -90,8 +95,12 @@ def test_default_steps_the_controller_per_sample_and_skips_sets(runner):
         assert 0 < calls[inst] <= 601, f"{inst}: {calls[inst]} fmi2SetReal calls in {N_STEPS} steps"
     assert calls["powertrain"] <= N_STEPS
     plain_calls = _run(runner, rates={}, skip_unchanged=False).info["set_calls"]
-    assert plain_calls == {"controller": 2 * N_STEPS, "clutch1_hydraulics": N_STEPS,
-                           "clutch2_hydraulics": N_STEPS, "powertrain": N_STEPS}
+    assert plain_calls == {
+        "controller": 2 * N_STEPS,
+        "clutch1_hydraulics": N_STEPS,
+        "clutch2_hydraulics": N_STEPS,
+        "powertrain": N_STEPS,
+    }
 
 
 def test_a_rate_that_does_not_divide_the_sample_period_differs(runner, plain, monkeypatch):
@@ -128,17 +137,20 @@ def test_a_stale_input_would_differ(runner, plain, monkeypatch):
     assert _first_difference(plain, stale) is not None
 
 
-@pytest.mark.parametrize("rates, message", [
-    ({"controller": 0}, "integer >= 1"),
-    ({"controller": -10}, "integer >= 1"),
-    ({"controller": 2.5}, "integer >= 1"),
-    ({"controller": True}, "integer >= 1"),
-    ({"controller": "fast"}, "integer >= 1"),
-    ({"powertrain": 2}, "continuous-time model"),
-    ({"clutch1_hydraulics": 10}, "continuous-time model"),
-    ({"clutch1_hydraulics": "auto"}, "no sample_period"),
-    ({"gearbox": 2}, "no instance 'gearbox'"),
-])
+@pytest.mark.parametrize(
+    "rates, message",
+    [
+        ({"controller": 0}, "integer >= 1"),
+        ({"controller": -10}, "integer >= 1"),
+        ({"controller": 2.5}, "integer >= 1"),
+        ({"controller": True}, "integer >= 1"),
+        ({"controller": "fast"}, "integer >= 1"),
+        ({"powertrain": 2}, "continuous-time model"),
+        ({"clutch1_hydraulics": 10}, "continuous-time model"),
+        ({"clutch1_hydraulics": "auto"}, "no sample_period"),
+        ({"gearbox": 2}, "no instance 'gearbox'"),
+    ],
+)
 def test_bad_rates_are_refused(runner, rates, message):
     with pytest.raises(ValueError, match=message):
         _run(runner, rates=rates)
@@ -171,7 +183,10 @@ def test_an_external_controller_takes_every_step_unless_asked(plain):
 
 def test_parse_rates():
     assert parse_rates([]) is None
-    assert parse_rates(["controller=10", "powertrain = 1", "controller=auto"]) == {"controller": "auto", "powertrain": 1}
+    assert parse_rates(["controller=10", "powertrain = 1", "controller=auto"]) == {
+        "controller": "auto",
+        "powertrain": 1,
+    }
     for bad in ("controller", "controller=", "=3", "controller=1.5", "controller=-2"):
         with pytest.raises(ValueError, match="--rate expects"):
             parse_rates([bad])
@@ -200,8 +215,9 @@ def test_a_python_stand_in_controller_runs_in_the_loop_at_every_step():
     with Runner("hydraulic", components=stand_in) as r:
         assert r.step_rates({}, 1e-4, 100)["controller"] == 1
         fast = simulate_case("hydraulic", stop_time=0.05, runner=r, components=stand_in)
-        plain = simulate_case("hydraulic", stop_time=0.05, runner=r, components=stand_in, rates={},
-                              skip_unchanged=False)
+        plain = simulate_case(
+            "hydraulic", stop_time=0.05, runner=r, components=stand_in, rates={}, skip_unchanged=False
+        )
     assert fast.info["set_calls"]["clutch2_hydraulics"] < 50 < plain.info["set_calls"]["clutch2_hydraulics"]
     assert fast["clutch2_hydraulics.clutch_pressure"].max() > 1e5, "the stand-in's fill current must act"
     assert _first_difference(plain, fast) is None
@@ -211,12 +227,21 @@ def test_recording_a_subset_of_outputs_changes_no_value(runner, plain):
     """outputs=: only those columns are recorded, and the step loop leaves out the fmi2Get* of
     an instance's kind nobody records or reads (here the hydraulics' Integer and Boolean outputs
     and the Powertrain's Integer ones); the recorded values are those of the full plain run."""
-    wanted = ["powertrain.engine_speed", "controller.shift_phase", "clutch2_hydraulics.clutch_pressure",
-              "powertrain.clutch2_locked"]
+    wanted = [
+        "powertrain.engine_speed",
+        "controller.shift_phase",
+        "clutch2_hydraulics.clutch_pressure",
+        "powertrain.clutch2_locked",
+    ]
     sub = _run(runner, outputs=wanted)
-    assert sub.names == ["time", "clutch2_hydraulics.clutch_pressure", "powertrain.engine_speed",
-                         "controller.shift_phase", "powertrain.clutch2_locked"]
+    assert sub.names == [
+        "time",
+        "clutch2_hydraulics.clutch_pressure",
+        "powertrain.engine_speed",
+        "controller.shift_phase",
+        "powertrain.clutch2_locked",
+    ]
     for name in sub.names:
         assert np.array_equal(sub[name], plain[name]), name
-    with pytest.raises(ValueError, match="no output powertrain.nothing"):
+    with pytest.raises(ValueError, match=r"no output powertrain\.nothing"):
         _run(runner, outputs=["powertrain.nothing"])

@@ -8,8 +8,16 @@ import pytest
 
 from fmu_harness import FMU_DIR, Fmu
 
-PLANT_TO_CONTROLLER = ["engine_speed", "drum_speed", "transmission_speed", "clutch1_torque_estimate",
-                       "clutch2_torque_estimate", "engine_torque", "clutch1_locked", "clutch2_locked"]
+PLANT_TO_CONTROLLER = [
+    "engine_speed",
+    "drum_speed",
+    "transmission_speed",
+    "clutch1_torque_estimate",
+    "clutch2_torque_estimate",
+    "engine_torque",
+    "clutch1_locked",
+    "clutch2_locked",
+]
 
 
 @pytest.fixture(scope="module")
@@ -33,15 +41,28 @@ def closed_loop(fmus, h, t_end=3.0, **controller_values):
     trace = []
     for _ in range(n):
         c.set(**{name: p.get(name) for name in PLANT_TO_CONTROLLER})
-        p.set(throttle=c.get("throttle"), clutch1_clamp_force=c.get("clutch1_force_command"),
-              clutch2_clamp_force=c.get("clutch2_force_command"))
+        p.set(
+            throttle=c.get("throttle"),
+            clutch1_clamp_force=c.get("clutch1_force_command"),
+            clutch2_clamp_force=c.get("clutch2_force_command"),
+        )
         c.step(h)
         p.step(h)
-        trace.append((c.time, c.get("shift_phase"), p.get("clutch1_locked"), p.get("clutch2_locked"),
-                      c.get("throttle")))
-    result = {name: c.get(name) for name in ["current_gear", "shift_phase", "shift_duration",
-                                             "torque_phase_start_time", "inertia_phase_start_time",
-                                             "lockup_start_time", "shift_command_time"]}
+        trace.append(
+            (c.time, c.get("shift_phase"), p.get("clutch1_locked"), p.get("clutch2_locked"), c.get("throttle"))
+        )
+    result = {
+        name: c.get(name)
+        for name in [
+            "current_gear",
+            "shift_phase",
+            "shift_duration",
+            "torque_phase_start_time",
+            "inertia_phase_start_time",
+            "lockup_start_time",
+            "shift_command_time",
+        ]
+    }
     log = c.messages()
     c.free()
     p.free()
@@ -59,8 +80,11 @@ def test_closed_loop_upshift_with_the_powertrain_fmu(fmus):
     assert (locked1, locked2) == (False, True)
     assert all(math.isfinite(x[4]) for x in trace)
     phases = [m for m in log if m.startswith("phase ")]
-    assert phases[:3] == ["phase 1 (preparation) at t=2.000 s", "phase 2 (torque phase) at t=2.100 s",
-                          "phase 3 (inertia phase) at t=2.150 s"]
+    assert phases[:3] == [
+        "phase 1 (preparation) at t=2.000 s",
+        "phase 2 (torque phase) at t=2.100 s",
+        "phase 3 (inertia phase) at t=2.150 s",
+    ]
     assert phases[3].startswith("phase 4 (lock-up)") and phases[4].startswith("phase 0 (steady)")
 
 

@@ -43,11 +43,11 @@ def test_check_period_never_leaves_out_a_check_that_could_see_a_change(n_inst):
                 for writers in itertools.combinations(range(n_inst), size):
                     m = check_period(pos, rates[pos], list(writers), list(rates))
                     assert m % rates[pos] == 0, "checks only at the instance's own steps"
-                    previous = None   # index in events of the previous check
+                    previous = None  # index in events of the previous check
                     for e, (k, p) in enumerate(events):
                         if p != pos:
                             continue
-                        wrote = previous is None or any(q in writers for _, q in events[previous + 1:e])
+                        wrote = previous is None or any(q in writers for _, q in events[previous + 1 : e])
                         if wrote:
                             assert k % m == 0, (rates, pos, writers, m, k)
                         if k % m == 0:
@@ -55,9 +55,9 @@ def test_check_period_never_leaves_out_a_check_that_could_see_a_change(n_inst):
                         else:
                             left_out += 1
     assert left_out > 0
-    assert check_period(1, 1, [0], [10, 1, 1, 1]) == 10   # the hydraulics behind the controller at rate 10
+    assert check_period(1, 1, [0], [10, 1, 1, 1]) == 10  # the hydraulics behind the controller at rate 10
     assert check_period(0, 10, [3], [10, 1, 1, 1]) == 10  # the controller reading the powertrain: every own step
-    assert check_period(1, 1, [2], [1, 1, 10]) == 1       # a writer after the reader: every step
+    assert check_period(1, 1, [2], [1, 1, 10]) == 1  # a writer after the reader: every step
 
 
 class _Inst:
@@ -68,8 +68,18 @@ class _Inst:
         raise AssertionError(f"{self.name}: {what} returned {status} at {t}")
 
 
-REAL_VALUES = [1.5, 1.5, -0.0, 0.0, 0.0, float("nan"), struct.unpack("<d", struct.pack("<q", 0x7FF8000000000001))[0],
-               2.25, 2.25, -7.0]
+REAL_VALUES = [
+    1.5,
+    1.5,
+    -0.0,
+    0.0,
+    0.0,
+    float("nan"),
+    struct.unpack("<d", struct.pack("<q", 0x7FF8000000000001))[0],
+    2.25,
+    2.25,
+    -7.0,
+]
 INT_VALUES = [0, 2, 2, 1, 0, 0, 5, 1, 1, 0]
 
 
@@ -100,6 +110,7 @@ def test_generated_loop_sets_gathers_and_records_what_the_writers_wrote(skip):
                 ibus[idx] = INT_VALUES[(j + idx) % len(INT_VALUES)]
             writes[name] += 1
             return 0
+
         return do_step
 
     sets = {"gather": [], "single": [], "bools": []}
@@ -110,20 +121,49 @@ def test_generated_loop_sets_gathers_and_records_what_the_writers_wrote(skip):
         def set_fn(c, vr, n, values):
             sets[key].append(read())
             return 0
+
         return set_fn
 
     r_groups = [
-        InputGroup("Real", recorder("gather", lambda: tuple(_bits(x) for x in real_buf)), byref((c_uint * 4)()),
-                   size_arg(4), byref(real_buf), gather_sources, [8 * s for s in gather_sources],
-                   (ctypes.c_int64 * 4).from_buffer(real_buf), writers=[0]),
-        InputGroup("Real", recorder("single", lambda: _bits(rbus[3])), byref((c_uint * 1)()), size_arg(1),
-                   byref(rbus, 8 * 3), single_sources, [24], None, writers=[2]),
-        InputGroup("Boolean", recorder("bools", lambda: tuple(bool_buf)), byref((c_uint * 3)()), size_arg(3),
-                   byref(bool_buf), bool_sources, [8 * n_r + 4 * s for s in bool_sources], bool_buf, writers=[0]),
+        InputGroup(
+            "Real",
+            recorder("gather", lambda: tuple(_bits(x) for x in real_buf)),
+            byref((c_uint * 4)()),
+            size_arg(4),
+            byref(real_buf),
+            gather_sources,
+            [8 * s for s in gather_sources],
+            (ctypes.c_int64 * 4).from_buffer(real_buf),
+            writers=[0],
+        ),
+        InputGroup(
+            "Real",
+            recorder("single", lambda: _bits(rbus[3])),
+            byref((c_uint * 1)()),
+            size_arg(1),
+            byref(rbus, 8 * 3),
+            single_sources,
+            [24],
+            None,
+            writers=[2],
+        ),
+        InputGroup(
+            "Boolean",
+            recorder("bools", lambda: tuple(bool_buf)),
+            byref((c_uint * 3)()),
+            size_arg(3),
+            byref(bool_buf),
+            bool_sources,
+            [8 * n_r + 4 * s for s in bool_sources],
+            bool_buf,
+            writers=[0],
+        ),
     ]
-    stepped = [Stepped(_Inst("A"), 3, c_double(3e-3), object(), writer("A", [0, 1, 2], [0, 1, 2])),
-               Stepped(_Inst("R"), 1, c_double(1e-3), object(), lambda *a: 0, r_groups),
-               Stepped(_Inst("B"), 2, c_double(2e-3), object(), writer("B", [3], []))]
+    stepped = [
+        Stepped(_Inst("A"), 3, c_double(3e-3), object(), writer("A", [0, 1, 2], [0, 1, 2])),
+        Stepped(_Inst("R"), 1, c_double(1e-3), object(), lambda *a: 0, r_groups),
+        Stepped(_Inst("B"), 2, c_double(2e-3), object(), writer("B", [3], [])),
+    ]
     run = compile_loop(stepped, skip, 6, common_names(0.0, 1e-3, buses, rbus, ibus, records))
     # A's own steps, and with skip the checks of R's two groups that read A only
     assert run.source.count("if not phase % 3:") == (3 if skip else 1)
@@ -139,9 +179,11 @@ def test_generated_loop_sets_gathers_and_records_what_the_writers_wrote(skip):
             for idx in range(3):
                 ref_r[idx] = REAL_VALUES[(j + idx) % len(REAL_VALUES)]
                 ref_i[idx] = INT_VALUES[(j + idx) % len(INT_VALUES)]
-        for key, value in (("gather", tuple(_bits(ref_r[s]) for s in gather_sources)),
-                           ("single", _bits(ref_r[3])),
-                           ("bools", tuple(1 if ref_i[s] else 0 for s in bool_sources))):
+        for key, value in (
+            ("gather", tuple(_bits(ref_r[s]) for s in gather_sources)),
+            ("single", _bits(ref_r[3])),
+            ("bools", tuple(1 if ref_i[s] else 0 for s in bool_sources)),
+        ):
             if not skip or last.get(key) != value:
                 expected[key].append(value)
                 last[key] = value
@@ -152,5 +194,5 @@ def test_generated_loop_sets_gathers_and_records_what_the_writers_wrote(skip):
         assert list(struct.unpack_from(f"<{n_i}i", row, 8 * n_r)) == ref_i, f"row {k + 1}"
     assert sets == expected
     assert calls == {"R": sum(len(v) for v in expected.values())}
-    if skip:   # the values do repeat, so some sets are left out
+    if skip:  # the values do repeat, so some sets are left out
         assert len(sets["gather"]) < n_steps and len(sets["single"]) < n_steps

@@ -3,7 +3,7 @@ a sweep on a 2-worker Dask LocalCluster gives exactly the serial results; a re-r
 nothing; failed points are recorded and leave the other points intact; keys are stable.
 
 Short scenario to stay cheap: the shift command at 0.1 s instead of 2 s (the start is a steady
-state, MODEL.md §1.10), stop at 0.95 s (lock-up near 0.6 s plus the 0.3 s metric window).
+state, docs/MODEL.md §1.10), stop at 0.95 s (lock-up near 0.6 s plus the 0.3 s metric window).
 """
 
 import json
@@ -40,8 +40,9 @@ def _built():
 def model_part(row):
     """A row without what measures time or place; floats compared through their exact repr."""
     m = {k: v for k, v in row["metrics"].items() if k not in sw.TIMING_COLUMNS}
-    return json.dumps(dict(key=row["key"], status=row["status"], error=row["error"], point=row["point"], metrics=m),
-                      sort_keys=True)
+    return json.dumps(
+        dict(key=row["key"], status=row["status"], error=row["error"], point=row["point"], metrics=m), sort_keys=True
+    )
 
 
 def new_sweep(out, axes=AXES):
@@ -61,13 +62,20 @@ def serial(tmp_path_factory):
 
 # ---- instance reuse ------------------------------------------------------------------------------------
 
+
 def test_reset_and_rerun_is_bit_identical_to_fresh_instances():
     """Run B after run A (which changes parameters B leaves at their defaults, in every FMU) and
     after a run that failed while setting a parameter equals run B on fresh instances, every
     output at every step; and A again equals A fresh."""
-    a = {**SHORT, GAIN: 1.07, "controller.fast_fill_time": 0.03, "clutch2_hydraulics.piston_area": 7e-3,
-         "clutch1_hydraulics.supply_pressure": 2.2e6, "powertrain.vehicle_mass": 1800.0,
-         "powertrain.damper_stiffness": 900.0}
+    a = {
+        **SHORT,
+        GAIN: 1.07,
+        "controller.fast_fill_time": 0.03,
+        "clutch2_hydraulics.piston_area": 7e-3,
+        "clutch1_hydraulics.supply_pressure": 2.2e6,
+        "powertrain.vehicle_mass": 1800.0,
+        "powertrain.damper_stiffness": 900.0,
+    }
     b = dict(SHORT)
     bad = {**SHORT, "clutch1_hydraulics.bulk_modulus": -1.0}  # below its min: fails at fmi2SetReal
     fresh = {}
@@ -90,8 +98,9 @@ def test_reset_and_rerun_is_bit_identical_to_fresh_instances():
 
 # ---- Dask against serial ---------------------------------------------------------------------------------
 
+
 def test_dask_localcluster_matches_serial_bit_for_bit(serial, tmp_path):
-    _, s_serial, rows_serial = serial
+    _, _s_serial, rows_serial = serial
     assert len(rows_serial) == 8
     d = new_sweep(tmp_path)
     with sw.dask_client(workers=2) as client:
@@ -128,14 +137,17 @@ def test_failed_points_are_recorded_and_do_not_sink_the_sweep(serial):
     from dct.metrics import shift_metrics
 
     with Runner("hydraulic") as runner:
-        res = simulate_case("balanced", {**SHORT, GAIN: 1.1, "controller.strategy": "speed"}, stop_time=STOP,
-                            runner=runner)
+        res = simulate_case(
+            "balanced", {**SHORT, GAIN: 1.1, "controller.strategy": "speed"}, stop_time=STOP, runner=runner
+        )
     m = {k: v for k, v in shift_metrics(res).items() if k not in sw.TIMING_COLUMNS}
     assert json.dumps(m, sort_keys=True) == json.dumps(
-        {k: v for k, v in after["metrics"].items() if k not in sw.TIMING_COLUMNS}, sort_keys=True)
+        {k: v for k, v in after["metrics"].items() if k not in sw.TIMING_COLUMNS}, sort_keys=True
+    )
 
 
 # ---- resume and keys ------------------------------------------------------------------------------------
+
 
 def test_rerun_computes_nothing_and_extension_computes_only_new_points(serial):
     out, _, rows = serial
@@ -151,8 +163,10 @@ def test_rerun_computes_nothing_and_extension_computes_only_new_points(serial):
     finally:
         sw.close_runners()
     assert more.computed == 2 and len(rows_more) == 10
-    assert new_sweep(out, {GAIN: [0.9, 1.0, 10.5, 1.1, 0.95], "controller.strategy": ["speed", "speed_torque"]}
-                     ).pending() == []  # the rows after the cut line are in the journal
+    assert (
+        new_sweep(out, {GAIN: [0.9, 1.0, 10.5, 1.1, 0.95], "controller.strategy": ["speed", "speed_torque"]}).pending()
+        == []
+    )  # the rows after the cut line are in the journal
     retry = new_sweep(out)
     try:
         retry.run(None, progress=False, retry_failed=True)
@@ -199,15 +213,37 @@ def test_designs():
 
 def test_command_line_writes_table_and_heat_map(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(REPO / "python"))
-    cmd = [sys.executable, "-m", "dct", "sweep", "balanced", "--serial", "--no-progress", "--stop", "0.3",
-           "--set", "controller.shift_start_time=0.1", "--param", f"{GAIN}=0.9,1.1",
-           "--param", "powertrain.vehicle_mass=1500:1700:2", "--out", str(tmp_path)]
-    r = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=REPO)
+    cmd = [
+        sys.executable,
+        "-m",
+        "dct",
+        "sweep",
+        "balanced",
+        "--serial",
+        "--no-progress",
+        "--stop",
+        "0.3",
+        "--set",
+        "controller.shift_start_time=0.1",
+        "--param",
+        f"{GAIN}=0.9,1.1",
+        "--param",
+        "powertrain.vehicle_mass=1500:1700:2",
+        "--out",
+        str(tmp_path),
+    ]
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=REPO, check=False)
     assert r.returncode == 0, r.stderr
     assert "4 of 4 points" in r.stdout and "4 computed now" in r.stdout
     assert (tmp_path / "sweep.png").stat().st_size > 10_000
-    bad = subprocess.run(cmd[:-4] + ["--param", "powertrain.nonexistent=1,2", "--out", str(tmp_path / "x")],
-                         env=env, capture_output=True, text=True, cwd=REPO)
+    bad = subprocess.run(
+        [*cmd[:-4], "--param", "powertrain.nonexistent=1,2", "--out", str(tmp_path / "x")],
+        env=env,
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        check=False,
+    )
     assert bad.returncode == 2 and "not a parameter or input" in bad.stderr
 
 
@@ -264,8 +300,14 @@ def test_points_the_cluster_lost_run_again(tmp_path):
     """A row of status "lost" (the worker died, the scheduler could not unpickle the task: see
     sweep.execute) is not a finished point, unlike a model error."""
     s = new_sweep(tmp_path, {GAIN: [1.0, 10.5]})
-    lost = dict(key=s.tasks[0].key, case="balanced", status="lost", error="KilledWorker: ...", point=s.tasks[0].point,
-                metrics={})
+    lost = dict(
+        key=s.tasks[0].key,
+        case="balanced",
+        status="lost",
+        error="KilledWorker: ...",
+        point=s.tasks[0].point,
+        metrics={},
+    )
     failed = dict(lost, key=s.tasks[1].key, status="error", point=s.tasks[1].point)
     s.journal.parent.mkdir(parents=True, exist_ok=True)
     s.journal.write_text(json.dumps(lost) + "\n" + json.dumps(failed) + "\n")

@@ -16,10 +16,18 @@ BOUND = 1_000_000  # bytes over RUNS runs: 5 kB per run
 
 
 def test_worker_memory_does_not_grow_with_runs():
-    code = ("import json; from dct.memory_bench import serial_series; "
-            f"print(json.dumps(serial_series({RUNS}, 0.05, {WARMUP}, {RUNS // 4})))")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False, cwd=REPO,
-                       env={"PYTHONPATH": str(REPO / "python"), "PATH": "/usr/bin:/bin"})
+    code = (
+        "import json; from dct.memory_bench import serial_series; "
+        f"print(json.dumps(serial_series({RUNS}, 0.05, {WARMUP}, {RUNS // 4})))"
+    )
+    r = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=REPO,
+        env={"PYTHONPATH": str(REPO / "python"), "PATH": "/usr/bin:/bin"},
+    )
     assert r.returncode == 0, r.stderr
     series = json.loads(r.stdout.splitlines()[-1])
     assert [n for n, _ in series] == [0, 50, 100, 150, 200]

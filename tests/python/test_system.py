@@ -1,5 +1,5 @@
 """The assembled systems: fmus/DualClutchTransmission.ssp and fmus/DualClutchTransmission_ideal.ssp
-under fmpy.ssp and under the dct runner, and the four cases of MODEL.md §4 with the real
+under fmpy.ssp and under the dct runner, and the four cases of docs/MODEL.md §4 with the real
 ShiftController FMU: the shift completes, the results are clean, and the metrics have converged
 in the communication step. W2011's findings are orderings of distributions, not of single runs:
 test_findings.py.
@@ -25,8 +25,9 @@ from dct.ssp import load_ssp  # noqa: E402
 from dct.system import CASES, FMU_DIR, SYSTEMS  # noqa: E402
 
 HYDRAULIC_CASES = [c for c, case in CASES.items() if case.system == "hydraulic"]
-REQUIRED = [FMU_DIR / f"{m}.fmu" for m in ("Powertrain", "ClutchHydraulics", "ShiftController")] + \
-    [s.ssp_path for s in SYSTEMS.values()]
+REQUIRED = [FMU_DIR / f"{m}.fmu" for m in ("Powertrain", "ClutchHydraulics", "ShiftController")] + [
+    s.ssp_path for s in SYSTEMS.values()
+]
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -59,6 +60,7 @@ def metrics(runs, case, step=1e-4):
 
 # ---- the SSP files ---------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("system", list(SYSTEMS))
 def test_ssp_under_fmpy(system):
     """fmpy.ssp.simulate_ssp runs the SSP with its default parameter set. fmpy does not apply the
@@ -70,7 +72,9 @@ def test_ssp_under_fmpy(system):
     path = SYSTEMS[system].ssp_path
     ssd = read_ssd(str(path))  # validates against the SSP 1.0 schema
     binding = ssd.system.parameterBindings[0].source
-    result = simulate_ssp(str(path), stop_time=0.05, step_size=1e-4, parameter_set=read_ssv(str(path), resource=binding))
+    result = simulate_ssp(
+        str(path), stop_time=0.05, step_size=1e-4, parameter_set=read_ssv(str(path), resource=binding)
+    )
     assert len(result) >= 499
     names = result.dtype.names
     assert "powertrain.engine_speed" in names
@@ -99,6 +103,7 @@ def test_ssp_under_runner(system):
 
 # ---- every case --------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("case", list(CASES))
 def test_shift_completes(runs, case):
     m = metrics(runs, case)
@@ -118,8 +123,9 @@ def test_no_chatter_after_lockup(runs, case):
 @pytest.mark.parametrize("case", list(CASES))
 def test_no_offgoing_slip_before_torque_phase(runs, case):
     m = metrics(runs, case)
-    assert not m["offgoing_slip_before_torque_phase"], \
+    assert not m["offgoing_slip_before_torque_phase"], (
         f"clutch 1 slipped before the torque phase (max |slip| {m['offgoing_max_slip_before_torque_phase']:.3g} rad/s)"
+    )
 
 
 @pytest.mark.parametrize("case", HYDRAULIC_CASES)
@@ -135,6 +141,7 @@ def test_no_engine_torque_chatter(runs, case):
 
 
 # ---- the FMU defaults are the documented hydraulic case ---------------------------------------
+
 
 def _ssp_lock_time(parameter_set):
     from fmpy.ssp.simulation import simulate_ssp

@@ -98,7 +98,7 @@ struct Api {
 impl Api {
     fn linked() -> Api {
         Api {
-            instantiate: exports::fmi2Instantiate,
+            instantiate: dct_fmu::fmi2Instantiate,
             free_instance: exports::fmi2FreeInstance,
             setup_experiment: exports::fmi2SetupExperiment,
             enter_initialization_mode: exports::fmi2EnterInitializationMode,

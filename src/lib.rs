@@ -3,7 +3,8 @@
 //! dual clutch transmission powertrains" (W2011).
 //!
 //! * [`fmi2`]: the generic FMI 2.0 co-simulation layer (C ABI, state machine, values, FMU state).
-//! * [`registry`]: the models this library serves, looked up by GUID at fmi2Instantiate.
+//! * [`MODELS`]: the models this library serves, looked up by GUID at fmi2Instantiate
+//!   (`export_models!` below; adding a model is its XML, its folder and one name there).
 //! * [`generated`]: interface constants generated from `modelDescription/*.xml` by `build.rs`.
 //! * [`powertrain`]: the powertrain physics (plain Rust) and its FMU binding.
 //! * [`hydraulics`]: the clutch hydraulic circuit (VFS spool valve + piston) and its FMU binding.
@@ -30,6 +31,43 @@ pub mod generated;
 pub mod hydraulics;
 pub mod powertrain;
 pub mod reference;
-pub mod registry;
 pub mod solver;
 pub mod xml_tree;
+
+// The models of this binary: the model list and the one export that needs it (fmi2Instantiate).
+export_models!(
+    powertrain::fmu::PowertrainFmu,
+    hydraulics::fmu::ClutchHydraulicsFmu,
+    controller::fmu::ShiftControllerFmu
+);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_model_description_is_served_and_every_served_model_described() {
+        let mut served: Vec<&str> = MODELS.iter().map(|m| (m.description)().model_identifier).collect();
+        let mut described: Vec<&str> = generated::ALL.iter().map(|d| d.model_identifier).collect();
+        served.sort_unstable();
+        described.sort_unstable();
+        assert_eq!(served, described, "export_models! in lib.rs lists one model per modelDescription/*.xml");
+    }
+
+    #[test]
+    fn capability_flags_advertise_nothing_the_layer_lacks() {
+        for entry in MODELS {
+            let d = (entry.description)();
+            let c = &d.capabilities;
+            assert!(
+                !c.provides_directional_derivative && !c.can_interpolate_inputs && c.max_output_derivative_order == 0,
+                "{}",
+                d.model_name
+            );
+            assert!(!c.can_run_asynchronuously && !c.can_be_instantiated_only_once_per_process, "{}", d.model_name);
+            for required in ["logStatusError", "logStatusWarning", "logStatusDiscard", "logEvents", "logCalls"] {
+                assert!(d.log_categories.contains(&required));
+            }
+        }
+    }
+}

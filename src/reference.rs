@@ -21,6 +21,7 @@ use crate::fmi2::description::{Causality, ModelDescription, VarType, Variability
 use crate::fmi2::exports::*;
 use crate::fmi2::ffi::fmi2Status::*;
 use crate::fmi2::ffi::*;
+use crate::fmi2Instantiate;
 
 /// Experiment settings of the `_ref.opt` file.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -25,7 +25,7 @@ use dct_fmu::fmi2::description::{Causality, ModelDescription, VarType, Variable}
 use dct_fmu::fmi2::exports::*;
 use dct_fmu::fmi2::ffi::fmi2Status::*;
 use dct_fmu::fmi2::ffi::*;
-use dct_fmu::fmi2::instance::{Function, Phase};
+use dct_fmu::fmi2::phase::{Function, Phase};
 use dct_fmu::fmi2::state::{self, Snapshot};
 
 const DEFAULT_SEED: u64 = 0x00d0_c7f0_5eed;
@@ -147,7 +147,7 @@ impl Fuzz<'_> {
         let c = self.fmu.c;
         let phase = self.shadow.phase;
         let roll = self.rng.below(100);
-        let allowed = |f: Function| dct_fmu::fmi2::instance::Function::allowed_in(f, phase);
+        let allowed = |f: Function| dct_fmu::fmi2::phase::Function::allowed_in(f, phase);
         match roll {
             // Steps, mostly legal.
             0..=29 => {

@@ -9,7 +9,7 @@ mod common;
 use common::standard::{call_legally, standard_table, ALL_FUNCTIONS};
 use common::*;
 use dct_fmu::fmi2::ffi::fmi2Status::*;
-use dct_fmu::fmi2::instance::{Function, Phase};
+use dct_fmu::fmi2::phase::{Function, Phase};
 
 /// The functions that, when allowed, move the instance to another state (or may): after one of
 /// them the instance is not reused for the next cell.

@@ -21,12 +21,13 @@ use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use super::ffi::*;
-use super::instance::{FmuInstance, Function};
+use super::instance::FmuInstance;
 use super::logger::Logger;
 use super::model::InstanceContext;
+use super::phase::Function;
+use super::registry::{self, ModelEntry};
 use super::state::StateBox;
 use super::uri::resource_dir_from_uri;
-use crate::registry::{self, ModelEntry};
 
 const COMPONENT_MAGIC: u64 = 0x4443_5446_4d55_4332; // "2CUMFTCD"
 
@@ -207,32 +208,8 @@ pub unsafe extern "C" fn fmi2GetVersion() -> *const c_char {
 
 // ---- Creation and destruction ------------------------------------------------------------
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Instantiate(
-    instanceName: fmi2String,
-    fmuType: fmi2Type,
-    fmuGUID: fmi2String,
-    fmuResourceLocation: fmi2String,
-    functions: *const fmi2CallbackFunctions,
-    visible: fmi2Boolean,
-    loggingOn: fmi2Boolean,
-) -> fmi2Component {
-    unsafe {
-        instantiate_from(
-            registry::MODELS,
-            instanceName,
-            fmuType,
-            fmuGUID,
-            fmuResourceLocation,
-            functions,
-            visible,
-            loggingOn,
-        )
-    }
-}
-
-/// fmi2Instantiate over an explicit list of models (the export uses `registry::MODELS`; tests
-/// pass their own).
+/// fmi2Instantiate over an explicit list of models: the export `export_models!` stamps out at the
+/// crate root passes its `MODELS`, tests their own.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate_from(
     models: &[ModelEntry],
@@ -289,15 +266,13 @@ unsafe fn instantiate_inner(
         return std::ptr::null_mut();
     };
     let Some(entry) = registry::find(models, &guid) else {
-        let described = crate::generated::ALL.iter().find(|d| d.guid == guid);
         let served: Vec<String> =
             models.iter().map(|m| format!("{} {}", (m.description)().model_name, (m.description)().guid)).collect();
         let served = if served.is_empty() { "no model".to_owned() } else { served.join(", ") };
-        let message = match described {
-            Some(d) => format!("fmi2Instantiate: GUID {guid} is the model {}, which this binary does not implement (it serves: {served})", d.model_name),
-            None => format!("fmi2Instantiate: unknown GUID {guid}: the modelDescription.xml does not belong to this binary (it serves: {served})"),
-        };
-        early.error(&message);
+        early.error(&format!(
+            "fmi2Instantiate: unknown GUID {guid}: the modelDescription.xml does not belong to this binary \
+             (it serves: {served})"
+        ));
         return std::ptr::null_mut();
     };
     let description = (entry.description)();
@@ -835,7 +810,6 @@ const _: () = {
     let _: fmi2GetTypesPlatformTYPE = fmi2GetTypesPlatform;
     let _: fmi2GetVersionTYPE = fmi2GetVersion;
     let _: fmi2SetDebugLoggingTYPE = fmi2SetDebugLogging;
-    let _: fmi2InstantiateTYPE = fmi2Instantiate;
     let _: fmi2FreeInstanceTYPE = fmi2FreeInstance;
     let _: fmi2SetupExperimentTYPE = fmi2SetupExperiment;
     let _: fmi2EnterInitializationModeTYPE = fmi2EnterInitializationMode;

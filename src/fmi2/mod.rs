@@ -12,7 +12,9 @@ pub mod ffi;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod phase;
 pub mod recorder;
+pub mod registry;
 pub mod state;
 pub mod uri;
 

@@ -29,7 +29,7 @@ use std::any::Any;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 use super::description::{Causality, ModelDescription, Values, VarType};
-use super::instance::Phase;
+use super::phase::Phase;
 
 pub const STATE_MAGIC: u64 = 0x5354_4154_4555_4d46; // "FMUESTAT" read as little-endian u64
 pub const SERIAL_MAGIC: [u8; 8] = *b"DCTFMUS\x01";

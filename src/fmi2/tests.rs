@@ -10,12 +10,12 @@ use std::ptr::{null, null_mut};
 use super::exports::*;
 use super::ffi::fmi2Status::*;
 use super::ffi::*;
-use super::instance::{Function, Phase};
+use super::phase::{Function, Phase};
 use super::recorder::{Record, Recorder};
+use super::registry::{entry, ModelEntry};
 use super::state;
 use super::test_model::{MiniModel, TestModel, MINI_GUID};
 use crate::generated::powertrain::{vr, GUID};
-use crate::registry::{entry, ModelEntry};
 
 static TEST_MODELS: &[ModelEntry] = &[entry::<TestModel>(), entry::<MiniModel>()];
 
@@ -342,13 +342,12 @@ fn instantiate_checks_guid_type_and_arguments() {
     // The unknown-GUID message lists what the binary serves.
     let (_, recorder) = instantiate(TEST_MODELS, Some("a"), fmi2CoSimulation, Some("{nope}"), None, false);
     assert!(recorder.records.lock().unwrap()[0].message.contains(&format!("Powertrain {GUID}")));
-    // A GUID the crate describes but this list does not serve.
+    // A GUID of another model than the list serves.
     let only_mini: &[ModelEntry] = &[entry::<MiniModel>()];
     let (c, recorder) = instantiate(only_mini, Some("a"), fmi2CoSimulation, Some(GUID), None, false);
     assert!(c.is_null());
-    assert!(recorder.records.lock().unwrap()[0]
-        .message
-        .contains("is the model Powertrain, which this binary does not implement"));
+    let message = &recorder.records.lock().unwrap()[0].message;
+    assert!(message.contains(&format!("unknown GUID {GUID}")) && !message.contains("Powertrain"), "{message}");
     // NULL callback struct.
     let name = CString::new("x").unwrap();
     let guid = CString::new(GUID).unwrap();
@@ -662,19 +661,6 @@ fn unsupported_functions_say_why() {
         let mut b = 5;
         assert_eq!(fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut b), fmi2OK);
         assert_eq!(b, fmi2False);
-    }
-    // The capability flags of every model in this crate advertise nothing the layer lacks.
-    for d in crate::generated::ALL {
-        let c = &d.capabilities;
-        assert!(
-            !c.provides_directional_derivative && !c.can_interpolate_inputs && c.max_output_derivative_order == 0,
-            "{}",
-            d.model_name
-        );
-        assert!(!c.can_run_asynchronuously && !c.can_be_instantiated_only_once_per_process, "{}", d.model_name);
-        for required in ["logStatusError", "logStatusWarning", "logStatusDiscard", "logEvents", "logCalls"] {
-            assert!(d.log_categories.contains(&required));
-        }
     }
 }
 

@@ -1,5 +1,5 @@
 //! The in-process importer of the conformance tests: the three real models of this crate
-//! (`dct_fmu::generated::ALL`, served by `registry::MODELS` exactly as the packaged binary
+//! (`dct_fmu::generated::ALL`, served by `dct_fmu::MODELS` exactly as the packaged binary
 //! serves them) driven through the exported C functions, with a recording logger.
 #![allow(dead_code)]
 
@@ -14,6 +14,7 @@ use dct_fmu::fmi2::exports::*;
 use dct_fmu::fmi2::ffi::fmi2Status::*;
 use dct_fmu::fmi2::ffi::*;
 use dct_fmu::fmi2::recorder::{Record, Recorder};
+use dct_fmu::fmi2Instantiate;
 
 pub const REPO: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -316,7 +317,7 @@ pub fn discard_step(md: &ModelDescription) -> Option<f64> {
     (md.model_identifier == "Powertrain").then_some(1e4)
 }
 
-use dct_fmu::fmi2::instance::Phase;
+use dct_fmu::fmi2::phase::Phase;
 
 /// A fresh instance in `phase`, or None where the model cannot get there.
 pub fn reach(md: &'static ModelDescription, phase: Phase, error: Option<(&'static Variable, f64)>) -> Option<Fmu> {

@@ -9,7 +9,7 @@ use std::ptr::{null, null_mut};
 use dct_fmu::fmi2::exports::*;
 use dct_fmu::fmi2::ffi::fmi2Status::*;
 use dct_fmu::fmi2::ffi::*;
-use dct_fmu::fmi2::instance::Function;
+use dct_fmu::fmi2::phase::Function;
 
 pub const ALL_FUNCTIONS: [Function; 34] = {
     use Function::*;

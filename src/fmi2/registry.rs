@@ -1,0 +1,80 @@
+//! The models a binary serves, as a list the crate root makes with [`export_models!`]:
+//! fmi2Instantiate picks one by the GUID the importer passes. This layer knows no model; the
+//! list and the one export that needs it are stamped out at the crate root.
+
+use super::description::ModelDescription;
+use super::instance::{FmuInstance, Instance};
+use super::logger::Logger;
+use super::model::{InstanceContext, Model};
+
+/// What creating an instance gives: the instance, or the model's message and the logger back.
+pub type InstantiateResult = Result<Box<dyn FmuInstance>, (String, Logger)>;
+
+/// One model: its description and how to create an instance of it.
+pub struct ModelEntry {
+    pub description: fn() -> &'static ModelDescription,
+    /// Create an instance (`M::new`); on failure the message and the logger come back.
+    pub instantiate: fn(InstanceContext, Logger) -> InstantiateResult,
+}
+
+fn instantiate<M: Model>(context: InstanceContext, logger: Logger) -> InstantiateResult {
+    Instance::<M>::new(context, logger).map(|instance| Box::new(instance) as Box<dyn FmuInstance>)
+}
+
+/// The registry entry of model `M`.
+pub const fn entry<M: Model>() -> ModelEntry {
+    ModelEntry { description: M::description, instantiate: instantiate::<M> }
+}
+
+/// The entry of `models` whose GUID is `guid`.
+pub fn find<'a>(models: &'a [ModelEntry], guid: &str) -> Option<&'a ModelEntry> {
+    models.iter().find(|m| (m.description)().guid == guid)
+}
+
+/// Invoked once, at the crate root, with every model type of the binary (each implements
+/// [`Model`] over its generated description): defines `MODELS`, the list fmi2Instantiate
+/// serves, and the exported `fmi2Instantiate` over it. Every other export works on the instance
+/// behind `fmi2Component` and needs no list (`exports.rs`).
+#[macro_export]
+macro_rules! export_models {
+    ($($model:ty),+ $(,)?) => {
+        /// Every model of this binary (the arguments of `export_models!`).
+        pub static MODELS: &[$crate::fmi2::registry::ModelEntry] =
+            &[$($crate::fmi2::registry::entry::<$model>()),+];
+
+        /// fmi2Instantiate (FMI 2.0 §2.1.5) over [`MODELS`].
+        ///
+        /// # Safety
+        /// The FMI 2.0 standard's contract: the strings are NULL or NUL-terminated, `functions`
+        /// is NULL or a valid callback struct.
+        #[no_mangle]
+        #[allow(non_snake_case)]
+        pub unsafe extern "C" fn fmi2Instantiate(
+            instanceName: $crate::fmi2::ffi::fmi2String,
+            fmuType: $crate::fmi2::ffi::fmi2Type,
+            fmuGUID: $crate::fmi2::ffi::fmi2String,
+            fmuResourceLocation: $crate::fmi2::ffi::fmi2String,
+            functions: *const $crate::fmi2::ffi::fmi2CallbackFunctions,
+            visible: $crate::fmi2::ffi::fmi2Boolean,
+            loggingOn: $crate::fmi2::ffi::fmi2Boolean,
+        ) -> $crate::fmi2::ffi::fmi2Component {
+            unsafe {
+                $crate::fmi2::exports::instantiate_from(
+                    MODELS,
+                    instanceName,
+                    fmuType,
+                    fmuGUID,
+                    fmuResourceLocation,
+                    functions,
+                    visible,
+                    loggingOn,
+                )
+            }
+        }
+
+        // The export has exactly the type of fmi2FunctionTypes.h.
+        const _: () = {
+            let _: $crate::fmi2::ffi::fmi2InstantiateTYPE = fmi2Instantiate;
+        };
+    };
+}

@@ -21,6 +21,8 @@ use crate::fmi2::description::{Causality, ModelDescription, VarType, Variability
 use crate::fmi2::exports::*;
 use crate::fmi2::ffi::fmi2Status::*;
 use crate::fmi2::ffi::*;
+use crate::fmi2::model::Scenario;
+pub use crate::fmi2::model::Signal;
 use crate::fmi2Instantiate;
 
 /// Experiment settings of the `_ref.opt` file.
@@ -30,13 +32,6 @@ pub struct Options {
     pub stop_time: f64,
     pub step_size: f64,
     pub rel_tol: f64,
-}
-
-/// An input signal as breakpoints (time, value); discrete inputs hold, continuous ones are
-/// interpolated linearly (what fmpy's `Input` does with a cross-check input file).
-pub struct Signal {
-    pub name: &'static str,
-    pub points: Vec<(f64, f64)>,
 }
 
 /// The three files.
@@ -174,70 +169,16 @@ fn is_close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
-/// The scenario of a model: options and input signals (from the model's own parameters, read in
-/// initialization mode of a probe instance).
+/// The scenario of a model (`Model::reference_scenario`, in the model's folder): options and
+/// input signals, from the model's own parameters read in initialization mode of a probe
+/// instance.
 pub fn scenario(md: &'static ModelDescription, resource_uri: Option<&str>) -> Result<(Options, Vec<Signal>), String> {
-    let stop_time = if md.model_identifier == "Powertrain" { 1.0 } else { 0.4 };
-    let options = Options { start_time: 0.0, stop_time, step_size: 1e-3, rel_tol: 1e-6 };
-    let probe = Run::new(md, resource_uri, options.rel_tol)?;
-    let hold = |name: &'static str, value: f64| Signal { name, points: vec![(0.0, value)] };
-    let signals = match md.model_identifier {
-        // Clutch handover (docs/MODEL.md §1.4): from 0.1 s clutch 1 releases over 50 ms while clutch 2
-        // applies to the clamp force of 300 N·m kinetic torque, T = n μ_D R_eff F; it locks at
-        // ≈ 0.52 s (and slips again while its capacity is marginal).
-        "Powertrain" => {
-            let f1 = probe.get("clutch1_clamp_force")?;
-            let f300 = 300.0
-                / (probe.get("friction_surfaces")?
-                    * probe.get("kinetic_friction_coefficient")?
-                    * probe.get("clutch_effective_radius")?);
-            vec![
-                Signal { name: "clutch1_clamp_force", points: vec![(0.0, f1), (0.1, f1), (0.15, 0.0)] },
-                // Like a shift controller, the full clamp force once clutch 2 has locked.
-                Signal {
-                    name: "clutch2_clamp_force",
-                    points: vec![(0.0, 0.0), (0.1, 0.0), (0.15, f300), (0.6, f300), (0.65, f1)],
-                },
-                hold("throttle", probe.get("throttle")?),
-                hold("road_grade", probe.get("road_grade")?),
-            ]
-        }
-        // From the steady state at 0 A: at 10 ms a fast fill at the maximum current for 45 ms, then
-        // within one step down to the current whose static valve balance gives ≈ 6.7 bar
-        // (docs/MODEL.md §2.2/§2.4).
-        "ClutchHydraulics" => {
-            let i_max = probe.get("max_current")?;
-            let i_hold = (6.7e5 * probe.get("feedback_area_difference")? + probe.get("spool_spring_preload")?)
-                / probe.get("solenoid_force_gain")?;
-            vec![
-                Signal {
-                    name: "solenoid_current",
-                    points: vec![(0.0, 0.0), (0.009, 0.0), (0.01, i_max), (0.055, i_max), (0.056, i_hold)],
-                },
-                hold("supply_pressure", probe.get("supply_pressure")?),
-            ]
-        }
-        // A steady 3rd-gear plant at 80 km/h (docs/MODEL.md §1.10) and an upshift request at 50 ms.
-        "ShiftController" => {
-            let omega_t = 22.222 / 0.32;
-            vec![
-                hold("accelerator_pedal", probe.get("accelerator_pedal")?),
-                Signal { name: "requested_gear", points: vec![(0.0, 3.0), (0.05, 4.0)] },
-                hold("engine_speed", 4.443 * omega_t),
-                hold("drum_speed", 4.443 * omega_t),
-                hold("transmission_speed", omega_t),
-                hold("clutch1_pressure", 19.0e5),
-                hold("clutch2_pressure", 0.0),
-                hold("clutch1_torque_estimate", 180.0),
-                hold("clutch2_torque_estimate", 0.0),
-                hold("engine_torque", 207.0),
-                hold("clutch1_locked", 1.0),
-                hold("clutch2_locked", 0.0),
-            ]
-        }
-        other => return Err(format!("no reference scenario for {other}")),
-    };
-    Ok((options, signals))
+    let entry = crate::fmi2::registry::find(crate::MODELS, md.guid)
+        .ok_or_else(|| format!("{} is not a model of this library", md.model_name))?;
+    let rel_tol = 1e-6;
+    let probe = Run::new(md, resource_uri, rel_tol)?;
+    let Scenario { stop_time, signals } = (entry.reference_scenario)(&|name| probe.get(name))?;
+    Ok((Options { start_time: 0.0, stop_time, step_size: 1e-3, rel_tol }, signals))
 }
 
 fn number(x: f64) -> String {

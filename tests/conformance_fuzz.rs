@@ -26,7 +26,8 @@ use dct_fmu::fmi2::exports::*;
 use dct_fmu::fmi2::ffi::fmi2Status::*;
 use dct_fmu::fmi2::ffi::*;
 use dct_fmu::fmi2::phase::{Function, Phase};
-use dct_fmu::fmi2::state::{self, Snapshot};
+use dct_fmu::fmi2::registry::EditState;
+use dct_fmu::fmi2::state::StateParts;
 
 const DEFAULT_SEED: u64 = 0x00d0_c7f0_5eed;
 
@@ -573,61 +574,52 @@ fn try_bytes(f: &Fmu, bytes: &[u8], n: &mut StateCounts, what: &str, must_reject
 
 /// Structured mutations of the decoded snapshot: what a well-formed but inconsistent state looks
 /// like. Every one must be rejected by fmi2DeSerializeFMUstate or be harmless afterwards.
-fn structured<M: dct_fmu::fmi2::model::Model>(f: &Fmu, good: &[u8], rng: &mut Rng, n: &mut StateCounts) {
+fn structured(f: &Fmu, good: &[u8], rng: &mut Rng, n: &mut StateCounts, edit: EditState) {
     let guid = f.md.guid;
-    let base: Snapshot<M> = state::deserialize(guid, good).expect("a valid state decodes");
-    // (what, snapshot, must be rejected): a state that cannot be an instance's (a phase no state
+    let variant = |what: String, must_reject: bool, change: &mut dyn FnMut(&mut StateParts)| {
+        (what, edit(guid, good, change).expect("a valid state decodes"), must_reject)
+    };
+    let (mut n_real, mut n_integer, mut start_time) = (0, 0, 0.0);
+    edit(guid, good, &mut |p| {
+        (n_real, n_integer, start_time) = (p.values.real.len(), p.values.integer.len(), p.experiment.start_time)
+    })
+    .expect("a valid state decodes");
+    // (what, bytes, must be rejected): a state that cannot be an instance's (a phase no state
     // has, non-finite times, step size or tolerance, a stop time before the start, a non-finite
     // Real, vectors of the wrong length) must be refused; the others may be accepted but must be
     // harmless.
-    let mut variants: Vec<(String, Snapshot<M>, bool)> = Vec::new();
+    let mut variants: Vec<(String, Vec<u8>, bool)> = Vec::new();
     for phase in Phase::ALL {
-        let mut s = base.clone();
-        s.phase = phase;
         let valid =
             matches!(phase, Phase::Instantiated | Phase::InitializationMode | Phase::StepComplete | Phase::Terminated);
-        variants.push((format!("phase {}", phase.name()), s, !valid));
+        variants.push(variant(format!("phase {}", phase.name()), !valid, &mut |p| p.phase = phase));
     }
     for x in [f64::NAN, f64::INFINITY, -1.0, 1e300] {
         let bad = !x.is_finite();
-        let mut s = base.clone();
-        s.time = x;
-        variants.push((format!("time {x}"), s, bad));
-        let mut s = base.clone();
-        s.last_step_size = Some(x);
-        variants.push((format!("last step size {x}"), s, bad || x <= 0.0));
-        let mut s = base.clone();
-        s.experiment.tolerance = x;
-        variants.push((format!("tolerance {x}"), s, bad || x <= 0.0));
-        let mut s = base.clone();
-        s.experiment.stop_time = Some(x);
-        let before_start = x < s.experiment.start_time;
-        variants.push((format!("stop time {x}"), s, bad || before_start));
+        variants.push(variant(format!("time {x}"), bad, &mut |p| p.time = x));
+        variants.push(variant(format!("last step size {x}"), bad || x <= 0.0, &mut |p| p.last_step_size = Some(x)));
+        variants.push(variant(format!("tolerance {x}"), bad || x <= 0.0, &mut |p| p.experiment.tolerance = x));
+        let before_start = x < start_time;
+        variants
+            .push(variant(format!("stop time {x}"), bad || before_start, &mut |p| p.experiment.stop_time = Some(x)));
     }
     for _ in 0..8 {
-        let mut s = base.clone();
-        let i = rng.below(s.values.real.len());
-        s.values.real[i] = *rng.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
-        variants.push((format!("Real value #{i} non-finite"), s, true));
-        let mut s = base.clone();
-        if !s.values.integer.is_empty() {
-            let i = rng.below(s.values.integer.len());
-            s.values.integer[i] = *rng.pick(&[i32::MIN, i32::MAX, -1]);
-            variants.push((format!("Integer value #{i} extreme"), s, false));
+        let i = rng.below(n_real);
+        let x = *rng.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
+        variants.push(variant(format!("Real value #{i} non-finite"), true, &mut |p| p.values.real[i] = x));
+        if n_integer > 0 {
+            let i = rng.below(n_integer);
+            let k = *rng.pick(&[i32::MIN, i32::MAX, -1]);
+            variants.push(variant(format!("Integer value #{i} extreme"), false, &mut |p| p.values.integer[i] = k));
         }
     }
-    let mut s = base.clone();
-    s.values.real.push(0.0);
-    variants.push(("one Real too many".into(), s, true));
-    let mut s = base.clone();
-    s.values.boolean.clear();
-    variants.push(("no Booleans".into(), s, true));
-    let mut s = base.clone();
-    s.needs_initialize = !s.needs_initialize;
-    s.needs_update = !s.needs_update;
-    variants.push(("lazy flags flipped".into(), s, false));
-    for (what, snapshot, must_reject) in variants {
-        let bytes = state::serialize(guid, &snapshot).unwrap();
+    variants.push(variant("one Real too many".into(), true, &mut |p| p.values.real.push(0.0)));
+    variants.push(variant("no Booleans".into(), true, &mut |p| p.values.boolean.clear()));
+    variants.push(variant("lazy flags flipped".into(), false, &mut |p| {
+        p.needs_initialize = !p.needs_initialize;
+        p.needs_update = !p.needs_update;
+    }));
+    for (what, bytes, must_reject) in variants {
         try_bytes(f, &bytes, n, &format!("{}: structured: {what}", f.md.model_name), must_reject);
     }
 }
@@ -664,16 +656,8 @@ fn deserialize_fuzzer() {
             }
         }
         let good = states.last().unwrap().clone();
-        match md.model_identifier {
-            "Powertrain" => structured::<dct_fmu::powertrain::fmu::PowertrainFmu>(&f, &good, &mut rng, &mut n),
-            "ClutchHydraulics" => {
-                structured::<dct_fmu::hydraulics::fmu::ClutchHydraulicsFmu>(&f, &good, &mut rng, &mut n)
-            }
-            "ShiftController" => {
-                structured::<dct_fmu::controller::fmu::ShiftControllerFmu>(&f, &good, &mut rng, &mut n)
-            }
-            other => panic!("no structured fuzzing for {other}"),
-        }
+        let entry = dct_fmu::fmi2::registry::find(dct_fmu::MODELS, md.guid).expect("a model of this library");
+        structured(&f, &good, &mut rng, &mut n, entry.edit_state);
         // The victim is still usable.
         assert!(f.init() <= fmi2Warning && f.run(10, 1e-3) <= fmi2Warning, "{:?}", f.records());
         summary.push((

@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 use super::logic::{Controller, Inputs, Message, Outputs};
 use super::params::{Actuation, ControllerParams, Strategy, TargetTorqueMode, TorquePhaseMode};
 use crate::fmi2::description::{ModelDescription, Values};
-use crate::fmi2::model::{InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, StepSettings};
+use crate::fmi2::model::{
+    InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
+};
 use crate::generated::shift_controller::{enums, var, DESCRIPTION};
 use crate::powertrain::EngineMap;
 
@@ -174,6 +176,10 @@ fn forward(log: &mut dyn ModelLog) -> impl FnMut(Message<'_>) + '_ {
 }
 
 impl Model for ShiftControllerFmu {
+    fn reference_scenario(start: &dyn Fn(&str) -> Result<f64, String>) -> Result<Scenario, String> {
+        super::scenario::reference(start)
+    }
+
     fn description() -> &'static ModelDescription {
         &DESCRIPTION
     }

@@ -13,6 +13,7 @@
 pub mod fmu;
 pub mod logic;
 pub mod params;
+pub mod scenario;
 
 pub use logic::{throttle_for_torque, Controller, Inputs, Message, Outputs, Phase};
 pub use params::{Actuation, ControllerParams, Strategy, TargetTorqueMode, TorquePhaseMode};

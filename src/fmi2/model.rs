@@ -93,6 +93,21 @@ pub struct StepSettings {
 pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
     fn description() -> &'static ModelDescription;
 
+    /// The model's reference scenario: what the packager simulates for the FMU's reference
+    /// results (`documentation/<Model>_ref.csv`, FMI cross-check layout, src/reference.rs).
+    /// `start(name)` reads a variable of a probe instance in initialization mode (its start or
+    /// computed value), so the scenario follows the model's own parameters.
+    fn reference_scenario(_start: &dyn Fn(&str) -> Result<f64, String>) -> Result<Scenario, String> {
+        Err(format!("{} has no reference scenario", Self::description().model_name))
+    }
+
+    /// A communication step size this model cannot complete (its fmi2DoStep returns
+    /// fmi2Discard: the stepFailed phase of the conformance tests), or None when it completes
+    /// every step.
+    fn discard_step() -> Option<f64> {
+        None
+    }
+
     fn new(context: &InstanceContext) -> ModelResult<Self>;
 
     fn initialize(&mut self, values: &mut Values, start_time: f64, log: &mut dyn ModelLog) -> ModelResult;
@@ -119,4 +134,24 @@ pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
         settings: &StepSettings,
         log: &mut dyn ModelLog,
     ) -> ModelResult;
+}
+
+/// An input signal as breakpoints (time, value); discrete inputs hold, continuous ones are
+/// interpolated linearly (what fmpy's `Input` does with a cross-check input file).
+pub struct Signal {
+    pub name: &'static str,
+    pub points: Vec<(f64, f64)>,
+}
+
+impl Signal {
+    /// A constant input.
+    pub fn hold(name: &'static str, value: f64) -> Signal {
+        Signal { name, points: vec![(0.0, value)] }
+    }
+}
+
+/// A reference scenario (Model::reference_scenario): from 0 to `stop_time` with these inputs.
+pub struct Scenario {
+    pub stop_time: f64,
+    pub signals: Vec<Signal>,
 }

@@ -5,16 +5,29 @@
 use super::description::ModelDescription;
 use super::instance::{FmuInstance, Instance};
 use super::logger::Logger;
-use super::model::{InstanceContext, Model};
+use super::model::{InstanceContext, Model, Scenario};
+use super::state::{edit_state, StateParts};
 
 /// What creating an instance gives: the instance, or the model's message and the logger back.
 pub type InstantiateResult = Result<Box<dyn FmuInstance>, (String, Logger)>;
+
+/// `Model::reference_scenario`: the scenario from a probe instance's values (read by name).
+pub type ReferenceScenario = fn(&dyn Fn(&str) -> Result<f64, String>) -> Result<Scenario, String>;
+
+/// `state::edit_state::<M>`: a serialized state with its layer-owned parts edited.
+pub type EditState = fn(&str, &[u8], &mut dyn FnMut(&mut StateParts)) -> Result<Vec<u8>, String>;
 
 /// One model: its description and how to create an instance of it.
 pub struct ModelEntry {
     pub description: fn() -> &'static ModelDescription,
     /// Create an instance (`M::new`); on failure the message and the logger come back.
     pub instantiate: fn(InstanceContext, Logger) -> InstantiateResult,
+    /// `Model::reference_scenario`.
+    pub reference_scenario: ReferenceScenario,
+    /// `Model::discard_step`.
+    pub discard_step: fn() -> Option<f64>,
+    /// `state::edit_state::<M>` (the state fuzzer's hook).
+    pub edit_state: EditState,
 }
 
 fn instantiate<M: Model>(context: InstanceContext, logger: Logger) -> InstantiateResult {
@@ -23,7 +36,13 @@ fn instantiate<M: Model>(context: InstanceContext, logger: Logger) -> Instantiat
 
 /// The registry entry of model `M`.
 pub const fn entry<M: Model>() -> ModelEntry {
-    ModelEntry { description: M::description, instantiate: instantiate::<M> }
+    ModelEntry {
+        description: M::description,
+        instantiate: instantiate::<M>,
+        reference_scenario: M::reference_scenario,
+        discard_step: M::discard_step,
+        edit_state: edit_state::<M>,
+    }
 }
 
 /// The entry of `models` whose GUID is `guid`.

@@ -176,6 +176,42 @@ pub fn deserialize<M: DeserializeOwned>(guid: &str, bytes: &[u8]) -> Result<Snap
     Ok(snapshot)
 }
 
+/// The parts of an FMU state the layer owns (all but the model's own struct).
+pub struct StateParts {
+    pub values: Values,
+    pub phase: Phase,
+    pub experiment: Experiment,
+    pub time: f64,
+    pub last_step_size: Option<f64>,
+    pub needs_initialize: bool,
+    pub needs_update: bool,
+}
+
+/// A serialized state of model `M` decoded, its layer-owned parts changed by `edit`, and
+/// encoded again (length and CRC recomputed): what the state fuzzer (tests/conformance_fuzz.rs)
+/// does to every model through `ModelEntry::edit_state`, without knowing the model.
+pub fn edit_state<M: Serialize + DeserializeOwned>(
+    guid: &str,
+    bytes: &[u8],
+    edit: &mut dyn FnMut(&mut StateParts),
+) -> Result<Vec<u8>, String> {
+    let mut s: Snapshot<M> = deserialize(guid, bytes)?;
+    let mut parts = StateParts {
+        values: s.values.clone(),
+        phase: s.phase,
+        experiment: s.experiment,
+        time: s.time,
+        last_step_size: s.last_step_size,
+        needs_initialize: s.needs_initialize,
+        needs_update: s.needs_update,
+    };
+    edit(&mut parts);
+    (s.values, s.phase, s.experiment, s.time) = (parts.values, parts.phase, parts.experiment, parts.time);
+    (s.last_step_size, s.needs_initialize, s.needs_update) =
+        (parts.last_step_size, parts.needs_initialize, parts.needs_update);
+    serialize(guid, &s)
+}
+
 /// The generic part of validating a decoded snapshot (the shapes are checked by the instance):
 /// times, step size and tolerance finite, every Real value finite, every input and parameter
 /// inside its XML range (what fmi2Set* would have accepted).

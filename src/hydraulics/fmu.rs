@@ -7,7 +7,9 @@ use super::circuit::{Circuit, Inputs, PistonMode, Simulator, SpoolMode};
 use super::params::{InitialState, Params};
 use crate::clone_reuse::Shared;
 use crate::fmi2::description::{ModelDescription, Values};
-use crate::fmi2::model::{InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, StepSettings};
+use crate::fmi2::model::{
+    InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
+};
 use crate::generated::clutch_hydraulics::{enums, var, DESCRIPTION};
 
 /// The ClutchHydraulics co-simulation model: parameters, hybrid state, step-size hint and solver
@@ -139,6 +141,10 @@ impl ClutchHydraulicsFmu {
 }
 
 impl Model for ClutchHydraulicsFmu {
+    fn reference_scenario(start: &dyn Fn(&str) -> Result<f64, String>) -> Result<Scenario, String> {
+        super::scenario::reference(start)
+    }
+
     fn description() -> &'static ModelDescription {
         &DESCRIPTION
     }

@@ -11,6 +11,7 @@ pub mod circuit;
 pub mod fmu;
 pub mod orifice;
 pub mod params;
+pub mod scenario;
 
 pub use circuit::{Circuit, Event, Inputs, Mode, Outputs, PistonMode, Simulator, SpoolMode};
 pub use params::{InitialState, Params};

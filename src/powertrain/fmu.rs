@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use super::{EngineMap, Inputs, Outputs, Powertrain, PowertrainParams, Preset, StepReport};
 use crate::fmi2::description::{ModelDescription, Values};
-use crate::fmi2::model::{InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, StepSettings};
+use crate::fmi2::model::{
+    InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
+};
 use crate::generated::powertrain::{enums::parameter_preset, var, DESCRIPTION};
 
 /// The Powertrain FMU.
@@ -180,6 +182,15 @@ fn percent_decode(s: &str) -> Option<String> {
 }
 
 impl Model for PowertrainFmu {
+    fn reference_scenario(start: &dyn Fn(&str) -> Result<f64, String>) -> Result<Scenario, String> {
+        super::scenario::reference(start)
+    }
+
+    /// Its integrator gives up after 10^6 internal steps (≈ 2000 s of simulated time).
+    fn discard_step() -> Option<f64> {
+        Some(1e4)
+    }
+
     fn description() -> &'static ModelDescription {
         &DESCRIPTION
     }

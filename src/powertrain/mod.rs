@@ -13,6 +13,7 @@ pub mod engine_map;
 pub mod fmu;
 pub mod modes;
 pub mod params;
+pub mod scenario;
 pub mod system;
 
 pub use dynamics::{ClutchMode, Inputs, SlipDir};

@@ -307,14 +307,13 @@ pub fn error_recipe(md: &'static ModelDescription) -> Option<(&'static Variable,
     None
 }
 
-/// A communication step the model cannot complete (fmi2Discard → stepFailed). Only the
-/// Powertrain has one: its integrator gives up after 10^6 internal steps (≈ 2000 s of
-/// simulated time). The ClutchHydraulics settles to a steady state and takes any step; the
-/// ShiftController has no integrator, and its only discard (a non-finite step size) is refused
-/// by the FMI layer before it reaches the model. For those two, stepFailed is covered on the
-/// internal test model (src/fmi2/tests.rs).
+/// A communication step the model cannot complete (fmi2Discard → stepFailed): the model's own
+/// `Model::discard_step` (the Powertrain's integrator gives up; the ClutchHydraulics settles to
+/// a steady state and takes any step; the ShiftController has no integrator, and its only
+/// discard, a non-finite step size, is refused by the FMI layer before it reaches the model).
+/// For models without one, stepFailed is covered on the internal test model (src/fmi2/tests.rs).
 pub fn discard_step(md: &ModelDescription) -> Option<f64> {
-    (md.model_identifier == "Powertrain").then_some(1e4)
+    dct_fmu::fmi2::registry::find(dct_fmu::MODELS, md.guid).and_then(|entry| (entry.discard_step)())
 }
 
 use dct_fmu::fmi2::phase::Phase;

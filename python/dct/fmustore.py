@@ -85,8 +85,11 @@ class FmuShipment:
             atexit.register(shutil.rmtree, _LOCAL_CACHE[0], ignore_errors=True)
         _install(_LOCAL_CACHE[0], self.blobs)
 
-    def plugin(self):
-        return ShipFmus(self)
+    def ship(self, client):
+        """Registers the ShipFmus plugin on a Dask client: every worker, also a later one, gets
+        the files before its next task."""
+        register = getattr(client, "register_plugin", None) or client.register_worker_plugin  # dask < 2023.9.2
+        register(ShipFmus(self))
 
 
 def _install(folder: pathlib.Path, blobs: dict):

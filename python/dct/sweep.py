@@ -438,8 +438,7 @@ def execute(tasks, client=None, shipment: FmuShipment | None = None):
     from dask.distributed import as_completed
 
     if shipment is not None:
-        register = getattr(client, "register_plugin", None) or client.register_worker_plugin  # dask < 2023.9.2
-        register(shipment.plugin())
+        shipment.ship(client)
 
     nonce = uuid.uuid4().hex[:8]  # a fresh Dask key per submission: a long-lived cluster keeps none stale
     futures = {client.submit(run_task, t, key=f"dct-sweep-{t.key}-{nonce}", pure=False): t for t in tasks}

@@ -53,7 +53,7 @@ def _load():
 
 
 def _warm(client, task, shipment):
-    (getattr(client, "register_plugin", None) or client.register_worker_plugin)(shipment.plugin())
+    shipment.ship(client)
     addresses = list(client.scheduler_info()["workers"])
     client.gather(
         [

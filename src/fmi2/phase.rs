@@ -121,6 +121,47 @@ pub enum Function {
 }
 
 impl Function {
+    /// Every function, in the order of the standard's fmi2FunctionTypes.h.
+    pub const ALL: [Function; 34] = {
+        use Function::*;
+        [
+            GetTypesPlatform,
+            GetVersion,
+            SetDebugLogging,
+            Instantiate,
+            FreeInstance,
+            SetupExperiment,
+            EnterInitializationMode,
+            ExitInitializationMode,
+            Terminate,
+            Reset,
+            GetReal,
+            GetInteger,
+            GetBoolean,
+            GetString,
+            SetReal,
+            SetInteger,
+            SetBoolean,
+            SetString,
+            GetFMUstate,
+            SetFMUstate,
+            FreeFMUstate,
+            SerializedFMUstateSize,
+            SerializeFMUstate,
+            DeSerializeFMUstate,
+            GetDirectionalDerivative,
+            SetRealInputDerivatives,
+            GetRealOutputDerivatives,
+            DoStep,
+            CancelStep,
+            GetStatus,
+            GetRealStatus,
+            GetIntegerStatus,
+            GetBooleanStatus,
+            GetStringStatus,
+        ]
+    };
+
     pub fn name(self) -> &'static str {
         use Function::*;
         match self {

@@ -176,15 +176,18 @@ pub fn deserialize<M: DeserializeOwned>(guid: &str, bytes: &[u8]) -> Result<Snap
     Ok(snapshot)
 }
 
-/// The parts of an FMU state the layer owns (all but the model's own struct).
-pub struct StateParts {
-    pub values: Values,
-    pub phase: Phase,
-    pub experiment: Experiment,
-    pub time: f64,
-    pub last_step_size: Option<f64>,
-    pub needs_initialize: bool,
-    pub needs_update: bool,
+/// The parts of an FMU state the layer owns: a snapshot without the model's own struct.
+pub type StateParts = Snapshot<()>;
+
+impl<M> Snapshot<M> {
+    /// This snapshot with `model` in place of its own, and its own model.
+    fn swap_model<N>(self, model: N) -> (Snapshot<N>, M) {
+        let Snapshot { model: own, values, phase, experiment, time, last_step_size, needs_initialize, needs_update } =
+            self;
+        let swapped =
+            Snapshot { model, values, phase, experiment, time, last_step_size, needs_initialize, needs_update };
+        (swapped, own)
+    }
 }
 
 /// A serialized state of model `M` decoded, its layer-owned parts changed by `edit`, and
@@ -195,21 +198,9 @@ pub fn edit_state<M: Serialize + DeserializeOwned>(
     bytes: &[u8],
     edit: &mut dyn FnMut(&mut StateParts),
 ) -> Result<Vec<u8>, String> {
-    let mut s: Snapshot<M> = deserialize(guid, bytes)?;
-    let mut parts = StateParts {
-        values: s.values.clone(),
-        phase: s.phase,
-        experiment: s.experiment,
-        time: s.time,
-        last_step_size: s.last_step_size,
-        needs_initialize: s.needs_initialize,
-        needs_update: s.needs_update,
-    };
+    let (mut parts, model) = deserialize::<M>(guid, bytes)?.swap_model(());
     edit(&mut parts);
-    (s.values, s.phase, s.experiment, s.time) = (parts.values, parts.phase, parts.experiment, parts.time);
-    (s.last_step_size, s.needs_initialize, s.needs_update) =
-        (parts.last_step_size, parts.needs_initialize, parts.needs_update);
-    serialize(guid, &s)
+    serialize(guid, &parts.swap_model(model).0)
 }
 
 /// The generic part of validating a decoded snapshot (the shapes are checked by the instance):

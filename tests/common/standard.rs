@@ -11,45 +11,7 @@ use dct_fmu::fmi2::ffi::fmi2Status::*;
 use dct_fmu::fmi2::ffi::*;
 use dct_fmu::fmi2::phase::Function;
 
-pub const ALL_FUNCTIONS: [Function; 34] = {
-    use Function::*;
-    [
-        GetTypesPlatform,
-        GetVersion,
-        SetDebugLogging,
-        Instantiate,
-        FreeInstance,
-        SetupExperiment,
-        EnterInitializationMode,
-        ExitInitializationMode,
-        Terminate,
-        Reset,
-        GetReal,
-        GetInteger,
-        GetBoolean,
-        GetString,
-        SetReal,
-        SetInteger,
-        SetBoolean,
-        SetString,
-        GetFMUstate,
-        SetFMUstate,
-        FreeFMUstate,
-        SerializedFMUstateSize,
-        SerializeFMUstate,
-        DeSerializeFMUstate,
-        GetDirectionalDerivative,
-        SetRealInputDerivatives,
-        GetRealOutputDerivatives,
-        DoStep,
-        CancelStep,
-        GetStatus,
-        GetRealStatus,
-        GetIntegerStatus,
-        GetBooleanStatus,
-        GetStringStatus,
-    ]
-};
+pub const ALL_FUNCTIONS: [Function; 34] = Function::ALL;
 
 /// FMI 2.0 §4.2.4, the co-simulation calling-sequence table, transcribed independently of
 /// `Function::allowed`: for each function, the states in which it may be called.

@@ -26,6 +26,7 @@ sys.path.insert(0, str(REPO / "python"))
 
 from dct import sweep as sw
 from dct.proc_cluster import ProcessCluster
+from test_sweep import model_part
 
 SHORT = {"controller.shift_start_time": 0.1}
 STOP = 0.95
@@ -46,13 +47,6 @@ def _hidden(cmd, hide):
     """`cmd` in a mount namespace of its own with an empty tmpfs over each folder of `hide`."""
     mounts = " && ".join(f"mount -t tmpfs -o size=1m none '{p}'" for p in hide)
     return ["unshare", "-m", "sh", "-c", f'{mounts} && exec "$@"', "sh", *map(str, cmd)]
-
-
-def model_part(row):
-    m = {k: v for k, v in row["metrics"].items() if k not in sw.TIMING_COLUMNS}
-    return json.dumps(
-        dict(key=row["key"], status=row["status"], error=row["error"], point=row["point"], metrics=m), sort_keys=True
-    )
 
 
 @pytest.fixture(scope="module")

@@ -24,3 +24,16 @@ fn check(values: &[(&str, f64)], ok: impl Fn(f64) -> bool, bound: &str) -> Resul
         None => Ok(()),
     }
 }
+
+/// `x` is finite and within [min, max] (a bound that is None is open). The message is the one
+/// the FMI layer gives for a value set outside its XML range.
+pub fn within_bounds(name: &str, x: f64, min: Option<f64>, max: Option<f64>) -> Result<(), String> {
+    if !x.is_finite() {
+        return Err(format!("{name} = {x} is not a finite number"));
+    }
+    if min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi) {
+        let bound = |b: Option<f64>, open: &str| b.map(|x| x.to_string()).unwrap_or_else(|| open.to_owned());
+        return Err(format!("{name} = {x} is outside its range [{}, {}]", bound(min, "-inf"), bound(max, "inf")));
+    }
+    Ok(())
+}

@@ -78,7 +78,8 @@ fn steady_start_has_no_transient() {
     let u = Inputs { throttle: 0.3, clamp_force: [f_hold_1000(), 0.0], road_grade: 0.0 };
     let mut pt = powertrain();
     let mut max_dev: f64 = 0.0;
-    let i_eq = (p.i_e + p.i_d) * p.gamma[0].powi(2) + p.i_t + p.i_v;
+    let i_eq =
+        (p.engine_inertia + p.drum_inertia) * p.clutch1_gear_ratio.powi(2) + p.transmission_inertia + p.vehicle_inertia;
     run(
         &mut pt,
         1e-3,
@@ -89,7 +90,7 @@ fn steady_start_has_no_transient() {
             assert!(rep.events.is_empty(), "{:?}", rep.events);
             assert_eq!(pt.modes()[0], ClutchMode::Locked);
             let quasi_static =
-                (p.gamma[0] * map.torque(0.3, o.engine_speed) - road_load(&p, o.wheel_speed, 0.0)) / i_eq;
+                (p.clutch1_gear_ratio * map.torque(0.3, o.engine_speed) - road_load(&p, o.wheel_speed, 0.0)) / i_eq;
             max_dev = max_dev.max((o.wheel_acceleration - quasi_static).abs());
         },
     );
@@ -216,11 +217,12 @@ fn torque_estimate_equals_clutch_torque_in_every_mode() {
         };
         let dw_d = (next.1[X_W_D] - prev.1[X_W_D]) / (2.0 * h);
         let dw_t = (next.1[X_W_T] - prev.1[X_W_T]) / (2.0 * h);
-        let t_d = p.k_d * x[X_TWIST_D] + p.c_d * (o.engine_speed - o.drum_speed);
+        let t_d = p.damper_stiffness * x[X_TWIST_D] + p.damper_damping * (o.engine_speed - o.drum_speed);
         for k in 0..2 {
             let j = 1 - k;
-            let t_cd = -p.i_d * dw_d + t_d - o.clutch_torque[j];
-            let t_ct = (p.i_t * dw_t + o.output_shaft_torque - p.gamma[j] * o.clutch_torque[j]) / p.gamma[k];
+            let t_cd = -p.drum_inertia * dw_d + t_d - o.clutch_torque[j];
+            let t_ct = (p.transmission_inertia * dw_t + o.output_shaft_torque - p.gear_ratio(j) * o.clutch_torque[j])
+                / p.gear_ratio(k);
             let est = 0.5 * (t_cd.abs() + t_ct.abs());
             let err = (est - o.clutch_torque[k].abs()).abs();
             worst[mode] = worst[mode].max(err);

@@ -20,7 +20,7 @@ fn main() {
     println!("Free vibration (W2011 §2.1.1, docs/MODEL.md §1.9): undamped natural frequencies (Hz)");
     println!("and damping ratios (%) from the state-space eigenvalues; '-' = rigid-body mode.\n");
     for (name, p) in [("table1", PowertrainParams::table1()), ("table2-fit", PowertrainParams::table2_fit())] {
-        println!("preset {name}: I_T = {} kg.m2, K_T = {} N.m/rad", p.i_t, p.k_t);
+        println!("preset {name}: I_T = {} kg.m2, K_T = {} N.m/rad", p.transmission_inertia, p.driveshaft_stiffness);
         println!(
             "  {:<14} | {:<26} | {:<26} | {:<24} | W2011 damping (%)",
             "configuration", "frequencies (Hz)", "damping (%)", "W2011 Table 2 (Hz)"

@@ -37,6 +37,7 @@ use super::logger::{c_string, Logger, LOG_CALLS};
 use super::model::{InstanceContext, Model, ModelError, StepSettings};
 use super::phase::{Function, Phase};
 use super::state::{self, Experiment, Snapshot, StateBox};
+use crate::checks;
 
 use fmi2Status::{fmi2Discard as DISCARD, fmi2Error as ERROR, fmi2OK as OK};
 
@@ -500,20 +501,7 @@ fn restore_values(target: &mut Values, source: &Values) {
 }
 
 fn check_real(v: &Variable, x: f64) -> Result<(), String> {
-    if !x.is_finite() {
-        return Err(format!("{} = {x} is not a finite number", v.name));
-    }
-    let below = v.min.is_some_and(|lo| x < lo);
-    let above = v.max.is_some_and(|hi| x > hi);
-    if below || above {
-        return Err(format!(
-            "{} = {x} is outside its range [{}, {}]",
-            v.name,
-            bound(v.min, "-inf"),
-            bound(v.max, "inf")
-        ));
-    }
-    Ok(())
+    checks::within_bounds(v.name, x, v.min, v.max)
 }
 
 fn check_integer(v: &Variable, x: i32) -> Result<(), String> {
@@ -521,20 +509,7 @@ fn check_integer(v: &Variable, x: i32) -> Result<(), String> {
         let items: Vec<String> = v.enumeration_values.iter().map(|i| i.to_string()).collect();
         return Err(format!("{} = {x} is not an item of its enumeration (items: {})", v.name, items.join(", ")));
     }
-    let x = f64::from(x);
-    if v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
-        return Err(format!(
-            "{} = {x} is outside its range [{}, {}]",
-            v.name,
-            bound(v.min, "-inf"),
-            bound(v.max, "inf")
-        ));
-    }
-    Ok(())
-}
-
-fn bound(b: Option<f64>, none: &str) -> String {
-    b.map(|x| x.to_string()).unwrap_or_else(|| none.to_owned())
+    checks::within_bounds(v.name, f64::from(x), v.min, v.max)
 }
 
 impl<M: Model> Instance<M> {

@@ -1,4 +1,5 @@
-//! `fmuResourceLocation` (an RFC 3986 `file:` URI) to a local path.
+//! `file:` URIs (RFC 3986) to local paths: the `fmuResourceLocation`, and any parameter a model
+//! lets name a file by URI (one parser for all of them).
 //!
 //! Accepted: `file:///abs/path`, `file:/abs/path`, `file://localhost/abs/path` (host compared
 //! case-insensitively), the scheme in any case, percent-encoded bytes (`%20`, `%C3%A9`, ...)
@@ -10,12 +11,22 @@
 use std::path::PathBuf;
 
 pub fn resource_dir_from_uri(uri: &str) -> Result<PathBuf, String> {
+    path_from_file_uri(uri).map_err(|e| format!("fmuResourceLocation {e}"))
+}
+
+/// Does `text` start with the `file:` scheme (in any case)?
+pub fn is_file_uri(text: &str) -> bool {
+    text.get(..5).is_some_and(|scheme| scheme.eq_ignore_ascii_case("file:"))
+}
+
+/// The local path of a `file:` URI; the message quotes the URI.
+pub fn path_from_file_uri(uri: &str) -> Result<PathBuf, String> {
     let Some(colon) = uri.find(':') else {
-        return Err(format!("fmuResourceLocation \"{uri}\" is not a URI (no scheme)"));
+        return Err(format!("\"{uri}\" is not a URI (no scheme)"));
     };
     let (scheme, rest) = (&uri[..colon], &uri[colon + 1..]);
     if !scheme.eq_ignore_ascii_case("file") {
-        return Err(format!("fmuResourceLocation \"{uri}\" is not a file: URI (scheme \"{scheme}\")"));
+        return Err(format!("\"{uri}\" is not a file: URI (scheme \"{scheme}\")"));
     }
     let rest = rest.split(['?', '#']).next().unwrap_or("");
     let (host, path) = if let Some(after) = rest.strip_prefix("//") {
@@ -27,11 +38,11 @@ pub fn resource_dir_from_uri(uri: &str) -> Result<PathBuf, String> {
         ("", rest)
     };
     if !path.starts_with('/') {
-        return Err(format!("fmuResourceLocation \"{uri}\" has no absolute path"));
+        return Err(format!("\"{uri}\" has no absolute path"));
     }
     let host = if host.eq_ignore_ascii_case("localhost") { "" } else { host };
-    let bytes = percent_decode(path).map_err(|e| format!("fmuResourceLocation \"{uri}\": {e}"))?;
-    to_path(host, bytes).map_err(|e| format!("fmuResourceLocation \"{uri}\": {e}"))
+    let bytes = percent_decode(path).map_err(|e| format!("\"{uri}\": {e}"))?;
+    to_path(host, bytes).map_err(|e| format!("\"{uri}\": {e}"))
 }
 
 fn percent_decode(text: &str) -> Result<Vec<u8>, String> {

@@ -4,13 +4,13 @@
 use serde::{Deserialize, Serialize};
 
 use super::circuit::{Circuit, Inputs, PistonMode, Simulator, SpoolMode};
-use super::params::{InitialState, Params};
+use super::params::Params;
 use crate::clone_reuse::Shared;
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{
     InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
 };
-use crate::generated::clutch_hydraulics::{enums, var, DESCRIPTION};
+use crate::generated::clutch_hydraulics::{var, DESCRIPTION};
 
 /// The ClutchHydraulics co-simulation model: parameters, hybrid state, step-size hint and solver
 /// counters. Everything needed to continue bit-identically is in here (the integrator is
@@ -28,58 +28,6 @@ pub struct ClutchHydraulicsFmu {
 
 // Field-wise `clone_from`: the FMI layer's rollback copy keeps the solver matrices' storage.
 crate::clone_reuse::clone_reusing_buffers!(ClutchHydraulicsFmu { circuit, sim, last_inputs });
-
-/// Parameters from `values`.
-pub fn read_params(values: &Values) -> ModelResult<Params> {
-    let r = |v| values.real(v);
-    let initial_state = match values.integer(var::INITIAL_STATE) {
-        enums::initial_state::STEADY => InitialState::Steady,
-        enums::initial_state::EMPTY => InitialState::Empty,
-        other => {
-            return Err(ModelError::Error(format!(
-                "initial_state = {other} is not an item of InitialState (1 steady, 2 empty)"
-            )))
-        }
-    };
-    Ok(Params {
-        fluid_density: r(var::FLUID_DENSITY),
-        bulk_modulus: r(var::BULK_MODULUS),
-        discharge_coefficient: r(var::DISCHARGE_COEFFICIENT),
-        laminar_transition_pressure: r(var::LAMINAR_TRANSITION_PRESSURE),
-        vapour_pressure: r(var::VAPOUR_PRESSURE),
-        spool_diameter: r(var::SPOOL_DIAMETER),
-        spool_mass: r(var::SPOOL_MASS),
-        spool_damping: r(var::SPOOL_DAMPING),
-        spool_spring_stiffness: r(var::SPOOL_SPRING_STIFFNESS),
-        spool_spring_preload: r(var::SPOOL_SPRING_PRELOAD),
-        spool_travel: r(var::SPOOL_TRAVEL),
-        radial_clearance: r(var::RADIAL_CLEARANCE),
-        feedback_area_difference: r(var::FEEDBACK_AREA_DIFFERENCE),
-        solenoid_force_gain: r(var::SOLENOID_FORCE_GAIN),
-        max_current: r(var::MAX_CURRENT),
-        coil_time_constant: r(var::COIL_TIME_CONSTANT),
-        inlet_orifice_diameter: r(var::INLET_ORIFICE_DIAMETER),
-        exhaust_orifice_diameter: r(var::EXHAUST_ORIFICE_DIAMETER),
-        damping_orifice_diameter: r(var::DAMPING_ORIFICE_DIAMETER),
-        outlet_orifice_diameter: r(var::OUTLET_ORIFICE_DIAMETER),
-        feed_orifice_diameter: r(var::FEED_ORIFICE_DIAMETER),
-        supply_gallery_volume: r(var::SUPPLY_GALLERY_VOLUME),
-        control_gallery_volume: r(var::CONTROL_GALLERY_VOLUME),
-        exhaust_gallery_volume: r(var::EXHAUST_GALLERY_VOLUME),
-        feedback_chamber_volume: r(var::FEEDBACK_CHAMBER_VOLUME),
-        outlet_line_volume: r(var::OUTLET_LINE_VOLUME),
-        clutch_dead_volume: r(var::CLUTCH_DEAD_VOLUME),
-        piston_area: r(var::PISTON_AREA),
-        piston_mass: r(var::PISTON_MASS),
-        piston_damping: r(var::PISTON_DAMPING),
-        return_spring_preload: r(var::RETURN_SPRING_PRELOAD),
-        return_spring_stiffness: r(var::RETURN_SPRING_STIFFNESS),
-        contact_travel: r(var::CONTACT_TRAVEL),
-        plate_pack_stiffness: r(var::PLATE_PACK_STIFFNESS),
-        plate_pack_damping: r(var::PLATE_PACK_DAMPING),
-        initial_state,
-    })
-}
 
 fn read_inputs(values: &Values) -> Inputs {
     Inputs { current: values.real(var::SOLENOID_CURRENT), supply_pressure: values.real(var::SUPPLY_PRESSURE) }
@@ -154,7 +102,7 @@ impl Model for ClutchHydraulicsFmu {
     }
 
     fn initialize(&mut self, values: &mut Values, _start_time: f64, _log: &mut dyn ModelLog) -> ModelResult {
-        let params = read_params(values)?;
+        let params = Params::from_values(values).map_err(ModelError::Error)?;
         let tolerance = values.real(var::SOLVER_TOLERANCE);
         if !(tolerance.is_finite() && (tolerance == 0.0 || (1e-12..=0.1).contains(&tolerance))) {
             return Err(ModelError::Error(format!(

@@ -94,14 +94,17 @@ struct Grade {
 
 impl Grade {
     fn new(p: &PowertrainParams, grade: f64) -> Self {
-        Grade { climbing: p.m_v * p.g * libm::sin(grade), rolling: p.m_v * p.g * p.c_r * libm::cos(grade) }
+        Grade {
+            climbing: p.vehicle_mass * p.gravity * libm::sin(grade),
+            rolling: p.vehicle_mass * p.gravity * p.rolling_resistance_coefficient * libm::cos(grade),
+        }
     }
 
     /// T_V at ω_V, the terms added in the order of the formula (bit-identical to it).
     fn road_load(self, p: &PowertrainParams, omega_v: f64) -> f64 {
-        let v = omega_v * p.r_w;
-        let aero = 0.5 * p.rho_air * p.a_v * p.c_x * v * v.abs();
-        (self.climbing + aero + self.rolling) * p.r_w
+        let v = omega_v * p.wheel_radius;
+        let aero = 0.5 * p.air_density * p.frontal_area * p.drag_coefficient * v * v.abs();
+        (self.climbing + aero + self.rolling) * p.wheel_radius
     }
 }
 
@@ -159,13 +162,13 @@ pub fn evaluate(p: &PowertrainParams, map: &EngineMap, u: &Inputs, modes: [Clutc
 
 /// [`evaluate`] with the input-dependent terms computed once ([`Forcing::new`] of the inputs).
 pub fn evaluate_with(p: &PowertrainParams, map: &EngineMap, f: &Forcing, modes: [ClutchMode; 2], x: &[f64]) -> Eval {
-    let [g1, g2] = p.gamma;
+    let [g1, g2] = p.gear_ratios();
     let x: &[f64; N_STATES] = x.try_into().expect("a state vector of N_STATES values");
     let (w_e, w_d, w_t, w_v) = (x[X_W_E], x[X_W_D], x[X_W_T], x[X_W_V]);
     let t_map = map.torque_at(&f.throttle, w_e);
-    let t_e = if p.tau_e > 0.0 { x[X_T_LAG] } else { t_map };
-    let t_d = p.k_d * x[X_TWIST_D] + p.c_d * (w_e - w_d);
-    let t_s = p.k_t * x[X_TWIST_T] + p.c_t * (w_t - w_v);
+    let t_e = if p.engine_torque_lag > 0.0 { x[X_T_LAG] } else { t_map };
+    let t_d = p.damper_stiffness * x[X_TWIST_D] + p.damper_damping * (w_e - w_d);
+    let t_s = p.driveshaft_stiffness * x[X_TWIST_T] + p.driveshaft_damping * (w_t - w_v);
     let t_v = f.grade.road_load(p, w_v);
     let slip = [w_d - g1 * w_t, w_d - g2 * w_t];
     let capacity = f.capacity;
@@ -180,22 +183,22 @@ pub fn evaluate_with(p: &PowertrainParams, map: &EngineMap, f: &Forcing, modes: 
             t_c[k] = dir.sign() * f.kinetic[k];
         }
     }
-    let dw_e = (t_e - t_d) / p.i_e;
-    let dw_v = (t_s - t_v) / p.i_v;
+    let dw_e = (t_e - t_d) / p.engine_inertia;
+    let dw_v = (t_s - t_v) / p.vehicle_inertia;
     let (dw_d, dw_t);
     match modes.iter().position(|m| *m == ClutchMode::Locked) {
         None => {
             // Both slipping: W2011 Eqs. 1–4 (Eq. 3's C_D term dropped).
-            dw_d = (t_d - t_c[0] - t_c[1]) / p.i_d;
-            dw_t = (-t_s + g1 * t_c[0] + g2 * t_c[1]) / p.i_t;
+            dw_d = (t_d - t_c[0] - t_c[1]) / p.drum_inertia;
+            dw_t = (-t_s + g1 * t_c[0] + g2 * t_c[1]) / p.transmission_inertia;
         }
         Some(k) => {
             // Clutch k locked, j slipping: docs/MODEL.md §1.3.
             let j = 1 - k;
-            let (gk, gj) = (p.gamma[k], p.gamma[j]);
-            dw_t = (gk * (t_d - t_c[j]) + gj * t_c[j] - t_s) / (gk * gk * p.i_d + p.i_t);
+            let (gk, gj) = (p.gear_ratio(k), p.gear_ratio(j));
+            dw_t = (gk * (t_d - t_c[j]) + gj * t_c[j] - t_s) / (gk * gk * p.drum_inertia + p.transmission_inertia);
             dw_d = gk * dw_t;
-            t_c[k] = t_d - t_c[j] - gk * p.i_d * dw_t;
+            t_c[k] = t_d - t_c[j] - gk * p.drum_inertia * dw_t;
         }
     }
     let mut dx = [0.0; N_STATES];
@@ -214,8 +217,8 @@ pub fn evaluate_with(p: &PowertrainParams, map: &EngineMap, f: &Forcing, modes: 
     }
     dx[X_ENGINE_WORK] = t_e * w_e;
     dx[X_ROAD_WORK] = t_v * w_v;
-    dx[X_DAMPER] = p.c_d * (w_e - w_d).powi(2) + p.c_t * (w_t - w_v).powi(2);
-    dx[X_T_LAG] = if p.tau_e > 0.0 { (t_map - x[X_T_LAG]) / p.tau_e } else { 0.0 };
+    dx[X_DAMPER] = p.damper_damping * (w_e - w_d).powi(2) + p.driveshaft_damping * (w_t - w_v).powi(2);
+    dx[X_T_LAG] = if p.engine_torque_lag > 0.0 { (t_map - x[X_T_LAG]) / p.engine_torque_lag } else { 0.0 };
     Eval { dx, t_e, t_d, t_s, t_v, t_c, slip, capacity }
 }
 
@@ -223,19 +226,22 @@ pub fn evaluate_with(p: &PowertrainParams, map: &EngineMap, f: &Forcing, modes: 
 /// Equals |T_Ck| when `e.dx` is the exact derivative, in every mode.
 pub fn torque_estimate(p: &PowertrainParams, e: &Eval, k: usize) -> f64 {
     let j = 1 - k;
-    let t_cd = -p.i_d * e.dx[X_W_D] + e.t_d - e.t_c[j];
-    let t_ct = (p.i_t * e.dx[X_W_T] + e.t_s - p.gamma[j] * e.t_c[j]) / p.gamma[k];
+    let t_cd = -p.drum_inertia * e.dx[X_W_D] + e.t_d - e.t_c[j];
+    let t_ct = (p.transmission_inertia * e.dx[X_W_T] + e.t_s - p.gear_ratio(j) * e.t_c[j]) / p.gear_ratio(k);
     0.5 * (t_cd.abs() + t_ct.abs())
 }
 
 /// Kinetic energy of the four inertias (J).
 pub fn kinetic_energy(p: &PowertrainParams, x: &[f64]) -> f64 {
-    0.5 * (p.i_e * x[X_W_E].powi(2) + p.i_d * x[X_W_D].powi(2) + p.i_t * x[X_W_T].powi(2) + p.i_v * x[X_W_V].powi(2))
+    0.5 * (p.engine_inertia * x[X_W_E].powi(2)
+        + p.drum_inertia * x[X_W_D].powi(2)
+        + p.transmission_inertia * x[X_W_T].powi(2)
+        + p.vehicle_inertia * x[X_W_V].powi(2))
 }
 
 /// Potential energy of the springs K_D and K_T (J).
 pub fn spring_energy(p: &PowertrainParams, x: &[f64]) -> f64 {
-    0.5 * (p.k_d * x[X_TWIST_D].powi(2) + p.k_t * x[X_TWIST_T].powi(2))
+    0.5 * (p.damper_stiffness * x[X_TWIST_D].powi(2) + p.driveshaft_stiffness * x[X_TWIST_T].powi(2))
 }
 
 /// Lock clutch k: project ω_D, ω_T onto ω_D = γ_k ω_T conserving the generalized momentum
@@ -244,12 +250,14 @@ pub fn spring_energy(p: &PowertrainParams, x: &[f64]) -> f64 {
 /// clutch's friction energy so the energy balance stays exact; it is computed from the formula,
 /// not as the difference of two kinetic energies, so it is never negative by round-off.
 pub fn project_lock(p: &PowertrainParams, k: usize, x: &mut [f64]) {
-    let g = p.gamma[k];
+    let g = p.gear_ratio(k);
     let dw = x[X_W_D] - g * x[X_W_T];
-    let w_t = (g * p.i_d * x[X_W_D] + p.i_t * x[X_W_T]) / (g * g * p.i_d + p.i_t);
+    let w_t = (g * p.drum_inertia * x[X_W_D] + p.transmission_inertia * x[X_W_T])
+        / (g * g * p.drum_inertia + p.transmission_inertia);
     x[X_W_T] = w_t;
     x[X_W_D] = g * w_t;
-    x[X_FRICTION[k]] += 0.5 * p.i_d * p.i_t * dw * dw / (g * g * p.i_d + p.i_t);
+    x[X_FRICTION[k]] +=
+        0.5 * p.drum_inertia * p.transmission_inertia * dw * dw / (g * g * p.drum_inertia + p.transmission_inertia);
 }
 
 #[cfg(test)]
@@ -259,7 +267,7 @@ mod tests {
     #[test]
     fn road_load_values_and_sign() {
         let p = PowertrainParams::table1();
-        let w = 22.222_222_222_222_22 / p.r_w;
+        let w = 22.222_222_222_222_22 / p.wheel_radius;
         // aero 0.5*1.2*2.2*0.3*v^2 + rolling 672*9.81*0.015, times R_W.
         let v: f64 = 22.222_222_222_222_22;
         let want = (0.5 * 1.2 * 2.2 * 0.3 * v * v + 672.0 * 9.81 * 0.015) * 0.32;
@@ -278,11 +286,11 @@ mod tests {
     fn split_road_load_is_the_formula() {
         let p = PowertrainParams::table1();
         for (w, phi) in [(69.4, 0.0), (-12.5, 0.07), (250.0, -0.12), (0.0, 0.3)] {
-            let v: f64 = w * p.r_w;
-            let formula = (p.m_v * p.g * f64::sin(phi)
-                + 0.5 * p.rho_air * p.a_v * p.c_x * v * v.abs()
-                + p.m_v * p.g * p.c_r * f64::cos(phi))
-                * p.r_w;
+            let v: f64 = w * p.wheel_radius;
+            let formula = (p.vehicle_mass * p.gravity * f64::sin(phi)
+                + 0.5 * p.air_density * p.frontal_area * p.drag_coefficient * v * v.abs()
+                + p.vehicle_mass * p.gravity * p.rolling_resistance_coefficient * f64::cos(phi))
+                * p.wheel_radius;
             assert_eq!(road_load(&p, w, phi).to_bits(), formula.to_bits(), "{w} {phi}");
         }
     }
@@ -298,17 +306,17 @@ mod tests {
         x[X_TWIST_D] = 3e-3;
         x[X_TWIST_T] = 0.04;
         x[X_W_T] = 60.0;
-        x[X_W_D] = p.gamma[0] * 60.0;
+        x[X_W_D] = p.clutch1_gear_ratio * 60.0;
         x[X_W_E] = x[X_W_D] + 0.7;
         x[X_W_V] = 60.3;
         let e = evaluate(&p, &map, &u, [ClutchMode::Locked, ClutchMode::Slipping(SlipDir::Positive)], &x);
         let (t1, t2) = (e.t_c[0], e.t_c[1]);
         assert!((t2 - p.kinetic_torque(2000.0)).abs() < 1e-12);
-        let dw_d = (e.t_d - t1 - t2) / p.i_d;
-        let dw_t = (-e.t_s + p.gamma[0] * t1 + p.gamma[1] * t2) / p.i_t;
+        let dw_d = (e.t_d - t1 - t2) / p.drum_inertia;
+        let dw_t = (-e.t_s + p.clutch1_gear_ratio * t1 + p.clutch2_gear_ratio * t2) / p.transmission_inertia;
         assert!((dw_d - e.dx[X_W_D]).abs() < 1e-9 * dw_d.abs().max(1.0));
         assert!((dw_t - e.dx[X_W_T]).abs() < 1e-9 * dw_t.abs().max(1.0));
-        assert!((e.dx[X_W_D] - p.gamma[0] * e.dx[X_W_T]).abs() < 1e-9);
+        assert!((e.dx[X_W_D] - p.clutch1_gear_ratio * e.dx[X_W_T]).abs() < 1e-9);
     }
 
     #[test]
@@ -316,16 +324,19 @@ mod tests {
         let p = PowertrainParams::table1();
         let mut x = [0.0; N_STATES];
         x[X_W_D] = 300.0;
-        x[X_W_T] = 300.0 / p.gamma[1] - 0.01;
-        let mom = p.gamma[1] * p.i_d * x[X_W_D] + p.i_t * x[X_W_T];
+        x[X_W_T] = 300.0 / p.clutch2_gear_ratio - 0.01;
+        let mom = p.clutch2_gear_ratio * p.drum_inertia * x[X_W_D] + p.transmission_inertia * x[X_W_T];
         let ke = kinetic_energy(&p, &x);
         project_lock(&p, 1, &mut x);
-        assert!((x[X_W_D] - p.gamma[1] * x[X_W_T]).abs() < 1e-12);
-        assert!((p.gamma[1] * p.i_d * x[X_W_D] + p.i_t * x[X_W_T] - mom).abs() < 1e-10);
+        assert!((x[X_W_D] - p.clutch2_gear_ratio * x[X_W_T]).abs() < 1e-12);
+        assert!(
+            (p.clutch2_gear_ratio * p.drum_inertia * x[X_W_D] + p.transmission_inertia * x[X_W_T] - mom).abs() < 1e-10
+        );
         // The booked loss is the closed form ½ I_D I_T Δω²/(γ² I_D + I_T) of the slip before the
         // projection, and equals the kinetic energy lost up to the round-off of the energies.
-        let dw = 300.0 - p.gamma[1] * (300.0 / p.gamma[1] - 0.01);
-        let closed_form = 0.5 * p.i_d * p.i_t * dw * dw / (p.gamma[1] * p.gamma[1] * p.i_d + p.i_t);
+        let dw = 300.0 - p.clutch2_gear_ratio * (300.0 / p.clutch2_gear_ratio - 0.01);
+        let closed_form = 0.5 * p.drum_inertia * p.transmission_inertia * dw * dw
+            / (p.clutch2_gear_ratio * p.clutch2_gear_ratio * p.drum_inertia + p.transmission_inertia);
         assert!((x[X_FRICTION[1]] - closed_form).abs() <= 1e-15 * closed_form);
         let lost = ke - kinetic_energy(&p, &x);
         assert!(lost > 0.0 && (x[X_FRICTION[1]] - lost).abs() <= 4.0 * f64::EPSILON * ke);

@@ -5,12 +5,13 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::{EngineMap, Inputs, Outputs, Powertrain, PowertrainParams, Preset, StepReport};
+use super::{EngineMap, Inputs, Outputs, Powertrain, PowertrainParams, StepReport};
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{
     InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
 };
-use crate::generated::powertrain::{enums::parameter_preset, var, DESCRIPTION};
+use crate::fmi2::uri;
+use crate::generated::powertrain::{var, DESCRIPTION};
 
 /// The Powertrain FMU.
 #[derive(Debug, Serialize, Deserialize)]
@@ -33,46 +34,11 @@ impl PowertrainFmu {
 }
 
 /// Parameters from `values` (the preset decides I_T and K_T unless it is `custom`).
-pub fn read_params(values: &Values) -> Result<(PowertrainParams, Preset), String> {
-    let preset = match values.integer(var::PARAMETER_PRESET) {
-        parameter_preset::TABLE1 => Preset::Table1,
-        parameter_preset::TABLE2_FIT => Preset::Table2Fit,
-        parameter_preset::CUSTOM => Preset::Custom,
-        other => {
-            return Err(format!("parameter_preset = {other} is not one of 1 (table1), 2 (table2-fit), 3 (custom)"))
-        }
-    };
-    let r = |v| values.real(v);
-    let mut p = PowertrainParams {
-        i_e: r(var::ENGINE_INERTIA),
-        i_d: r(var::DRUM_INERTIA),
-        i_t: r(var::TRANSMISSION_INERTIA),
-        i_v: r(var::VEHICLE_INERTIA),
-        k_d: r(var::DAMPER_STIFFNESS),
-        k_t: r(var::DRIVESHAFT_STIFFNESS),
-        c_d: r(var::DAMPER_DAMPING),
-        c_t: r(var::DRIVESHAFT_DAMPING),
-        gamma: [r(var::CLUTCH1_GEAR_RATIO), r(var::CLUTCH2_GEAR_RATIO)],
-        r_w: r(var::WHEEL_RADIUS),
-        n_surfaces: f64::from(values.integer(var::FRICTION_SURFACES)),
-        r_o: r(var::CLUTCH_OUTER_RADIUS),
-        r_i: r(var::CLUTCH_INNER_RADIUS),
-        mu_d: r(var::KINETIC_FRICTION_COEFFICIENT),
-        mu_s: r(var::STATIC_FRICTION_COEFFICIENT),
-        m_v: r(var::VEHICLE_MASS),
-        a_v: r(var::FRONTAL_AREA),
-        c_x: r(var::DRAG_COEFFICIENT),
-        c_r: r(var::ROLLING_RESISTANCE_COEFFICIENT),
-        rho_air: r(var::AIR_DENSITY),
-        g: r(var::GRAVITY),
-        omega_lock: r(var::LOCK_SPEED_TOLERANCE),
-        tau_e: r(var::ENGINE_TORQUE_LAG),
-        v0: r(var::INITIAL_VEHICLE_SPEED),
-        initial_gear: values.integer(var::INITIAL_GEAR),
-    };
-    p.apply_preset(preset);
+pub fn read_params(values: &Values) -> Result<PowertrainParams, String> {
+    let mut p = PowertrainParams::from_values(values)?;
+    p.apply_preset();
     p.validate()?;
-    Ok((p, preset))
+    Ok(p)
 }
 
 /// Inputs from `values`.
@@ -138,47 +104,12 @@ pub fn load_engine_map(spec: &str, resource_dir: Option<&Path>) -> Result<Engine
     EngineMap::from_file(&path_from_spec(spec)?)
 }
 
-/// A plain path, or a `file:` URI (`file:///abs/path`, `file://localhost/abs/path`,
-/// `file:/abs/path`) with %-escapes decoded.
+/// A plain path, or a `file:` URI (the FMI layer's parser, `fmi2::uri`).
 fn path_from_spec(spec: &str) -> Result<PathBuf, String> {
-    let Some(rest) = spec.strip_prefix("file:") else {
+    if !uri::is_file_uri(spec) {
         return Ok(PathBuf::from(spec));
-    };
-    let path = if let Some(after) = rest.strip_prefix("//") {
-        let slash = after.find('/').ok_or_else(|| format!("engine_map_file `{spec}`: a file URI needs a path"))?;
-        let host = &after[..slash];
-        if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
-            return Err(format!("engine_map_file `{spec}`: remote host `{host}` is not supported"));
-        }
-        &after[slash..]
-    } else {
-        rest
-    };
-    let decoded = percent_decode(path).ok_or_else(|| format!("engine_map_file `{spec}`: invalid %-escape"))?;
-    // file:///C:/maps/x.csv → C:/maps/x.csv on Windows.
-    #[cfg(windows)]
-    let decoded = match decoded.as_bytes() {
-        [b'/', d, b':', ..] if d.is_ascii_alphabetic() => decoded[1..].to_string(),
-        _ => decoded,
-    };
-    Ok(PathBuf::from(decoded))
-}
-
-fn percent_decode(s: &str) -> Option<String> {
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'%' {
-            let hex = std::str::from_utf8(b.get(i + 1..i + 3)?).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(b[i]);
-            i += 1;
-        }
     }
-    String::from_utf8(out).ok()
+    uri::path_from_file_uri(spec).map_err(|e| format!("engine_map_file {e}"))
 }
 
 impl Model for PowertrainFmu {
@@ -202,12 +133,11 @@ impl Model for PowertrainFmu {
     }
 
     fn initialize(&mut self, values: &mut Values, start_time: f64, log: &mut dyn ModelLog) -> ModelResult {
-        let (params, _) = read_params(values).map_err(ModelError::Error)?;
-        let map = load_engine_map(values.string(var::ENGINE_MAP_FILE), self.resource_dir.as_deref())
-            .map_err(ModelError::Error)?;
+        let params = read_params(values).map_err(ModelError::Error)?;
+        let map = load_engine_map(&params.engine_map_file, self.resource_dir.as_deref()).map_err(ModelError::Error)?;
         values.set_real(var::CLUTCH_EFFECTIVE_RADIUS, params.r_eff());
-        values.set_real(var::EFFECTIVE_TRANSMISSION_INERTIA, params.i_t);
-        values.set_real(var::EFFECTIVE_DRIVESHAFT_STIFFNESS, params.k_t);
+        values.set_real(var::EFFECTIVE_TRANSMISSION_INERTIA, params.transmission_inertia);
+        values.set_real(var::EFFECTIVE_DRIVESHAFT_STIFFNESS, params.driveshaft_stiffness);
         let mut pt = Powertrain::new(params, map).map_err(ModelError::Error)?;
         let u = read_inputs(values);
         if let Some(warning) = pt.initialize(&u, start_time) {
@@ -258,6 +188,7 @@ impl Model for PowertrainFmu {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::powertrain::ParameterPreset;
 
     struct Collect(Vec<(LogCategory, String)>);
     impl ModelLog for Collect {
@@ -292,11 +223,11 @@ mod tests {
     #[test]
     fn preset_table2_fit_and_custom() {
         let (mut m, mut v) = instance(None);
-        v.set_integer(var::PARAMETER_PRESET, parameter_preset::TABLE2_FIT);
+        v.set_integer(var::PARAMETER_PRESET, ParameterPreset::Table2Fit.item());
         m.initialize(&mut v, 0.0, &mut Collect(vec![])).unwrap();
         assert_eq!(v.real(var::EFFECTIVE_TRANSMISSION_INERTIA), 2.47);
         assert_eq!(v.real(var::EFFECTIVE_DRIVESHAFT_STIFFNESS), 1.17e5);
-        v.set_integer(var::PARAMETER_PRESET, parameter_preset::CUSTOM);
+        v.set_integer(var::PARAMETER_PRESET, ParameterPreset::Custom.item());
         v.set_real(var::TRANSMISSION_INERTIA, 1.5);
         m.initialize(&mut v, 0.0, &mut Collect(vec![])).unwrap();
         assert_eq!(v.real(var::EFFECTIVE_TRANSMISSION_INERTIA), 1.5);
@@ -329,7 +260,11 @@ mod tests {
         assert_eq!(m.torque(1.0, 2000.0 * std::f64::consts::PI / 30.0), 40.0);
         let uri = format!("file:{absolute}");
         assert_eq!(load_engine_map(&uri, None).unwrap(), m);
-        assert!(load_engine_map("file://server/x.csv", None).unwrap_err().contains("remote host"));
+        let remote = load_engine_map("file://server/x.csv", None);
+        #[cfg(unix)]
+        assert!(remote.unwrap_err().contains("is not this machine"));
+        #[cfg(not(unix))]
+        assert!(remote.is_err());
     }
 
     #[test]

@@ -18,5 +18,5 @@ pub mod system;
 
 pub use dynamics::{ClutchMode, Inputs, SlipDir};
 pub use engine_map::EngineMap;
-pub use params::{PowertrainParams, Preset};
+pub use params::{ParameterPreset, PowertrainParams};
 pub use system::{ClutchEvent, ClutchEventKind, Outputs, Powertrain, StepReport};

@@ -74,26 +74,35 @@ pub fn matrices(p: &PowertrainParams, c: Configuration) -> Matrices {
     };
     match c {
         Configuration::Open => {
-            let mass = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![p.i_e, p.i_d, p.i_t, p.i_v]));
+            let mass = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
+                p.engine_inertia,
+                p.drum_inertia,
+                p.transmission_inertia,
+                p.vehicle_inertia,
+            ]));
             let (mut damping, mut stiffness) = (DMatrix::zeros(4, 4), DMatrix::zeros(4, 4));
             let d = [(0, 1.0), (1, -1.0)];
             let t = [(2, 1.0), (3, -1.0)];
-            add(&mut stiffness, p.k_d, &d);
-            add(&mut stiffness, p.k_t, &t);
-            add(&mut damping, p.c_d, &d);
-            add(&mut damping, p.c_t, &t);
+            add(&mut stiffness, p.damper_stiffness, &d);
+            add(&mut stiffness, p.driveshaft_stiffness, &t);
+            add(&mut damping, p.damper_damping, &d);
+            add(&mut damping, p.driveshaft_damping, &t);
             Matrices { mass, damping, stiffness }
         }
         Configuration::Gear3 | Configuration::Gear4 => {
-            let g = if c == Configuration::Gear3 { p.gamma[0] } else { p.gamma[1] };
-            let mass = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![p.i_e, g * g * p.i_d + p.i_t, p.i_v]));
+            let g = if c == Configuration::Gear3 { p.clutch1_gear_ratio } else { p.clutch2_gear_ratio };
+            let mass = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
+                p.engine_inertia,
+                g * g * p.drum_inertia + p.transmission_inertia,
+                p.vehicle_inertia,
+            ]));
             let (mut damping, mut stiffness) = (DMatrix::zeros(3, 3), DMatrix::zeros(3, 3));
             let d = [(0, 1.0), (1, -g)]; // θ_E − θ_D = θ_E − γ θ_T
             let t = [(1, 1.0), (2, -1.0)];
-            add(&mut stiffness, p.k_d, &d);
-            add(&mut stiffness, p.k_t, &t);
-            add(&mut damping, p.c_d, &d);
-            add(&mut damping, p.c_t, &t);
+            add(&mut stiffness, p.damper_stiffness, &d);
+            add(&mut stiffness, p.driveshaft_stiffness, &t);
+            add(&mut damping, p.damper_damping, &d);
+            add(&mut damping, p.driveshaft_damping, &t);
             Matrices { mass, damping, stiffness }
         }
     }
@@ -182,16 +191,18 @@ mod tests {
         let p = PowertrainParams::table1();
         let f = natural_frequencies(&p, Configuration::Open);
         let two_pi = 2.0 * std::f64::consts::PI;
-        let ed = (p.k_d * (1.0 / p.i_e + 1.0 / p.i_d)).sqrt() / two_pi;
-        let tv = (p.k_t * (1.0 / p.i_t + 1.0 / p.i_v)).sqrt() / two_pi;
+        let ed = (p.damper_stiffness * (1.0 / p.engine_inertia + 1.0 / p.drum_inertia)).sqrt() / two_pi;
+        let tv = (p.driveshaft_stiffness * (1.0 / p.transmission_inertia + 1.0 / p.vehicle_inertia)).sqrt() / two_pi;
         assert!((f[3] - ed).abs() < 1e-9 && (f[2] - tv).abs() < 1e-9);
         // Damped: ζ = C ω_n / (2 K) for each two-mass oscillator.
         let m = damped_modes(&p, Configuration::Open);
         assert_eq!(m.len(), 4);
         assert!(m[0].is_rigid() && m[1].is_rigid());
         assert!((m[2].natural_frequency_hz - tv).abs() < 1e-6);
-        assert!((m[3].damping_ratio - p.c_d * ed * two_pi / (2.0 * p.k_d)).abs() < 1e-9);
-        assert!((m[2].damping_ratio - p.c_t * tv * two_pi / (2.0 * p.k_t)).abs() < 1e-9);
+        assert!((m[3].damping_ratio - p.damper_damping * ed * two_pi / (2.0 * p.damper_stiffness)).abs() < 1e-9);
+        assert!(
+            (m[2].damping_ratio - p.driveshaft_damping * tv * two_pi / (2.0 * p.driveshaft_stiffness)).abs() < 1e-9
+        );
     }
 
     #[test]

@@ -218,22 +218,23 @@ impl Powertrain {
         let p = &self.params;
         let k = if p.initial_gear == 4 { 1 } else { 0 };
         let j = 1 - k;
-        let (gk, gj) = (p.gamma[k], p.gamma[j]);
-        let w_v = p.v0 / p.r_w;
+        let (gk, gj) = (p.gear_ratio(k), p.gear_ratio(j));
+        let w_v = p.initial_vehicle_speed / p.wheel_radius;
         let w_d = gk * w_v;
         let t_e = self.map.torque(u.throttle, w_d);
         let t_v = road_load(p, w_v, u.road_grade);
         let slip_j = w_d - gj * w_v;
         let t_cj = SlipDir::of(slip_j).sign() * p.kinetic_torque(u.clamp_force[j]);
         // Rigid-body acceleration of the wheel with clutch k locked and clutch j slipping.
-        let alpha = (gk * t_e - t_v - (gk - gj) * t_cj) / ((p.i_e + p.i_d) * gk * gk + p.i_t + p.i_v);
+        let alpha = (gk * t_e - t_v - (gk - gj) * t_cj)
+            / ((p.engine_inertia + p.drum_inertia) * gk * gk + p.transmission_inertia + p.vehicle_inertia);
         let mut x = [0.0; N_STATES];
         x[X_W_E] = w_d;
         x[X_W_D] = w_d;
         x[X_W_T] = w_v;
         x[X_W_V] = w_v;
-        x[X_TWIST_D] = (t_e - p.i_e * gk * alpha) / p.k_d;
-        x[X_TWIST_T] = (p.i_v * alpha + t_v) / p.k_t;
+        x[X_TWIST_D] = (t_e - p.engine_inertia * gk * alpha) / p.damper_stiffness;
+        x[X_TWIST_T] = (p.vehicle_inertia * alpha + t_v) / p.driveshaft_stiffness;
         x[X_T_LAG] = t_e;
         self.x = x;
         self.modes[k] = ClutchMode::Locked;
@@ -369,8 +370,8 @@ impl Powertrain {
             drum_speed: x[X_W_D],
             transmission_speed: x[X_W_T],
             wheel_speed: x[X_W_V],
-            vehicle_speed: x[X_W_V] * p.r_w,
-            vehicle_acceleration: e0.dx[X_W_V] * p.r_w,
+            vehicle_speed: x[X_W_V] * p.wheel_radius,
+            vehicle_acceleration: e0.dx[X_W_V] * p.wheel_radius,
             wheel_acceleration: e0.dx[X_W_V],
             slip_speed: e0.slip,
             clutch_torque: e.t_c,
@@ -441,7 +442,7 @@ fn resolve(
             let ClutchMode::Slipping(dir) = modes[k] else { continue };
             let e = at(x, *modes, &mut current);
             let slip = e.slip[k];
-            let synchronous = slip.abs() < p.omega_lock || forced == Some(k);
+            let synchronous = slip.abs() < p.lock_speed_tolerance || forced == Some(k);
             // Never both locked (γ₁ ≠ γ₂: both synchronous only at ω_T = 0).
             let other_locked = modes[1 - k] == ClutchMode::Locked;
             if synchronous && e.capacity[k] > 0.0 && !other_locked {

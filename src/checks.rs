@@ -1,32 +1,8 @@
-//! Value checks shared by the models' plain-Rust parameter validation. (The FMI layer already
-//! checks every value against its XML bounds; these hold for plain-Rust use too, and name the
-//! parameter the way the FMU does.)
+//! The bound check of a value against its XML range: what the FMI layer applies when a value is
+//! set, and what the generated `Parameters::check_bounds` applies to a parameter set built in
+//! plain Rust (one message for both).
 
-/// Every value must be finite and > 0.
-pub fn positive(values: &[(&str, f64)]) -> Result<(), String> {
-    check(values, |v| v > 0.0, "> 0")
-}
-
-/// Every value must be finite and >= 0.
-pub fn non_negative(values: &[(&str, f64)]) -> Result<(), String> {
-    check(values, |v| v >= 0.0, ">= 0")
-}
-
-/// Every value must be finite.
-pub fn finite(values: &[(&str, f64)]) -> Result<(), String> {
-    check(values, |_| true, "")
-}
-
-fn check(values: &[(&str, f64)], ok: impl Fn(f64) -> bool, bound: &str) -> Result<(), String> {
-    match values.iter().find(|(_, v)| !(v.is_finite() && ok(*v))) {
-        Some((name, v)) if bound.is_empty() => Err(format!("{name} must be finite (is {v})")),
-        Some((name, v)) => Err(format!("{name} must be a finite number {bound} (is {v})")),
-        None => Ok(()),
-    }
-}
-
-/// `x` is finite and within [min, max] (a bound that is None is open). The message is the one
-/// the FMI layer gives for a value set outside its XML range.
+/// `x` is finite and within [min, max] (a bound that is None is open).
 pub fn within_bounds(name: &str, x: f64, min: Option<f64>, max: Option<f64>) -> Result<(), String> {
     if !x.is_finite() {
         return Err(format!("{name} = {x} is not a finite number"));
@@ -36,4 +12,19 @@ pub fn within_bounds(name: &str, x: f64, min: Option<f64>, max: Option<f64>) -> 
         return Err(format!("{name} = {x} is outside its range [{}, {}]", bound(min, "-inf"), bound(max, "inf")));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::within_bounds;
+
+    #[test]
+    fn bounds_are_inclusive_and_the_message_names_the_value() {
+        assert!(within_bounds("x", 1.0, Some(1.0), Some(2.0)).is_ok());
+        assert!(within_bounds("x", 2.0, Some(1.0), Some(2.0)).is_ok());
+        assert!(within_bounds("x", 5.0, None, None).is_ok());
+        assert_eq!(within_bounds("x", 0.5, Some(1.0), None).unwrap_err(), "x = 0.5 is outside its range [1, inf]");
+        assert_eq!(within_bounds("x", 3.0, None, Some(2.0)).unwrap_err(), "x = 3 is outside its range [-inf, 2]");
+        assert!(within_bounds("x", f64::NAN, None, None).unwrap_err().contains("not a finite number"));
+    }
 }

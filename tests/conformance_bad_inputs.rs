@@ -2,8 +2,8 @@
 //! input and every parameter, NaN, ±Inf, negative, huge and out-of-[min, max] values (Integer and
 //! Enumeration: the i32 extremes and the neighbours of the bounds; String: NULL and non-UTF-8),
 //! set before initialization and, for inputs and tunable parameters, after it; unknown and
-//! wrong-type value references; NULL pointers with n > 0; the Powertrain's engine map file
-//! missing, empty, non-numeric and non-monotonic.
+//! wrong-type value references; NULL pointers with n > 0. (A model's own files, such as the
+//! Powertrain's engine map, are tested in the model's test file: tests/powertrain_engine_map.rs.)
 //!
 //! Every case must give the right status, a log message naming the variable (or the file), and
 //! an instance that stays usable; a value the XML allows but the model rejects must fail
@@ -13,7 +13,6 @@
 mod common;
 
 use std::ffi::c_char;
-use std::path::Path;
 use std::ptr::{null, null_mut};
 
 use common::*;
@@ -92,11 +91,6 @@ fn set(f: &Fmu, v: &Variable, bad: Bad) -> fmi2Status {
             }
         }
     }
-}
-
-/// The instance initializes (if not yet) and runs 20 steps of 1 ms.
-fn usable(f: &Fmu, initialized: bool) -> bool {
-    (initialized || f.init() <= fmi2Warning) && f.run(20, 1e-3) <= fmi2Warning
 }
 
 fn names_a_variable(md: &ModelDescription, message: &str) -> bool {
@@ -347,102 +341,4 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
         summary.push((md.model_identifier, vec![("reference_and_pointer_cases", cases)]));
     }
     write_summary("bad_references", &summary);
-}
-
-/// The Powertrain's engine map: named by the String parameter `engine_map_file` or, when that is
-/// empty, `resources/engine_map.csv`. Every broken file fails initialization with a message
-/// naming the file; after fmi2Reset and a good map the instance works.
-#[test]
-fn engine_map_file_missing_empty_non_numeric_non_monotonic() {
-    let md = models().find(|m| m.model_identifier == "Powertrain").unwrap();
-    let good = std::fs::read_to_string(format!("{REPO}/resources/Powertrain/engine_map.csv")).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let header = good.lines().find(|l| l.starts_with("throttle_percent")).unwrap().to_owned();
-    let data: Vec<&str> = good.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).skip(1).collect();
-    let swap_rows = {
-        let mut rows = data.clone();
-        rows.swap(0, 1);
-        format!("{header}\n{}\n", rows.join("\n"))
-    };
-    let mut speeds: Vec<&str> = header.split(',').collect();
-    speeds.swap(1, 2);
-    let cases: Vec<(&str, String, &str)> = vec![
-        ("empty.csv", String::new(), "no data"),
-        ("comments.csv", "# only a comment\n\n".into(), "no data"),
-        ("non_numeric.csv", good.replacen(&data[1][..data[1].find(',').unwrap()], "abc", 1), "is not a finite number"),
-        (
-            "nan.csv",
-            good.replacen(data[0], &format!("{},nan", &data[0][..data[0].rfind(',').unwrap()]), 1),
-            "`nan` is not a finite number",
-        ),
-        ("throttle_not_monotonic.csv", swap_rows, "throttle axis must increase strictly"),
-        (
-            "speed_not_monotonic.csv",
-            format!("{}\n{}\n", speeds.join(","), data.join("\n")),
-            "speed axis must increase strictly",
-        ),
-        ("ragged.csv", format!("{header}\n{}\n{},1\n", data[0], data[1]), "cells, but the header row"),
-        ("one_row.csv", format!("{header}\n{}\n", data[0]), "at least 2 throttle rows"),
-        (
-            "bad_header.csv",
-            good.replacen(&header, &header.replacen("throttle_percent", "rpm", 1), 1),
-            "throttle_percent",
-        ),
-    ];
-    let mut n = 0u64;
-    let check = |f: &Fmu, file: &str, expected: &str| {
-        assert_eq!(f.init(), fmi2Error, "{file}: {:?}", f.records());
-        let errors = f.errors().join("; ");
-        assert!(errors.contains(file) && errors.contains(expected), "{file}: {errors}");
-        assert!(f.panics().is_empty());
-        // The standard allows fmi2Reset in the error state; with the shipped map it runs.
-        assert_eq!(f.reset(), fmi2OK);
-        assert_eq!(f.set_string(f.var("engine_map_file").value_reference, Some("")), fmi2OK);
-        assert!(usable(f, false), "{file}: {:?}", f.records());
-    };
-    for (name, text, expected) in &cases {
-        let path = dir.path().join(name);
-        std::fs::write(&path, text).unwrap();
-        // As the parameter (a path, and a file: URI).
-        for spec in [path.display().to_string(), file_uri(&path)] {
-            let f = Fmu::new(md, "map");
-            assert_eq!(f.set_string(f.var("engine_map_file").value_reference, Some(&spec)), fmi2OK);
-            check(&f, name, expected);
-            n += 1;
-        }
-        // As resources/engine_map.csv of an unpacked FMU.
-        let resources = dir.path().join(format!("res-{name}"));
-        std::fs::create_dir_all(&resources).unwrap();
-        std::fs::write(resources.join("engine_map.csv"), text).unwrap();
-        let f = Fmu::with_uri(md, "map-resource", Some(&file_uri(&resources)), false);
-        assert_eq!(f.init(), fmi2Error, "{name} in resources");
-        assert!(
-            f.errors().join("; ").contains("engine_map.csv") && f.errors().join("; ").contains(expected),
-            "{:?}",
-            f.errors()
-        );
-        n += 1;
-    }
-    // Missing: a parameter naming no file, and a resources folder without the map.
-    let missing = dir.path().join("no_such_map.csv");
-    let f = Fmu::new(md, "missing");
-    assert_eq!(f.set_string(f.var("engine_map_file").value_reference, Some(&missing.display().to_string())), fmi2OK);
-    check(&f, "no_such_map.csv", "cannot be read");
-    let f = Fmu::with_uri(md, "missing-resource", Some(&file_uri(&dir.path().join("empty-resources"))), false);
-    assert_eq!(f.init(), fmi2Error);
-    let expected = Path::new("empty-resources").join("engine_map.csv").display().to_string();
-    assert!(f.errors().join("; ").contains(&expected), "{:?}", f.errors());
-    // A directory, a remote URI and a broken %-escape.
-    for (spec, expected) in [
-        (dir.path().display().to_string(), "cannot be read"),
-        ("file://server/maps/x.csv".to_owned(), "remote host"),
-        ("file:///tmp/%zz.csv".to_owned(), "%-escape"),
-    ] {
-        let f = Fmu::new(md, "odd");
-        assert_eq!(f.set_string(f.var("engine_map_file").value_reference, Some(&spec)), fmi2OK);
-        assert_eq!(f.init(), fmi2Error, "{spec}");
-        assert!(f.errors().join("; ").contains(expected), "{spec}: {:?}", f.errors());
-        n += 1;
-    }
-    write_summary("engine_map", &[("Powertrain", vec![("engine_map_cases", n + 2)])]);
 }

@@ -5,12 +5,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::logic::{Controller, Inputs, Message, Outputs};
-use super::params::{Actuation, ControllerParams, Strategy, TargetTorqueMode, TorquePhaseMode};
+use super::params::ControllerParams;
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{
     InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
 };
-use crate::generated::shift_controller::{enums, var, DESCRIPTION};
+use crate::generated::shift_controller::{var, DESCRIPTION};
 use crate::powertrain::EngineMap;
 
 /// The ShiftController FMU.
@@ -31,83 +31,7 @@ impl ShiftControllerFmu {
 
 /// Parameters from `values`.
 pub fn read_params(values: &Values) -> Result<ControllerParams, String> {
-    let r = |v| values.real(v);
-    let strategy = match values.integer(var::STRATEGY) {
-        enums::strategy::SPEED => Strategy::Speed,
-        enums::strategy::SPEED_TORQUE => Strategy::SpeedTorque,
-        other => return Err(format!("strategy = {other} is not 1 (speed) or 2 (speed_torque)")),
-    };
-    let actuation = match values.integer(var::ACTUATION) {
-        enums::actuation::HYDRAULIC => Actuation::Hydraulic,
-        enums::actuation::IDEAL => Actuation::Ideal,
-        other => return Err(format!("actuation = {other} is not 1 (hydraulic) or 2 (ideal)")),
-    };
-    let torque_phase_mode = match values.integer(var::TORQUE_PHASE_MODE) {
-        enums::torque_phase_mode::RAMP => TorquePhaseMode::Ramp,
-        enums::torque_phase_mode::STEP => TorquePhaseMode::Step,
-        other => return Err(format!("torque_phase_mode = {other} is not 1 (ramp) or 2 (step)")),
-    };
-    let target_torque_mode = match values.integer(var::TARGET_TORQUE_MODE) {
-        enums::target_torque_mode::ESTIMATE => TargetTorqueMode::Estimate,
-        enums::target_torque_mode::FIXED => TargetTorqueMode::Fixed,
-        other => return Err(format!("target_torque_mode = {other} is not 1 (estimate) or 2 (fixed)")),
-    };
-    let p = ControllerParams {
-        shift_start_time: r(var::SHIFT_START_TIME),
-        strategy,
-        actuation,
-        torque_estimate_gain: r(var::TORQUE_ESTIMATE_GAIN),
-        sample_period: r(var::SAMPLE_PERIOD),
-        initial_gear: values.integer(var::INITIAL_GEAR),
-        preparation_time: r(var::PREPARATION_TIME),
-        fast_fill_time: r(var::FAST_FILL_TIME),
-        fast_fill_current: r(var::FAST_FILL_CURRENT),
-        kiss_point_margin: r(var::KISS_POINT_MARGIN),
-        offgoing_pressure_margin: r(var::OFFGOING_PRESSURE_MARGIN),
-        torque_phase_time: r(var::TORQUE_PHASE_TIME),
-        torque_phase_mode,
-        target_torque_mode,
-        fixed_target_torque: r(var::FIXED_TARGET_TORQUE),
-        deceleration_torque_time: r(var::DECELERATION_TORQUE_TIME),
-        inertia_phase_time: r(var::INERTIA_PHASE_TIME),
-        max_inertia_phase_time: r(var::MAX_INERTIA_PHASE_TIME),
-        speed_controller_gain: r(var::SPEED_CONTROLLER_GAIN),
-        speed_controller_integral_gain: r(var::SPEED_CONTROLLER_INTEGRAL_GAIN),
-        sync_speed_filter_time: r(var::SYNC_SPEED_FILTER_TIME),
-        acceleration_window: r(var::ACCELERATION_WINDOW),
-        oncoming_damping_gain: r(var::ONCOMING_DAMPING_GAIN),
-        balancing_slip_threshold: r(var::BALANCING_SLIP_THRESHOLD),
-        balancing_min_slip_rate: r(var::BALANCING_MIN_SLIP_RATE),
-        lockup_slip_threshold: r(var::LOCKUP_SLIP_THRESHOLD),
-        lockup_time: r(var::LOCKUP_TIME),
-        torque_restoration_rate: r(var::TORQUE_RESTORATION_RATE),
-        engine_inertia: r(var::ENGINE_INERTIA),
-        drum_inertia: r(var::DRUM_INERTIA),
-        gear_ratio: [r(var::CLUTCH1_GEAR_RATIO), r(var::CLUTCH2_GEAR_RATIO)],
-        friction_surfaces: f64::from(values.integer(var::FRICTION_SURFACES)),
-        kinetic_friction_coefficient: r(var::KINETIC_FRICTION_COEFFICIENT),
-        static_friction_coefficient: r(var::STATIC_FRICTION_COEFFICIENT),
-        clutch_outer_radius: r(var::CLUTCH_OUTER_RADIUS),
-        clutch_inner_radius: r(var::CLUTCH_INNER_RADIUS),
-        piston_area: r(var::PISTON_AREA),
-        return_spring_preload: r(var::RETURN_SPRING_PRELOAD),
-        return_spring_stiffness: r(var::RETURN_SPRING_STIFFNESS),
-        contact_travel: r(var::CONTACT_TRAVEL),
-        solenoid_force_gain: r(var::SOLENOID_FORCE_GAIN),
-        spool_spring_preload: r(var::SPOOL_SPRING_PRELOAD),
-        feedback_area_difference: r(var::FEEDBACK_AREA_DIFFERENCE),
-        spool_spring_stiffness: r(var::SPOOL_SPRING_STIFFNESS),
-        radial_clearance: r(var::RADIAL_CLEARANCE),
-        supply_pressure: r(var::SUPPLY_PRESSURE),
-        plate_pack_stiffness: r(var::PLATE_PACK_STIFFNESS),
-        max_current: r(var::MAX_CURRENT),
-        ideal_lock_capacity: r(var::IDEAL_LOCK_CAPACITY),
-        handover_torque_ratio: r(var::HANDOVER_TORQUE_RATIO),
-        target_ramp_time: r(var::TARGET_RAMP_TIME),
-        offgoing_release_torque: r(var::OFFGOING_RELEASE_TORQUE),
-        handover_tracking_time: r(var::HANDOVER_TRACKING_TIME),
-        torque_estimate_filter_time: r(var::TORQUE_ESTIMATE_FILTER_TIME),
-    };
+    let p = ControllerParams::from_values(values)?;
     p.validate()?;
     Ok(p)
 }

@@ -491,7 +491,7 @@ impl Controller {
         let p = self.params.clone();
         let off = Self::clutch_of(self.gear);
         let on = 1 - off;
-        let ratio = p.gear_ratio[off] / p.gear_ratio[on];
+        let ratio = p.gear_ratio(off) / p.gear_ratio(on);
         let estimate = self.engaged_torque.unwrap_or(u.torque_estimate[off]);
         let t_avg_off = if estimate.is_finite() && estimate > 1.0 {
             estimate
@@ -509,7 +509,7 @@ impl Controller {
             ));
             fallback
         };
-        let slip = (u.drum_speed - p.gear_ratio[on] * u.transmission_speed).max(0.0);
+        let slip = (u.drum_speed - p.gear_ratio(on) * u.transmission_speed).max(0.0);
         let extra =
             if p.deceleration_torque_time > 0.0 { p.input_inertia() * slip / p.deceleration_torque_time } else { 0.0 };
         let t_req = ratio * t_avg_off + extra;
@@ -624,7 +624,7 @@ impl Controller {
         for _ in 0..5 {
             let Some(s) = self.shift else { break };
             let since = t - s.phase_start;
-            let slip = u.drum_speed - p.gear_ratio[s.on] * u.transmission_speed;
+            let slip = u.drum_speed - p.gear_ratio(s.on) * u.transmission_speed;
             let handed_over = self.phase == Phase::TorquePhase && self.handed_over(since, &u, eps);
             match self.phase {
                 Phase::Preparation if since >= p.preparation_time - eps => {
@@ -637,7 +637,7 @@ impl Controller {
                     sh.handover = sh.oncoming_command.min(sh.target);
                     sh.slip_start = slip.max(0.0);
                     sh.slip_reference = sh.slip_start;
-                    sh.sync_speed = p.gear_ratio[s.on] * u.transmission_speed;
+                    sh.sync_speed = p.gear_ratio(s.on) * u.transmission_speed;
                     sh.integral = 0.0;
                     sh.balancing = false;
                     self.enter(Phase::InertiaPhase, t, log);
@@ -680,7 +680,7 @@ impl Controller {
         if self.history.len() > history_len(&p) {
             self.history.remove(0);
         }
-        let slip = u.drum_speed - p.gear_ratio[s.on] * u.transmission_speed;
+        let slip = u.drum_speed - p.gear_ratio(s.on) * u.transmission_speed;
         let since = t - s.phase_start;
         let mut throttle = u.accelerator_pedal;
         self.out.engine_speed_reference = u.engine_speed;
@@ -746,7 +746,7 @@ impl Controller {
                 let (_, fit_end) = least_squares_line(history, ts);
                 // Ideal actuation only: through the valve and piston lag the modulation destabilises the mode.
                 let deviation = if history.len() >= 2 && p.actuation == Actuation::Ideal {
-                    p.gear_ratio[s.on] * (u.transmission_speed - fit_end)
+                    p.gear_ratio(s.on) * (u.transmission_speed - fit_end)
                 } else {
                     0.0
                 };
@@ -810,7 +810,7 @@ impl Controller {
         // Transmission acceleration: least-squares slope over the window (averages out the
         // 38 Hz transmission-vehicle ripple that a difference quotient would amplify).
         let alpha_t = least_squares_slope(&self.history, ts);
-        let sync_raw = p.gear_ratio[s.on] * u.transmission_speed;
+        let sync_raw = p.gear_ratio(s.on) * u.transmission_speed;
         let a = if p.sync_speed_filter_time > 0.0 { ts / (p.sync_speed_filter_time + ts) } else { 1.0 };
         s.sync_speed += a * (sync_raw - s.sync_speed);
         let ramp_rate = s.slip_start / p.inertia_phase_time;
@@ -836,7 +836,7 @@ impl Controller {
         // Clutch torque the engine works against: the on-coming clutch's torque estimate (W2011
         // Eqs. 11-13, from the plant), which holds whatever the hydraulic tolerances.
         let clutch_torque = u.torque_estimate[s.on];
-        let feed_forward = clutch_torque + p.input_inertia() * (p.gear_ratio[s.on] * alpha_t - rate);
+        let feed_forward = clutch_torque + p.input_inertia() * (p.gear_ratio(s.on) * alpha_t - rate);
         let unclamped = feed_forward + p.speed_controller_gain * error + p.speed_controller_integral_gain * s.integral;
         let throttle = throttle_for_torque(map, unclamped, u.engine_speed);
         // Anti-windup: integrate only while the throttle is not saturated against the error.

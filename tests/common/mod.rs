@@ -349,3 +349,8 @@ pub fn reach(md: &'static ModelDescription, phase: Phase, error: Option<(&'stati
     f.clear();
     Some(f)
 }
+
+/// The instance initializes (if not yet) and runs 20 steps of 1 ms.
+pub fn usable(f: &Fmu, initialized: bool) -> bool {
+    (initialized || f.init() <= fmi2Status::fmi2Warning) && f.run(20, 1e-3) <= fmi2Status::fmi2Warning
+}

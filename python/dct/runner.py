@@ -57,419 +57,52 @@ writes straight into its slice, a single input is passed to its fmi2Set* as a po
 bus, several are gathered into a small buffer (one struct unpack), and a result row is one copy of
 the allocation holding both buses. Any FMU status above fmi2Warning stops the run with
 a SimulationError naming the instance, the call, the time and the FMU's last log messages.
+
+Code: the master is split by phase. fmu_instance.py: one FMU file (Model) and one instance
+(FmuInstance, its step plan); wiring.py: the buses and the connections; run_loop.py: the
+initialization passes and the generated step loop (steploop.py); recording.py: the Result and its
+columns; values.py: values as users give them (enumeration items, --set, --rate). This module:
+the Runner (its FMUs, the rates, run() as those phases in order), ReusingRunner and
+simulate_case. Every name these modules had here is still importable from dct.runner.
 """
 
 from __future__ import annotations
 
-import contextlib
-import ctypes
 import logging
 import math
 import pathlib
-import shutil
-import tempfile
-import time as _time
-import weakref
-from ctypes import POINTER, byref, c_double, c_int, c_int64, c_size_t, c_uint, c_void_p
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
 
-from .fmilog import Callbacks
-from .steploop import InputGroup, Stepped, common_names, compile_loop, pointer_arg, size_arg
-from .system import CASES, SYSTEMS, Case, SystemDef, case_parameters, did_you_mean, fmu_path, own_model_description
+from .fmu_instance import INT_TYPES, STATUS, FmuInstance, Model, SimulationError, _PooledFmuInstance, output_variables
+from .recording import Result, parameter_values, recorded, result_table
+from .run_loop import initialize, run_step_loop, whole_steps
+from .system import CASES, SYSTEMS, Case, SystemDef, case_parameters, did_you_mean, fmu_path
+from .values import _external_value, enum_value, parse_bool, parse_rates, parse_set
+from .wiring import wire
+
+__all__ = [
+    "INT_TYPES",
+    "STATUS",
+    "FmuInstance",
+    "Model",
+    "Result",
+    "ReusingRunner",
+    "Runner",
+    "SimulationError",
+    "enum_value",
+    "output_variables",
+    "parse_bool",
+    "parse_rates",
+    "parse_set",
+    "simulate_case",
+]
+
+# Private helpers that lived here before the split, still reachable as dct.runner.<name>.
+from .fmu_instance import _raw  # noqa: F401
+from .values import _OWN_ENUMS  # noqa: F401
 
 log = logging.getLogger("dct")
-
-STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
-
-INT_TYPES = ("Integer", "Enumeration", "Boolean")
-
-
-class SimulationError(RuntimeError):
-    def __init__(self, instance, message, time=None, log_messages=()):
-        self.instance = instance
-        self.time = time
-        self.log_messages = list(log_messages)
-        where = f" at t = {time:.6g} s" if time is not None else ""
-        text = f"{instance}{where}: {message}"
-        if self.log_messages:
-            text += "\n  FMU log:\n    " + "\n    ".join(self.log_messages[-10:])
-        super().__init__(text)
-
-
-class Model:
-    """One FMU file, extracted once; every instance of it shares the extraction.
-
-    The extraction is a temporary folder removed by cleanup(), else when the Model is garbage
-    collected or at interpreter exit (weakref.finalize), so that a Runner nobody closed does not
-    leave its FMUs in /tmp. extract_dir: extract under this folder instead and leave it there
-    (the caller owns it: for a native-master plan file that outlives this process)."""
-
-    def __init__(self, path, extract_dir=None):
-        self.path = pathlib.Path(path)
-        if not self.path.is_file():
-            raise FileNotFoundError(f"{self.path} does not exist (build it: cargo run --release --bin package)")
-        self.md = read_model_description(str(self.path))
-        self.identifier = self.md.coSimulation.modelIdentifier
-        self._tmp = tempfile.mkdtemp(prefix=f"dct_{self.identifier}_", dir=extract_dir)
-        self._remove = (
-            weakref.finalize(self, shutil.rmtree, self._tmp, ignore_errors=True)
-            if extract_dir is None
-            else lambda: None
-        )
-        self.unzipdir = extract(str(self.path), unzipdir=self._tmp)
-        self.variables = {v.name: v for v in self.md.modelVariables}
-
-    def variable(self, name, instance="?"):
-        try:
-            return self.variables[name]
-        except KeyError:
-            raise KeyError(f"{instance} ({self.identifier}) has no variable '{name}'") from None
-
-    def cleanup(self):
-        self._remove()
-
-
-def _raw(dll, name, argtypes):
-    """A fresh function pointer (not fmpy's status-checking wrapper). No argtypes: the fast path
-    passes ready-made ctypes objects only (the step loop: argument objects, steploop docstring),
-    and ctypes' per-argument from_param conversion of POINTER argtypes costs ~1.5 us per call,
-    more than the FMU call itself."""
-    f = dll[name]
-    f.argtypes = None
-    f.restype = c_int
-    return f
-
-
-def output_variables(md):
-    """The outputs of a model description as (Real, Integer/Enumeration, Boolean) lists, each in
-    modelDescription order: the layout of an instance's outputs on the buses."""
-    outputs = [v for v in md.modelVariables if v.causality == "output"]
-    return (
-        [v for v in outputs if v.type == "Real"],
-        [v for v in outputs if v.type in ("Integer", "Enumeration")],
-        [v for v in outputs if v.type == "Boolean"],
-    )
-
-
-class FmuInstance:
-    """An FMU2Slave with a recording logger and the fast raw-ctypes step path."""
-
-    kind = "fmu"
-
-    def __init__(self, name, model: Model, logging_on=False):
-        self.name = name
-        self.model = model
-        self.messages: list[str] = []
-        self.slave = FMU2Slave(
-            guid=model.md.guid, unzipDirectory=model.unzipdir, modelIdentifier=model.identifier, instanceName=name
-        )
-
-        def logger(instance, status, cat, text):
-            self.messages.append(f"[{STATUS[status] if 0 <= status < len(STATUS) else status}] {cat}: {text}")
-            level = logging.ERROR if status >= 3 else logging.WARNING if status >= 1 else logging.DEBUG
-            log.log(level, "%s: [%s] %s", name, cat, text)
-
-        self._callbacks = Callbacks(logger)
-        self._call(
-            "fmi2Instantiate", lambda: self.slave.instantiate(callbacks=self._callbacks.struct, loggingOn=logging_on)
-        )
-        self.out_real, self.out_int, self.out_bool = output_variables(model.md)
-        self.outputs = [v for v in model.md.modelVariables if v.causality == "output"]
-        dll = self.slave.dll
-        vp = POINTER(c_uint)
-        self._f_set_real = _raw(dll, "fmi2SetReal", [c_void_p, vp, c_size_t, POINTER(c_double)])
-        self._f_get_real = _raw(dll, "fmi2GetReal", [c_void_p, vp, c_size_t, POINTER(c_double)])
-        self._f_set_int = _raw(dll, "fmi2SetInteger", [c_void_p, vp, c_size_t, POINTER(c_int)])
-        self._f_get_int = _raw(dll, "fmi2GetInteger", [c_void_p, vp, c_size_t, POINTER(c_int)])
-        self._f_set_bool = _raw(dll, "fmi2SetBoolean", [c_void_p, vp, c_size_t, POINTER(c_int)])
-        self._f_get_bool = _raw(dll, "fmi2GetBoolean", [c_void_p, vp, c_size_t, POINTER(c_int)])
-        self._f_do_step = _raw(dll, "fmi2DoStep", [c_void_p, c_double, c_double, c_int])
-
-    # ---- helpers ----------------------------------------------------------------------------
-    def _call(self, what, fn, t=None):
-        from fmpy.fmi1 import FMICallException
-
-        try:
-            return fn()
-        except FMICallException as e:
-            raise SimulationError(self.name, f"{what} returned {STATUS[e.status]}", t, self.messages) from None
-        except Exception as e:
-            raise SimulationError(self.name, f"{what} failed: {e}", t, self.messages) from None
-
-    def fail(self, what, status, t):
-        raise SimulationError(
-            self.name, f"{what} returned {STATUS[status] if status < len(STATUS) else status}", t, self.messages
-        )
-
-    def set_value(self, name, value):
-        """Sets a variable by name; enumeration values may be given by item name, booleans as
-        true/false/1/0."""
-        v = self.model.variable(name, self.name)
-        vr = [v.valueReference]
-        if v.type == "Real":
-            fn = lambda: self.slave.setReal(vr, [float(value)])  # noqa: E731
-        elif v.type in ("Integer", "Enumeration"):
-            fn = lambda: self.slave.setInteger(vr, [enum_value(v, value)])  # noqa: E731
-        elif v.type == "Boolean":
-            fn = lambda: self.slave.setBoolean(vr, [parse_bool(value)])  # noqa: E731
-        else:
-            fn = lambda: self.slave.setString(vr, [str(value)])  # noqa: E731
-        self._call(f"setting {name} = {value!r}", fn)
-
-    def get_value(self, name):
-        v = self.model.variable(name, self.name)
-        vr = [v.valueReference]
-        if v.type == "Real":
-            return self.slave.getReal(vr)[0]
-        if v.type in ("Integer", "Enumeration"):
-            return self.slave.getInteger(vr)[0]
-        if v.type == "Boolean":
-            return bool(self.slave.getBoolean(vr)[0])
-        return self.slave.getString(vr)[0].decode()
-
-    # ---- lifecycle ------------------------------------------------------------------------------
-    def setup(self, start, stop):
-        self._call("fmi2SetupExperiment", lambda: self.slave.setupExperiment(startTime=start, stopTime=stop))
-
-    def enter_init(self):
-        self._call("fmi2EnterInitializationMode", self.slave.enterInitializationMode)
-
-    def exit_init(self):
-        self._call("fmi2ExitInitializationMode", self.slave.exitInitializationMode)
-
-    def terminate(self):
-        self._call("fmi2Terminate", self.slave.terminate)
-        self.terminated = True
-
-    def free(self):
-        if not getattr(self, "terminated", False):
-            with contextlib.suppress(Exception):
-                self.slave.terminate()
-        with contextlib.suppress(Exception):
-            self.slave.freeInstance()
-        # The process-wide logger's routing table (fmilog) holds this instance's sink, a closure
-        # over self: without this every instance ever run (its buffers, its FMU2Slave) would stay
-        # in memory for the life of the process.
-        self._callbacks.release()
-
-    # ---- the fast path ------------------------------------------------------------------------
-    def bind(self, rbus, ibus, r_off, i_off, inputs):
-        """Precomputes the step: outputs written into rbus[r_off:], ibus[i_off:] (ctypes arrays);
-        inputs = [(variable, 'r'|'i', bus index)] gathered from the buses."""
-        self.c = c_void_p(self.slave.component)
-        self.r_off, self.i_off = r_off, i_off
-        self.n_or, self.n_oi, self.n_ob = len(self.out_real), len(self.out_int), len(self.out_bool)
-        self.vr_or = (c_uint * max(self.n_or, 1))(*[v.valueReference for v in self.out_real])
-        self.vr_oi = (c_uint * max(self.n_oi, 1))(*[v.valueReference for v in self.out_int])
-        self.vr_ob = (c_uint * max(self.n_ob, 1))(*[v.valueReference for v in self.out_bool])
-        self.p_or = ctypes.cast(ctypes.byref(rbus, 8 * r_off), POINTER(c_double))
-        self.p_oi = ctypes.cast(ctypes.byref(ibus, 4 * i_off), POINTER(c_int))
-        self.p_ob = ctypes.cast(ctypes.byref(ibus, 4 * (i_off + self.n_oi)), POINTER(c_int))
-        groups = {"Real": [], "Integer": [], "Boolean": []}
-        for var, bus, idx in inputs:
-            t = "Integer" if var.type == "Enumeration" else var.type
-            if (t == "Real") != (bus == "r"):
-                raise SimulationError(
-                    self.name, f"input {var.name} ({var.type}) is connected to a source of another type"
-                )
-            groups[t].append((var.valueReference, idx))
-        self.inputs = groups
-        self.n_ir, self.n_ii, self.n_ib = (len(groups[k]) for k in ("Real", "Integer", "Boolean"))
-        self.vr_ir = (c_uint * max(self.n_ir, 1))(*[vr for vr, _ in groups["Real"]])
-        self.vr_ii = (c_uint * max(self.n_ii, 1))(*[vr for vr, _ in groups["Integer"]])
-        self.vr_ib = (c_uint * max(self.n_ib, 1))(*[vr for vr, _ in groups["Boolean"]])
-        self.src_ir = np.array([i for _, i in groups["Real"]], dtype=np.intp)
-        self.src_ii = np.array([i for _, i in groups["Integer"]], dtype=np.intp)
-        self.src_ib = np.array([i for _, i in groups["Boolean"]], dtype=np.intp)
-        self.buf_ir = (c_double * max(self.n_ir, 1))()
-        self.buf_ii = (c_int * max(self.n_ii, 1))()
-        self.buf_ib = (c_int * max(self.n_ib, 1))()
-        self.np_ir = np.ctypeslib.as_array(self.buf_ir)[: self.n_ir]
-        self.cn_ir, self.cn_ii, self.cn_ib = c_size_t(self.n_ir), c_size_t(self.n_ii), c_size_t(self.n_ib)
-        self.cn_or, self.cn_oi, self.cn_ob = c_size_t(self.n_or), c_size_t(self.n_oi), c_size_t(self.n_ob)
-        self.rbus, self.ibus = rbus, ibus
-        self.pairs_ir = [(j, int(i)) for j, i in enumerate(self.src_ir)]
-        self.pairs_ii = [(j, int(i)) for j, i in enumerate(self.src_ii)]
-        self.pairs_ib = [(j, int(i)) for j, i in enumerate(self.src_ib)]
-        self.np_ii = np.ctypeslib.as_array(self.buf_ii)[: self.n_ii]
-        self.np_ib = np.ctypeslib.as_array(self.buf_ib)[: self.n_ib]
-
-    def set_inputs(self, rnp, inp, t):
-        # Plain ctypes indexing: for the handful of inputs an instance has it beats a numpy
-        # fancy index (~0.1 us per value against ~2 us per call).
-        if self.n_ir:
-            buf, bus = self.buf_ir, self.rbus
-            for j, s in self.pairs_ir:
-                buf[j] = bus[s]
-            st = self._f_set_real(self.c, self.vr_ir, self.cn_ir, buf)
-            if st > 1:
-                self.fail("fmi2SetReal (inputs)", st, t)
-        if self.n_ii:
-            buf, bus = self.buf_ii, self.ibus
-            for j, s in self.pairs_ii:
-                buf[j] = bus[s]
-            st = self._f_set_int(self.c, self.vr_ii, self.cn_ii, buf)
-            if st > 1:
-                self.fail("fmi2SetInteger (inputs)", st, t)
-        if self.n_ib:
-            buf, bus = self.buf_ib, self.ibus
-            for j, s in self.pairs_ib:
-                buf[j] = 1 if bus[s] else 0
-            st = self._f_set_bool(self.c, self.vr_ib, self.cn_ib, buf)
-            if st > 1:
-                self.fail("fmi2SetBoolean (inputs)", st, t)
-
-    def get_outputs(self, t):
-        if self.n_or:
-            st = self._f_get_real(self.c, self.vr_or, self.cn_or, self.p_or)
-            if st > 1:
-                self.fail("fmi2GetReal (outputs)", st, t)
-        if self.n_oi:
-            st = self._f_get_int(self.c, self.vr_oi, self.cn_oi, self.p_oi)
-            if st > 1:
-                self.fail("fmi2GetInteger (outputs)", st, t)
-        if self.n_ob:
-            st = self._f_get_bool(self.c, self.vr_ob, self.cn_ob, self.p_ob)
-            if st > 1:
-                self.fail("fmi2GetBoolean (outputs)", st, t)
-
-    def step_plan(self, rate, step, output_kinds=("Real", "Integer", "Boolean")):
-        """This instance in the generated step loop (steploop.Stepped), stepped every `rate`
-        base steps of `step` s, reading the outputs of `output_kinds` after each step. A single
-        Real or Integer input is passed to its fmi2Set* as a pointer into the bus; several are
-        gathered into the set buffer. Every argument but t and h is a ready-made ctypes argument
-        object (steploop docstring, "Arguments")."""
-        sets = []
-        i_base = ctypes.addressof(self.ibus) - ctypes.addressof(self.rbus)  # both buses in one buffer, Reals first
-        for kind, f, n, vr, buf, pairs in (
-            ("Real", self._f_set_real, self.n_ir, self.vr_ir, self.buf_ir, self.pairs_ir),
-            ("Integer", self._f_set_int, self.n_ii, self.vr_ii, self.buf_ii, self.pairs_ii),
-            ("Boolean", self._f_set_bool, self.n_ib, self.vr_ib, self.buf_ib, self.pairs_ib),
-        ):
-            if not n:
-                continue
-            sources = [s for _, s in pairs]
-            offsets = [8 * s for s in sources] if kind == "Real" else [i_base + 4 * s for s in sources]
-            view = buf  # Integer/Boolean values are stored as they are (Booleans as 0/1)
-            if kind != "Boolean" and n == 1:
-                bus, size = (self.rbus, 8) if kind == "Real" else (self.ibus, 4)
-                values, view = byref(bus, size * sources[0]), None
-            else:
-                values = byref(buf)
-                if kind == "Real":
-                    view = (c_int64 * n).from_buffer(buf)  # the gathered bit patterns
-            sets.append(InputGroup(kind, f, byref(vr), size_arg(n), values, sources, offsets, view))
-        gets = [
-            (kind, f, byref(vr), size_arg(n), byref(bus, offset))
-            for kind, f, n, vr, bus, offset in (
-                ("Real", self._f_get_real, self.n_or, self.vr_or, self.rbus, 8 * self.r_off),
-                ("Integer", self._f_get_int, self.n_oi, self.vr_oi, self.ibus, 4 * self.i_off),
-                ("Boolean", self._f_get_bool, self.n_ob, self.vr_ob, self.ibus, 4 * (self.i_off + self.n_oi)),
-            )
-            if n and kind in output_kinds
-        ]
-        return Stepped(self, rate, c_double(rate * step), pointer_arg(self.c), self._f_do_step, sets, gets)
-
-
-_OWN_ENUMS = {}
-
-
-def _external_value(model, variable, name, value):
-    """An enumeration item name (e.g. actuation = "ideal") for a plain Integer of an external FMU:
-    the value of that item in our own modelDescription/<model>.xml (the contract's enumeration)."""
-    if variable.type != "Integer" or getattr(getattr(variable, "declaredType", None), "items", None):
-        return value
-    s = str(value).strip()
-    try:
-        float(s)
-        return value
-    except ValueError:
-        pass
-    if model not in _OWN_ENUMS:
-        path = own_model_description(model)
-        md = read_model_description(str(path), validate=False) if path.is_file() else None
-        _OWN_ENUMS[model] = {v.name: v for v in md.modelVariables} if md else {}
-    own = _OWN_ENUMS[model].get(name)
-    return enum_value(own, s) if own is not None else value
-
-
-def enum_value(variable, value):
-    """An Integer/Enumeration value from an int, a numeric string or an enumeration item name."""
-    if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
-        return int(value)
-    s = str(value).strip()
-    try:
-        return int(float(s)) if float(s) == int(float(s)) else int(s)
-    except ValueError:
-        pass
-    dt = getattr(variable, "declaredType", None)
-    items = getattr(dt, "items", None) or []
-    for item in items:
-        if item.name == s:
-            return int(item.value)
-    names = ", ".join(i.name for i in items) or "none"
-    raise ValueError(f"{variable.name}: '{s}' is not an integer or an item of its enumeration (items: {names})")
-
-
-def parse_bool(value):
-    if isinstance(value, str):
-        s = value.strip().lower()
-        if s in ("true", "1", "yes", "on"):
-            return True
-        if s in ("false", "0", "no", "off"):
-            return False
-        raise ValueError(f"not a Boolean: {value!r}")
-    return bool(value)
-
-
-def parse_rates(items):
-    """['inst=M', ...] (M an integer >= 1 or 'auto') -> {'inst': M}; None when no item is given
-    (the runner's default rates)."""
-    if not items:
-        return None
-    out = {}
-    for item in items:
-        inst, eq, m = item.partition("=")
-        m = m.strip()
-        if not eq or not inst.strip() or not (m == "auto" or m.isdigit()):
-            raise ValueError(f"--rate expects instance=M (M an integer >= 1 or auto), got {item!r}")
-        out[inst.strip()] = m if m == "auto" else int(m)
-    return out
-
-
-def parse_set(items):
-    """['inst.var=value', ...] -> {'inst.var': 'value'}."""
-    out = {}
-    for item in items or []:
-        if "=" not in item or "." not in item.split("=", 1)[0]:
-            raise ValueError(f"--set expects instance.variable=value, got {item!r}")
-        k, v = item.split("=", 1)
-        out[k.strip()] = v.strip()
-    return out
-
-
-class Result:
-    """Recorded outputs: `time` and one column per `instance.variable`; plus run information."""
-
-    def __init__(self, names, data, info):
-        self.names = names
-        self.data = data
-        self.index = {n: i for i, n in enumerate(names)}
-        self.info = info
-
-    def __getitem__(self, name):
-        return self.data[:, self.index[name]]
-
-    def __contains__(self, name):
-        return name in self.index
-
-    def write_csv(self, path):
-        path = pathlib.Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        np.savetxt(path, self.data, delimiter=",", header=",".join(self.names), comments="", fmt="%.10g")
 
 
 class Runner:
@@ -651,30 +284,6 @@ class Runner:
             out[inst] = m
         return out
 
-    def _recorded(self, order, names, outputs):
-        """(result columns or None for all, {instance: output kinds the step loop reads}) for
-        Runner.run's `outputs`: a kind is read when one of its outputs is recorded or connected."""
-        kinds = {}
-        for inst in order:
-            for kind, group in (("Real", inst.out_real), ("Integer", inst.out_int), ("Boolean", inst.out_bool)):
-                for v in group:
-                    kinds[f"{inst.name}.{v.name}"] = kind
-        if outputs is None:
-            return None, {inst.name: ("Real", "Integer", "Boolean") for inst in order}
-        outputs = list(outputs)
-        unknown = [n for n in outputs if n not in kinds]
-        if unknown:
-            raise ValueError(
-                f"outputs: no output {', '.join(unknown)} in {self.system.name} "
-                "(names are instance.variable, as the Result's columns)"
-            )
-        needed = set(outputs) | {f"{src}.{sv}" for src, sv, _, _ in self.system.connections}
-        read = {
-            inst.name: tuple({kinds[n] for n in needed if n in kinds and n.partition(".")[0] == inst.name})
-            for inst in order
-        }
-        return [0] + [j for j, n in enumerate(names) if n in set(outputs)], read
-
     def run(
         self,
         parameters=None,
@@ -696,171 +305,34 @@ class Runner:
         connected are then not read in the step loop (one fmi2Get* fewer per step), which changes
         no recorded value."""
         parameters = dict(parameters or {})
-        n_steps = int(round((stop_time - start_time) / step))
-        if n_steps < 1 or not math.isclose(n_steps * step, stop_time - start_time, rel_tol=1e-9, abs_tol=1e-12):
-            raise ValueError(f"the stop time {stop_time} is not a whole number of steps {step} from {start_time}")
+        parameters = dict(parameters or {})
+        n_steps = whole_steps(start_time, stop_time, step)
         rates = self.step_rates(parameters, step, n_steps, rates)
         insts = self._instances()
         order = list(insts.values())
         try:
-            # --- the buses and the connections
-            r_off, i_off, names = {}, {}, []
-            nr = ni = 0
-            for inst in order:
-                r_off[inst.name] = nr
-                nr += len(inst.out_real)
-            for inst in order:
-                i_off[inst.name] = ni
-                ni += len(inst.out_int) + len(inst.out_bool)
-            # Both buses in one buffer, so that one copy records a step (steploop).
-            n_r, n_i = max(nr, 1), max(ni, 1)
-            buses = (ctypes.c_char * (8 * n_r + 4 * n_i))()
-            rbus = (c_double * n_r).from_buffer(buses)
-            ibus = (c_int * n_i).from_buffer(buses, 8 * n_r)
-            rnp = np.ctypeslib.as_array(rbus)
-            inp = np.ctypeslib.as_array(ibus)
-            where = {}
-            for inst in order:
-                for j, v in enumerate(inst.out_real):
-                    where[(inst.name, v.name)] = ("r", r_off[inst.name] + j)
-                for j, v in enumerate(inst.out_int + inst.out_bool):
-                    where[(inst.name, v.name)] = ("i", i_off[inst.name] + j)
-            inputs = {inst.name: [] for inst in order}
-            for src, sv, dst, dv in self.system.connections:
-                if (src, sv) not in where:
-                    raise SimulationError(src, f"has no output '{sv}' (connection to {dst}.{dv})")
-                bus, idx = where[(src, sv)]
-                var = insts[dst].model.variable(dv, dst)
-                if var.causality != "input":
-                    raise SimulationError(dst, f"'{dv}' is not an input (connection from {src}.{sv})")
-                inputs[dst].append((var, bus, idx))
-            for inst in order:
-                inst.bind(rbus, ibus, r_off[inst.name], i_off[inst.name], inputs[inst.name])
-            names = (
-                ["time"]
-                + [f"{i.name}.{v.name}" for i in order for v in i.out_real]
-                + [f"{i.name}.{v.name}" for i in order for v in i.out_int + i.out_bool]
-            )
-            columns, output_kinds = self._recorded(order, names, outputs)
-
-            # --- parameters by instance
-            per_inst = {inst.name: {} for inst in order}
-            skipped = []
-            for key, value in parameters.items():
-                inst, _, var = key.partition(".")
-                if inst not in per_inst or not var:
-                    raise SimulationError(
-                        inst, f"unknown instance in parameter '{key}' (instances: {', '.join(per_inst)})"
-                    )
-                if inst in self.external:
-                    model = insts[inst].model
-                    if var not in model.variables:
-                        log.warning(
-                            "%s: the external FMU %s has no variable '%s'; parameter %s = %r skipped",
-                            inst,
-                            model.path.name,
-                            var,
-                            key,
-                            value,
-                        )
-                        skipped.append(key)
-                        continue
-                    value = _external_value(self.system.instances[inst], model.variables[var], var, value)
-                per_inst[inst][var] = value
-
-            # --- initialization
-            for inst in order:
-                inst.setup(start_time, stop_time)
-            for inst in order:
-                for var, value in per_inst[inst.name].items():
-                    inst.set_value(var, value)
-            for inst in order:
-                inst.enter_init()
-            # Outputs at the start values of the inputs first, then Gauss-Seidel passes in the
-            # step order (each instance reads the freshest outputs) until nothing changes.
-            for inst in order:
-                inst.get_outputs(start_time)
-            prev = None
-            for _ in range(10):
-                for inst in order:
-                    inst.set_inputs(rnp, inp, start_time)
-                    inst.get_outputs(start_time)
-                cur = (rnp.copy(), inp.copy())
-                if (
-                    prev is not None
-                    and np.array_equal(prev[0], cur[0], equal_nan=True)
-                    and np.array_equal(prev[1], cur[1])
-                ):
-                    break
-                prev = cur
-            else:
-                raise SimulationError("system", "initialization did not converge in 10 passes (algebraic loop?)")
-            for inst in order:
-                inst.exit_init()
-            for inst in order:
-                inst.get_outputs(start_time)
-
-            # --- the step loop (generated: steploop.py; each instance from FmuInstance.step_plan)
-            records = (type(buses) * (n_steps + 1))()  # row k: the buses after step k
-            records[0] = buses
-            stepped = [
-                inst.step_plan(rates[inst.name], step, output_kinds[inst.name])
-                if inst.kind == "fmu"
-                else Stepped(inst, rates[inst.name], c_double(rates[inst.name] * step))
-                for inst in order
-            ]
-            period = math.lcm(*rates.values())
-            writer = {("Real", r_off[i.name] + j): n for n, i in enumerate(order) for j in range(len(i.out_real))}
-            writer.update(
-                {
-                    (kind, i_off[i.name] + j): n
-                    for n, i in enumerate(order)
-                    for j in range(len(i.out_int) + len(i.out_bool))
-                    for kind in ("Integer", "Boolean")
-                }
-            )
-            for plan in stepped:
-                for g in plan.inputs:
-                    g.writers = sorted({writer[(g.kind, src)] for src in g.sources})
-            # The last step of an instance whose rate does not divide n_steps is shorter: its step
-            # size changes at k_last (run_steps runs in segments between such changes).
-            changes = {}
-            for s in stepped:
-                if n_steps % s.rate:
-                    changes.setdefault(n_steps - n_steps % s.rate, []).append((s.h, (n_steps % s.rate) * step))
-            segments = [*sorted(changes.items()), (n_steps, [])]
+            buses = wire(order, insts, self.system.connections)
+            columns, output_kinds = recorded(self.system, order, buses.names, outputs)
+            per_inst, skipped = self._parameters_by_instance(parameters, insts)
+            initialize(order, per_inst, buses, start_time, stop_time)
             skip = bool(skip_unchanged)
-            run_steps = compile_loop(stepped, skip, period, common_names(start_time, step, buses, rbus, ibus, records))
-            wall = _time.perf_counter()
-            set_calls = run_steps(segments)
-            wall = _time.perf_counter() - wall
-            rows = np.frombuffer(records, np.dtype([("r", np.float64, (n_r,)), ("i", np.int32, (n_i,))]))
-            data = np.empty((n_steps + 1, nr + ni + 1))
-            data[:, 0] = start_time + np.arange(n_steps + 1) * step  # start_time + k * step, as t in the loop
-            data[:, 1 : nr + 1] = rows["r"][:, :nr]
-            data[:, nr + 1 :] = rows["i"][:, :ni]
-            del rows, records
+            records, set_calls, wall = run_step_loop(order, rates, step, output_kinds, buses, skip, start_time, n_steps)
+            data, names = result_table(records, buses, n_steps, start_time, step), buses.names
+            del records
             if columns is not None:
                 data, names = data[:, columns], [names[j] for j in columns]
-            params = {}
-            for inst in order:
-                if inst.kind == "fmu":
-                    for v in inst.model.md.modelVariables:
-                        if v.causality in ("parameter", "calculatedParameter") and v.type != "String":
-                            params[f"{inst.name}.{v.name}"] = inst.get_value(v.name)
-            set_calls = {inst.name: set_calls.get(inst.name, 0) for inst in order}
             info = dict(
                 system=self.system.name,
                 actuation=self.system.actuation,
                 step=step,
                 rates=rates,
                 skip_unchanged=skip,
-                set_calls=set_calls,
+                set_calls={inst.name: set_calls.get(inst.name, 0) for inst in order},
                 start_time=start_time,
                 stop_time=stop_time,
                 wall_time=wall,
                 real_time_factor=(stop_time - start_time) / wall if wall > 0 else math.inf,
-                parameters=params,
+                parameters=parameter_values(order),
                 overrides=parameters,
                 skipped_parameters=skipped,
                 external={k: str(v) for k, v in self.external.items()},
@@ -871,6 +343,33 @@ class Runner:
         finally:
             for inst in order:
                 inst.free()
+
+    def _parameters_by_instance(self, parameters, insts):
+        """({instance: {variable: value}}, [skipped keys]) from {'instance.variable': value}. An
+        external FMU's missing variables are skipped with a warning, enumeration item names for
+        its plain Integers translated (values._external_value)."""
+        per_inst = {name: {} for name in insts}
+        skipped = []
+        for key, value in parameters.items():
+            inst, _, var = key.partition(".")
+            if inst not in per_inst or not var:
+                raise SimulationError(inst, f"unknown instance in parameter '{key}' (instances: {', '.join(per_inst)})")
+            if inst in self.external:
+                model = insts[inst].model
+                if var not in model.variables:
+                    log.warning(
+                        "%s: the external FMU %s has no variable '%s'; parameter %s = %r skipped",
+                        inst,
+                        model.path.name,
+                        var,
+                        key,
+                        value,
+                    )
+                    skipped.append(key)
+                    continue
+                value = _external_value(self.system.instances[inst], model.variables[var], var, value)
+            per_inst[inst][var] = value
+        return per_inst, skipped
 
 
 def simulate_case(
@@ -906,28 +405,6 @@ def simulate_case(
             runner.close()
     res.info["case"] = case.name
     return res
-
-
-class _PooledFmuInstance(FmuInstance):
-    """An FmuInstance that ReusingRunner keeps between runs. At the end of Runner.run(), free()
-    does fmi2Reset instead of fmi2FreeInstance: the instance is back in the instantiated state with
-    every variable at its start value (FMI 2.0 §4.2.4), ready for the next run's parameters.
-    release() frees it for good. When the reset fails (an FMU in fmi2Fatal), `broken` is set and
-    the runner replaces the instance."""
-
-    broken = False
-
-    def free(self):
-        try:
-            self.slave.reset()
-        except Exception:
-            self.broken = True
-        self.terminated = False
-        self.messages.clear()
-
-    def release(self):
-        self.terminated = True  # reset or terminated: fmi2FreeInstance is allowed without terminate
-        FmuInstance.free(self)
 
 
 class ReusingRunner(Runner):

@@ -43,12 +43,22 @@ def _version():
         return "source"
 
 
-def main(argv=None):
-    prog = "dct" if pathlib.Path(sys.argv[0]).name == "dct" else "python -m dct"
+def build_parser(prog):
+    """The parser of `dct`: simulate (here), sweep (sweep.py) and study (studies.py)."""
     parser = argparse.ArgumentParser(prog=prog, description="DCT co-simulation (W2011)")
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
-    sim = sub.add_parser("simulate", help="run reference cases (docs/MODEL.md §4)")
+    add_simulate_arguments(sub.add_parser("simulate", help="run reference cases (docs/MODEL.md §4)"))
+    from . import studies, sweep
+
+    sweep.add_arguments(
+        sub.add_parser("sweep", help="a parameter sweep of one case, serial or on Dask (docs/SWEEPS.md)")
+    )
+    studies.add_arguments(sub.add_parser("study", help="the shipped sweep studies (docs/SWEEPS.md)"))
+    return parser
+
+
+def add_simulate_arguments(sim):
     sim.add_argument("case", nargs="?", default="all", choices=[*list(CASES), "all"])
     sim.add_argument("--step", type=float, default=1e-4, help="communication step [s] (default 1e-4)")
     sim.add_argument("--stop", type=float, default=3.0, help="stop time [s] (default 3)")
@@ -84,16 +94,17 @@ def main(argv=None):
     )
     sim.add_argument("--no-plot", action="store_true")
     sim.add_argument("--verbose", "-v", action="store_true", help="show the FMUs' log messages")
-    from . import studies, sweep
 
-    sweep.add_arguments(
-        sub.add_parser("sweep", help="a parameter sweep of one case, serial or on Dask (docs/SWEEPS.md)")
-    )
-    studies.add_arguments(sub.add_parser("study", help="the shipped sweep studies (docs/SWEEPS.md)"))
+
+def main(argv=None):
+    prog = "dct" if pathlib.Path(sys.argv[0]).name == "dct" else "python -m dct"
+    parser = build_parser(prog)
     args = parser.parse_args(argv)
     logging.basicConfig(
         level=logging.DEBUG if getattr(args, "verbose", False) else logging.WARNING, format="%(name)s: %(message)s"
     )
+    from . import studies, sweep
+
     try:
         if args.command == "sweep":
             return sweep.main(args)
@@ -102,9 +113,14 @@ def main(argv=None):
     except sweep.DaskMissing as e:
         print(f"dct {args.command}: {e}", file=sys.stderr)
         return 2
+    return simulate(args, parser)
 
-    from .metrics import markdown_table, shift_metrics
-    from .runner import Runner, SimulationError, parse_rates, parse_set, simulate_case
+
+def simulate(args, parser):
+    """`dct simulate`: runs the cases, writes <out>/<case>.csv/.png and <out>/metrics.md; returns
+    the exit status."""
+    from .metrics import markdown_table
+    from .runner import parse_rates, parse_set
 
     try:
         overrides = parse_set(args.set)
@@ -120,56 +136,77 @@ def main(argv=None):
     table = {}
     runners = {}
     try:
-        for name in cases:
-            system = CASES[name].system
-            if system not in runners:
-                try:
-                    runners[system] = Runner(system, fmu_dir=args.fmu_dir, controller=args.controller)
-                except (FileNotFoundError, ValueError) as e:
-                    print(f"dct: {e}", file=sys.stderr)
-                    return 1
-        try:
-            check_overrides(overrides, runners.values())
-        except ValueError as e:
-            print(f"dct simulate: --set {e}", file=sys.stderr)
-            return 2
+        status = open_runners(cases, args, overrides, runners)
+        if status:
+            return status
         out.mkdir(parents=True, exist_ok=True)
         for name in cases:
-            case = CASES[name]
-            # an override for an instance this system lacks (e.g. hydraulics in the ideal case) is skipped
-            inst = set(runners[case.system].system.instances)
-            ov = {k: v for k, v in overrides.items() if k.partition(".")[0] in inst}
-            case_rates = None if rates is None else {k: m for k, m in rates.items() if k in inst}
-            try:
-                res = simulate_case(
-                    case,
-                    ov,
-                    stop_time=args.stop,
-                    step=args.step,
-                    runner=runners[case.system],
-                    rates=case_rates,
-                    skip_unchanged=not args.plain,
-                )
-            except (SimulationError, KeyError, ValueError) as e:
-                print(f"dct: case {name} failed: {e}", file=sys.stderr)
+            m = simulate_one(name, args, overrides, rates, runners, out)
+            if m is None:
                 return 1
-            m = shift_metrics(res)
             table[name] = m
-            res.write_csv(out / f"{name}.csv")
-            if not args.no_plot:
-                from .plots import plot_case
-
-                plot_case(
-                    out / f"{name}.png", res, m, title=f"{name}: {case.description} (W2011 {case.w2011.split(':')[0]})"
-                )
-            print(
-                f"{name}: shift {1e3 * m['shift_duration']:.0f} ms, torque hole {m['torque_hole_pct']:.1f} %, "
-                f"post-lock-up p-p {m['post_lockup_pp_wheel']:.2f} rad/s², {m['wall_time']:.2f} s wall "
-                f"({m['real_time_factor']:.1f}x real time)"
-            )
     finally:
         for r in runners.values():
             r.close()
     (out / "metrics.md").write_text(markdown_table(table, args.step))
     print(f"wrote {out}/{{{','.join(cases)}}}.csv/.png and {out}/metrics.md")
     return 0
+
+
+def open_runners(cases, args, overrides, runners):
+    """Adds one Runner per system of `cases` to `runners` and checks the --set names against them;
+    returns 0, else the exit status after printing the error (the caller closes `runners`)."""
+    from .runner import Runner
+
+    for name in cases:
+        system = CASES[name].system
+        if system not in runners:
+            try:
+                runners[system] = Runner(system, fmu_dir=args.fmu_dir, controller=args.controller)
+            except (FileNotFoundError, ValueError) as e:
+                print(f"dct: {e}", file=sys.stderr)
+                return 1
+    try:
+        check_overrides(overrides, runners.values())
+    except ValueError as e:
+        print(f"dct simulate: --set {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def simulate_one(name, args, overrides, rates, runners, out):
+    """Runs case `name`, writes its CSV (and plot), prints its line; returns its metrics, or None
+    after printing why it failed."""
+    from .metrics import shift_metrics
+    from .runner import SimulationError, simulate_case
+
+    case = CASES[name]
+    # an override for an instance this system lacks (e.g. hydraulics in the ideal case) is skipped
+    inst = set(runners[case.system].system.instances)
+    ov = {k: v for k, v in overrides.items() if k.partition(".")[0] in inst}
+    case_rates = None if rates is None else {k: m for k, m in rates.items() if k in inst}
+    try:
+        res = simulate_case(
+            case,
+            ov,
+            stop_time=args.stop,
+            step=args.step,
+            runner=runners[case.system],
+            rates=case_rates,
+            skip_unchanged=not args.plain,
+        )
+    except (SimulationError, KeyError, ValueError) as e:
+        print(f"dct: case {name} failed: {e}", file=sys.stderr)
+        return None
+    m = shift_metrics(res)
+    res.write_csv(out / f"{name}.csv")
+    if not args.no_plot:
+        from .plots import plot_case
+
+        plot_case(out / f"{name}.png", res, m, title=f"{name}: {case.description} (W2011 {case.w2011.split(':')[0]})")
+    print(
+        f"{name}: shift {1e3 * m['shift_duration']:.0f} ms, torque hole {m['torque_hole_pct']:.1f} %, "
+        f"post-lock-up p-p {m['post_lockup_pp_wheel']:.2f} rad/s², {m['wall_time']:.2f} s wall "
+        f"({m['real_time_factor']:.1f}x real time)"
+    )
+    return m

@@ -159,7 +159,7 @@ def external_comparison(tasks, shipment, workers, repeat):
     return 0
 
 
-def main(argv=None):
+def parse_args(argv=None):
     p = argparse.ArgumentParser(prog="python -m dct.sweep_bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--points", type=int, default=16)
     p.add_argument("--repeat", type=int, default=3, help="alternate 1-worker and W-worker batches this often")
@@ -171,7 +171,11 @@ def main(argv=None):
         help="instead: the dispatch cost per run on a LocalCluster of W workers against `dask scheduler` + "
         "W `dask worker` programs (dct.proc_cluster), alternating",
     )
-    args = p.parse_args(argv)
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(argv)
     fixed, stop = ({}, 3.0) if args.full else ({"controller.shift_start_time": 0.1}, 0.95)
     gains = [float(g) for g in np.linspace(0.9, 1.1, args.points)]
     with tempfile.TemporaryDirectory() as tmp:
@@ -182,34 +186,39 @@ def main(argv=None):
     n = len(tasks)
     print(f"{n} runs of balanced, stop {stop} s, step 1e-4 s; {os.cpu_count()} cores; {_load()}", flush=True)
 
-    # ---- 1. speed-up
     W = args.workers
-    walls = {1: [], W: []}
-    rows = {1: [], W: []}
     if args.external:
         return external_comparison(tasks, shipment, W, args.repeat)
+    walls, rows = speed_up(tasks, shipment, W, args.repeat)
+    bad = [x for w in rows for batch in rows[w] for x in batch if x["status"] != "ok"]
+    if bad:
+        print(f"sweep_bench: {len(bad)} runs failed, e.g. {bad[0]['error']}", file=sys.stderr)
+        return 1
+    cost = per_run_cost(tasks, shipment, stop)
+    report(walls, rows, W, cost)
+    return 0
+
+
+def speed_up(tasks, shipment, W, repeat):
+    """1. speed-up: ({workers: [batch wall]}, {workers: [batch rows]}) of `repeat` alternating
+    batches of all `tasks` on a LocalCluster of 1 and of W workers."""
+    walls = {1: [], W: []}
+    rows = {1: [], W: []}
     with sw.dask_client(workers=1) as c1, sw.dask_client(workers=W) as cw:
         _warm(c1, tasks[0], shipment)
         _warm(cw, tasks[0], shipment)
-        for r in range(args.repeat):
+        for r in range(repeat):
             for w, client in ((1, c1), (W, cw)):
                 wall, got = _batch(tasks, client)
                 walls[w].append(wall)
                 rows[w].append(got)
                 print(f"  repeat {r + 1}: {w} worker{'s' if w > 1 else ''} {wall:.2f} s  ({_load()})", flush=True)
-    bad = [x for w in rows for batch in rows[w] for x in batch if x["status"] != "ok"]
-    if bad:
-        print(f"sweep_bench: {len(bad)} runs failed, e.g. {bad[0]['error']}", file=sys.stderr)
-        return 1
+    return walls, rows
 
-    def cpu_share(w):
-        return statistics.median(sum(x["t_cpu"] for x in b) / sum(x["t_run"] for x in b) for b in rows[w])
 
-    def dispatch(w):  # per run: the workers' idle time within the batch
-        return statistics.median(_overhead(wall, b, w) for wall, b in zip(walls[w], rows[w]))
-
-    # ---- 2. per-run cost
-    # fresh and reused instances alternately, run by run (a load change hits both)
+def per_run_cost(tasks, shipment, stop) -> dict:
+    """2. per-run cost in this process [s]: fresh and reused instances alternately, run by run (a
+    load change hits both), and the fixed cost of a run."""
     shipment.install_local()
     sw.run_task(tasks[0])
     fresh_times, reused_rows = [], []
@@ -223,9 +232,28 @@ def main(argv=None):
     reused = statistics.mean(x["t_run"] for x in reused_rows)
     fixed_wall, fixed_fmu = fixed_cost(tasks[0])
     sw.close_runners()
-    t_metrics = statistics.mean(x["t_metrics"] for x in reused_rows)
-    t_run = statistics.mean(x["t_run"] for x in reused_rows)
-    t_sim = statistics.mean(x["t_sim"] for x in reused_rows)
+    return dict(
+        fresh=fresh,
+        reused=reused,
+        fixed_wall=fixed_wall,
+        fixed_fmu=fixed_fmu,
+        t_metrics=statistics.mean(x["t_metrics"] for x in reused_rows),
+        t_run=statistics.mean(x["t_run"] for x in reused_rows),
+        t_sim=statistics.mean(x["t_sim"] for x in reused_rows),
+    )
+
+
+def report(walls, rows, W, cost):
+    """Prints the speed-up table and the per-run cost table."""
+
+    def cpu_share(w):
+        return statistics.median(sum(x["t_cpu"] for x in b) / sum(x["t_run"] for x in b) for b in rows[w])
+
+    def dispatch(w):  # per run: the workers' idle time within the batch
+        return statistics.median(_overhead(wall, b, w) for wall, b in zip(walls[w], rows[w]))
+
+    def cpu_per_run(w):
+        return statistics.median(statistics.mean(x["t_cpu"] for x in b) for b in rows[w])
 
     ms = 1e3
     print()
@@ -241,10 +269,6 @@ def main(argv=None):
         f"\nspeed-up {W} workers over 1: {best:.2f}x fastest repeats, {med:.2f}x medians "
         f"(target >= 1.7x with 2 workers on 2 cores)"
     )
-
-    def cpu_per_run(w):
-        return statistics.median(statistics.mean(x["t_cpu"] for x in b) for b in rows[w])
-
     cpu1, cpuw = cpu_per_run(1), cpu_per_run(W)
     projected = W * (cpu1 + dispatch(1)) / (cpuw + dispatch(1))
     print(
@@ -252,13 +276,21 @@ def main(argv=None):
         f"(x{cpuw / cpu1:.3f}: what {W} concurrent runs cost each other); projected speed-up on an idle "
         f"machine, W (cpu_1 + dispatch_1) / (cpu_W + dispatch_1): {projected:.2f}x"
     )
-    outside = (fixed_wall - fixed_fmu) + t_metrics + dispatch(1)
+    report_per_run(cost, dispatch(1))
+
+
+def report_per_run(cost, dispatch1):
+    """Prints the per-run cost table (per_run_cost) with the 1-worker Dask dispatch per run."""
+    fresh, reused, t_metrics, t_run = cost["fresh"], cost["reused"], cost["t_metrics"], cost["t_run"]
+    fixed_wall, fixed_fmu = cost["fixed_wall"], cost["fixed_fmu"]
+    ms = 1e3
+    outside = (fixed_wall - fixed_fmu) + t_metrics + dispatch1
     print()
     print("| per run (serial, this process) | ms |")
     print("|---|---:|")
     print(f"| whole run, fresh instances (Runner, no metrics) | {ms * fresh:.1f} |")
     print(f"| whole run, reused instances (run_task: ReusingRunner + metrics) | {ms * reused:.1f} |")
-    print(f"| of which the step loop (t_sim) | {ms * t_sim:.1f} |")
+    print(f"| of which the step loop (t_sim) | {ms * cost['t_sim']:.1f} |")
     print(f"| fixed cost of a run (one-step run, reused instances) | {ms * fixed_wall:.1f} |")
     print(f"| of which inside FMI calls (reset, setup, parameters, initialization, read-back) | {ms * fixed_fmu:.1f} |")
     print(
@@ -266,7 +298,7 @@ def main(argv=None):
         f"{ms * (fixed_wall - fixed_fmu):.1f} |"
     )
     print(f"| metrics (shift_metrics on the full result) | {ms * t_metrics:.1f} |")
-    print(f"| Dask dispatch (1 worker, median) | {ms * dispatch(1):.1f} |")
+    print(f"| Dask dispatch (1 worker, median) | {ms * dispatch1:.1f} |")
     print(
         f"\nper-run overhead outside the FMUs (Python fixed cost + metrics + dispatch): {ms * outside:.1f} ms "
         f"= {100 * outside / t_run:.1f} % of a {ms * t_run:.0f} ms run"
@@ -276,7 +308,6 @@ def main(argv=None):
         f"instances (difference {ms * (reused - t_metrics - fresh):+.1f} ms per run)"
     )
     print(f"machine: {_load()}; other processes share the cores: compare the CPU shares, rerun on a quiet machine")
-    return 0
 
 
 if __name__ == "__main__":

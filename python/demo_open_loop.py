@@ -59,7 +59,8 @@ def simulate(
     unzipdir=None,
 ):
     """Runs the handover and returns (columns, info): columns maps name -> numpy array (time, the
-    inputs and every output); info holds the parameters the plot needs."""
+    inputs and every output); info holds the parameters the plot needs. Long on purpose: a demo
+    of plain fmpy, read top to bottom as the FMI 2.0 call sequence of one co-simulation."""
     from fmpy import extract, read_model_description
 
     md = read_model_description(fmu_path)

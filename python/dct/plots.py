@@ -16,6 +16,8 @@ RPM = 30.0 / np.pi
 
 
 def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
+    """The W2011 Figs. 10-13 style figure of a run. Long on purpose: five panels, one short block
+    each, top to bottom as they appear in the figure, sharing the same few locals."""
     import matplotlib
 
     matplotlib.use("Agg")

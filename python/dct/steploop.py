@@ -145,7 +145,9 @@ def _gather(offsets, code):
 
 def generate(stepped, skip_unchanged, period):
     """(source, namespace) of `run_steps(segments)` for the instances `stepped` in Gauss-Seidel
-    order. segments: [(k_end, [(c_double, new value), ...])]: run the steps up to k_end, then set
+    order. Long on purpose: it writes the one generated loop top to bottom, in the order the lines
+    of that loop come, so the template reads as the code it makes.
+    segments: [(k_end, [(c_double, new value), ...])]: run the steps up to k_end, then set
     those step sizes (the shorter last step of a multi-rate instance). It returns the fmi2Set*
     calls made per instance name."""
     ns, bind, body, groups, rebind = {}, [], [], [], []

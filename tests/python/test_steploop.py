@@ -89,7 +89,8 @@ def _bits(x):
 
 @pytest.mark.parametrize("skip", [True, False])
 def test_generated_loop_sets_gathers_and_records_what_the_writers_wrote(skip):
-    """Order: writer A (rate 3: 3 Reals, 3 ints on the buses), reader R (rate 1), writer B
+    """Long on purpose: one hand-built loop, then its checks step by step against what each writer
+    wrote. Order: writer A (rate 3: 3 Reals, 3 ints on the buses), reader R (rate 1), writer B
     (rate 2: 1 Real) after it. R reads A's Reals out of bus order with one read twice (a gather,
     checked only at A's steps), B's Real alone (a pointer into the bus, checked every step since B
     comes after R) and three of A's ints as Booleans."""

@@ -32,13 +32,20 @@ pub mod hydraulics;
 pub mod powertrain;
 pub mod reference;
 pub mod solver;
+/// The test-only fourth model (tests/toy_model/): a model is its XML, its folder and one
+/// argument below.
+#[cfg(feature = "toy-model")]
+#[path = "../tests/toy_model/mod.rs"]
+pub mod toy_model;
 pub mod xml_tree;
 
 // The models of this binary: the model list and the one export that needs it (fmi2Instantiate).
 export_models!(
     powertrain::fmu::PowertrainFmu,
     hydraulics::fmu::ClutchHydraulicsFmu,
-    controller::fmu::ShiftControllerFmu
+    controller::fmu::ShiftControllerFmu,
+    #[cfg(feature = "toy-model")]
+    toy_model::ToyFmu,
 );
 
 #[cfg(test)]

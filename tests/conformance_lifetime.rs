@@ -113,8 +113,15 @@ fn instances_on_several_threads_are_bit_identical_to_serial_runs() {
     write_summary("lifetime_threads", &summary);
 }
 
+/// The release library with this test's features (the test-only Toy model), brought up to date
+/// the way the packager does: `cargo test` leaves the cdylib in target/release/deps/ only.
 #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
 fn library() -> PathBuf {
+    let features: &[&str] = if cfg!(feature = "toy-model") { &["--features", "toy-model"] } else { &[] };
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let built =
+        Command::new(cargo).current_dir(REPO).args(["build", "--quiet", "--release", "--lib"]).args(features).status();
+    assert!(built.is_ok_and(|s| s.success()), "cargo build --release --lib failed");
     let target =
         std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(REPO).join("target"));
     let target = if target.is_absolute() { target } else { PathBuf::from(REPO).join(target) };

@@ -51,15 +51,15 @@ pub fn find<'a>(models: &'a [ModelEntry], guid: &str) -> Option<&'a ModelEntry> 
 }
 
 /// Invoked once, at the crate root, with every model type of the binary (each implements
-/// [`Model`] over its generated description): defines `MODELS`, the list fmi2Instantiate
+/// [`Model`] over its generated description; an argument may carry `#[cfg(...)]`): defines `MODELS`, the list fmi2Instantiate
 /// serves, and the exported `fmi2Instantiate` over it. Every other export works on the instance
 /// behind `fmi2Component` and needs no list (`exports.rs`).
 #[macro_export]
 macro_rules! export_models {
-    ($($model:ty),+ $(,)?) => {
+    ($($(#[$attribute:meta])* $model:ty),+ $(,)?) => {
         /// Every model of this binary (the arguments of `export_models!`).
         pub static MODELS: &[$crate::fmi2::registry::ModelEntry] =
-            &[$($crate::fmi2::registry::entry::<$model>()),+];
+            &[$($(#[$attribute])* $crate::fmi2::registry::entry::<$model>()),+];
 
         /// fmi2Instantiate (FMI 2.0 §2.1.5) over [`MODELS`].
         ///

@@ -233,9 +233,12 @@ fn find_library() -> Result<PathBuf, String> {
         None => "release",
     };
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    // The library with the features this packager was built with (the test-only Toy model).
+    let features: &[&str] = if cfg!(feature = "toy-model") { &["--features", "toy-model"] } else { &[] };
     let status = std::process::Command::new(&cargo)
         .current_dir(REPO)
         .args(["build", "--quiet", "--lib", "--profile", profile])
+        .args(features)
         .status();
     match status {
         Ok(s) if s.success() => {}
@@ -255,17 +258,12 @@ struct Model {
     root: Element,
 }
 
+/// The models the library was built with (their XML files: `generated::SOURCES`), or only those
+/// named in `filter`.
 fn read_models(filter: &[String]) -> Result<Vec<Model>, String> {
-    let dir = Path::new(REPO).join("modelDescription");
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "xml"))
-        .collect();
-    paths.sort();
     let mut models = Vec::new();
-    for path in paths {
+    for source in dct_fmu::generated::SOURCES {
+        let path = Path::new(REPO).join(source);
         let xml_bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let text = std::str::from_utf8(&xml_bytes).map_err(|e| format!("{}: not UTF-8: {e}", path.display()))?;
         let root = xml_tree::parse(text).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -274,9 +272,6 @@ fn read_models(filter: &[String]) -> Result<Vec<Model>, String> {
             .and_then(|cs| cs.attr("modelIdentifier"))
             .ok_or_else(|| format!("{}: no CoSimulation modelIdentifier", path.display()))?
             .to_owned();
-        if path.file_stem().and_then(|s| s.to_str()) != Some(identifier.as_str()) {
-            return Err(format!("{}: modelIdentifier {identifier} is not the file's stem", path.display()));
-        }
         models.push(Model { identifier, xml_bytes, root });
     }
     for wanted in filter {

@@ -1,7 +1,7 @@
 //! The FMI 2.0 co-simulation calling-sequence table (§4.2.4), transcribed from the standard
 //! independently of `Function::allowed`, and one legal call of every function. Shared by the
-//! unit tests of the generic layer (`src/fmi2/tests.rs`, on the internal test model) and the
-//! conformance tests of the three real FMUs (`tests/conformance_matrix.rs`).
+//! unit tests of the generic layer (`src/fmi2/tests/call_sequence.rs`, on the internal test
+//! model) and the conformance tests of the three real FMUs (`tests/conformance_matrix.rs`).
 #![allow(dead_code)]
 
 use std::ptr::{null, null_mut};

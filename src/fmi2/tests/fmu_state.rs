@@ -1,0 +1,174 @@
+//! FMU states: get/set in place, serialization, corrupted states, reset.
+
+use super::super::exports::*;
+use super::super::ffi::fmi2Status::*;
+use super::super::state;
+use super::super::test_model::TestModel;
+use super::helpers::Fmu;
+use crate::generated::powertrain::{vr, GUID};
+
+#[test]
+fn get_fmu_state_updates_in_place() {
+    let f = Fmu::new("inplace");
+    f.init();
+    let s = f.get_state();
+    let mut same = s;
+    f.run(3, 0.01);
+    let after_three = f.get_r(vr::ENGINE_SPEED);
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut same) }, fmi2OK);
+    assert_eq!(same, s, "the same pointer, updated");
+    f.run(3, 0.01);
+    assert_eq!(f.set_state(s), fmi2OK);
+    assert_eq!(f.get_r(vr::ENGINE_SPEED), after_three);
+    assert_eq!(f.get_i(vr::SOLVER_STEPS), 3);
+    // A state of another model is refused.
+    let m = Fmu::mini("mini");
+    let ms = m.get_state();
+    f.expect_error(f.set_state(ms), &["GUID {mini-test-model}"]);
+    let mut p = ms;
+    f.expect_error(unsafe { fmi2FreeFMUstate(f.c, &mut p) }, &["GUID"]);
+    m.free_state(ms);
+    f.free_state(s);
+}
+
+#[test]
+fn serialize_deserialize_into_a_fresh_instance_continues_bit_identically() {
+    let a = Fmu::new("a");
+    a.init();
+    assert_eq!(a.set_r(vr::THROTTLE, 0.6), fmi2OK);
+    a.run(7, 0.01);
+    let s = a.get_state();
+    let bytes = a.serialize(s);
+    assert_eq!(a.serialize(s), bytes, "deterministic");
+    a.free_state(s);
+    let expected = a.run(20, 0.01);
+    let expected_flag = a.get_b(vr::CLUTCH1_LOCKED);
+
+    let b = Fmu::new("b");
+    let (status, state) = b.deserialize(&bytes);
+    assert_eq!(status, fmi2OK, "{:?}", b.records());
+    assert_eq!(b.set_state(state), fmi2OK, "from instantiated into stepComplete");
+    b.free_state(state);
+    assert_eq!(b.get_r(vr::THROTTLE), 0.6);
+    assert_eq!(b.run(20, 0.01), expected);
+    assert_eq!(b.get_b(vr::CLUTCH1_LOCKED), expected_flag);
+
+    // Deserializing over an existing state replaces it.
+    let c = Fmu::new("c");
+    c.init();
+    let mut existing = c.get_state();
+    let before = existing;
+    assert_eq!(unsafe { fmi2DeSerializeFMUstate(c.c, bytes.as_ptr().cast(), bytes.len(), &mut existing) }, fmi2OK);
+    assert_eq!(existing, before);
+    assert_eq!(c.set_state(existing), fmi2OK);
+    assert_eq!(c.run(20, 0.01), expected);
+    c.free_state(existing);
+}
+
+#[test]
+fn every_corruption_of_a_serialized_state_is_rejected() {
+    let a = Fmu::new("corrupt");
+    a.init();
+    a.run(3, 0.01);
+    let s = a.get_state();
+    let good = a.serialize(s);
+    a.free_state(s);
+    let guid_at = 8 + 4 + 4;
+    let recrc = |mut body: Vec<u8>| {
+        body.truncate(body.len() - 4);
+        let crc = crc32fast::hash(&body);
+        body.extend_from_slice(&crc.to_le_bytes());
+        body
+    };
+    let mut cases: Vec<(Vec<u8>, &str)> = vec![
+        (good[..good.len() - 1].to_vec(), "truncated"),
+        (good[..10].to_vec(), "truncated"),
+        (Vec::new(), "truncated"),
+        (
+            {
+                let mut b = good.clone();
+                b[0] = b'X';
+                b
+            },
+            "wrong magic",
+        ),
+        (
+            {
+                let mut b = good.clone();
+                b[8] = 1;
+                b
+            },
+            "format version 1; this binary reads version 3",
+        ),
+        (
+            {
+                let mut b = good.clone();
+                b[guid_at + 1] = if b[guid_at + 1] == b'0' { b'1' } else { b'0' };
+                recrc(b)
+            },
+            "belongs to the model with GUID",
+        ),
+        (
+            {
+                let mut b = good.clone();
+                let n = b.len();
+                b[n - 10] ^= 0x01;
+                b
+            },
+            "CRC",
+        ),
+        (
+            {
+                let mut b = good.clone();
+                b.extend_from_slice(b"xx");
+                b
+            },
+            "2 trailing bytes",
+        ),
+    ];
+    // A payload that is not a snapshot (valid CRC).
+    let header_len = guid_at + GUID.len();
+    let mut forged = good[..header_len].to_vec();
+    forged.extend_from_slice(&3u64.to_le_bytes());
+    forged.extend_from_slice(&[0xff, 0xff, 0xff]);
+    forged.extend_from_slice(&[0; 4]);
+    cases.push((recrc(forged), "cannot be decoded"));
+    // A snapshot whose shape does not fit the model.
+    let mut snapshot: state::Snapshot<TestModel> = state::deserialize(GUID, &good).unwrap();
+    snapshot.values.real.pop();
+    cases.push((state::serialize(GUID, &snapshot).unwrap(), "Real/Integer/Boolean/String values"));
+
+    let b = Fmu::new("victim");
+    b.init();
+    for (bytes, expected) in cases {
+        let (status, state) = b.deserialize(&bytes);
+        assert!(state.is_null());
+        b.expect_error(status, &["fmi2DeSerializeFMUstate", expected]);
+    }
+    // A state of another model.
+    let m = Fmu::mini("mini");
+    let ms = m.get_state();
+    let mini_bytes = m.serialize(ms);
+    m.free_state(ms);
+    let (status, _) = b.deserialize(&mini_bytes);
+    b.expect_error(status, &["GUID {mini-test-model}"]);
+    assert_eq!(b.run(2, 0.01).len(), 4, "the instance is untouched");
+}
+
+#[test]
+fn reset_reruns_identically_and_keeps_logging_settings() {
+    let f = Fmu::new("reset");
+    assert_eq!(f.debug_logging(true, &["logEvents"]), fmi2OK);
+    f.init();
+    assert_eq!(f.set_r(vr::THROTTLE, 0.9), fmi2OK);
+    let first = f.run(10, 0.01);
+    assert_eq!(unsafe { fmi2Reset(f.c) }, fmi2OK);
+    f.clear();
+    assert_eq!(f.setup(None), fmi2OK);
+    assert_eq!(f.enter(), fmi2OK);
+    assert_eq!(f.get_r(vr::THROTTLE), 0.3, "start values are back");
+    assert_eq!(f.exit(), fmi2OK);
+    assert!(f.records().iter().any(|r| r.category == "logEvents"), "logging settings kept");
+    assert_eq!(f.set_r(vr::THROTTLE, 0.9), fmi2OK);
+    assert_eq!(f.run(10, 0.01), first);
+}

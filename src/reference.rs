@@ -248,28 +248,38 @@ pub fn generate(md: &'static ModelDescription, resource_uri: Option<&str>) -> Re
         t = next;
         record(&mut csv, t)?;
     }
-    let in_csv = (!signals.is_empty()).then(|| {
+    let in_csv = input_file(&signals, &times);
+    let opt = options_file(&options);
+    Ok(Reference { options, ref_csv: csv, in_csv, opt })
+}
+
+/// The input file (`_in.csv`): every signal at every breakpoint time; None without inputs.
+fn input_file(signals: &[Signal], times: &[f64]) -> Option<String> {
+    (!signals.is_empty()).then(|| {
         let mut text = String::from("\"time\"");
-        for s in &signals {
+        for s in signals {
             write!(text, ",\"{}\"", s.name).unwrap();
         }
         text.push('\n');
         for (row, t) in times.iter().enumerate() {
             text.push_str(&number(*t));
-            for s in &signals {
+            for s in signals {
                 text.push(',');
                 text.push_str(&number(s.points[row].1));
             }
             text.push('\n');
         }
         text
-    });
-    let opt = format!(
+    })
+}
+
+/// The options file (`_ref.opt`) of the cross-check layout.
+fn options_file(options: &Options) -> String {
+    format!(
         "StartTime, {}\nStopTime, {}\nStepSize, {}\nRelTol, {}\n",
         number(options.start_time),
         number(options.stop_time),
         number(options.step_size),
         number(options.rel_tol)
-    );
-    Ok(Reference { options, ref_csv: csv, in_csv, opt })
+    )
 }

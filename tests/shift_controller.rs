@@ -157,24 +157,7 @@ fn closed_loop(h: f64, t_end: f64, configure: impl FnOnce(&mut Values)) -> Run {
             balancing_samples += 1;
         }
         if let Some(f) = dump.as_mut() {
-            use std::io::Write;
-            writeln!(
-                f,
-                "{t1:.5},{},{:.4},{:.3},{:.3},{:.3},{:.2},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3}",
-                v.integer(var::SHIFT_PHASE),
-                v.real(var::THROTTLE),
-                o.slip_speed[1],
-                v.real(var::ENGINE_SPEED_REFERENCE) - o.engine_speed,
-                o.engine_speed,
-                v.real(var::ENGINE_TORQUE_DEMAND),
-                o.engine_torque,
-                o.clutch_torque[0],
-                o.clutch_torque[1],
-                o.wheel_acceleration,
-                o.output_shaft_torque,
-                v.real(var::TARGET_CLUTCH_TORQUE)
-            )
-            .unwrap();
+            dump_row(f, t1, &v, &o);
         }
         if v.integer(var::SHIFT_PHASE) == 3 {
             min_throttle_inertia = min_throttle_inertia.min(v.real(var::THROTTLE));
@@ -201,6 +184,27 @@ fn closed_loop(h: f64, t_end: f64, configure: impl FnOnce(&mut Values)) -> Run {
         min_throttle_inertia,
         log,
     }
+}
+
+/// One row of the CTRL_DUMP trace (time, phase, throttle, slip, speed error, torques, acceleration).
+fn dump_row(f: &mut impl std::io::Write, t1: f64, v: &Values, o: &PtOutputs) {
+    writeln!(
+        f,
+        "{t1:.5},{},{:.4},{:.3},{:.3},{:.3},{:.2},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3}",
+        v.integer(var::SHIFT_PHASE),
+        v.real(var::THROTTLE),
+        o.slip_speed[1],
+        v.real(var::ENGINE_SPEED_REFERENCE) - o.engine_speed,
+        o.engine_speed,
+        v.real(var::ENGINE_TORQUE_DEMAND),
+        o.engine_torque,
+        o.clutch_torque[0],
+        o.clutch_torque[1],
+        o.wheel_acceleration,
+        o.output_shaft_torque,
+        v.real(var::TARGET_CLUTCH_TORQUE)
+    )
+    .unwrap();
 }
 
 fn report(name: &str, r: &Run) {

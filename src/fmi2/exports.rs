@@ -288,7 +288,20 @@ unsafe fn instantiate_inner(
         super::logger::LOG_CALLS,
         &format!("fmi2Instantiate(instanceName=\"{name}\", fmuType=fmi2CoSimulation, fmuGUID=\"{guid}\", fmuResourceLocation={location:?})"),
     );
-    let resource_dir = match location.as_deref() {
+    let resource_dir = resource_dir(location.as_deref(), &mut logger);
+    let context = InstanceContext { instance_name: name.into_owned(), resource_dir };
+    match (entry.instantiate)(context, logger) {
+        Ok(instance) => Box::into_raw(Box::new(Component { magic: COMPONENT_MAGIC, instance })).cast(),
+        Err((message, mut logger)) => {
+            logger.error(&format!("fmi2Instantiate: the model could not be created: {message}"));
+            std::ptr::null_mut()
+        }
+    }
+}
+
+/// The resources folder of `fmuResourceLocation` (a warning and none when it is NULL or unusable).
+fn resource_dir(location: Option<&str>, logger: &mut Logger) -> Option<std::path::PathBuf> {
+    match location {
         None => {
             logger.warning("fmi2Instantiate: fmuResourceLocation is NULL; the instance has no resources folder");
             None
@@ -300,14 +313,6 @@ unsafe fn instantiate_inner(
                 None
             }
         },
-    };
-    let context = InstanceContext { instance_name: name.into_owned(), resource_dir };
-    match (entry.instantiate)(context, logger) {
-        Ok(instance) => Box::into_raw(Box::new(Component { magic: COMPONENT_MAGIC, instance })).cast(),
-        Err((message, mut logger)) => {
-            logger.error(&format!("fmi2Instantiate: the model could not be created: {message}"));
-            std::ptr::null_mut()
-        }
     }
 }
 

@@ -113,26 +113,8 @@ pub fn page(root: &Element, summary: Option<&str>, files: &[String]) -> String {
     let name = root.attr("modelName").unwrap_or("model");
     let cs = root.child("CoSimulation");
     let id = cs.and_then(|c| c.attr("modelIdentifier")).unwrap_or(name);
-    let simple_types: BTreeMap<&str, &Element> = root
-        .child("TypeDefinitions")
-        .into_iter()
-        .flat_map(|t| t.children_named("SimpleType"))
-        .filter_map(|s| s.attr("name").map(|n| (n, s)))
-        .collect();
-    let vars: Vec<Var> = root
-        .child("ModelVariables")
-        .into_iter()
-        .flat_map(|m| m.children_named("ScalarVariable"))
-        .map(|sv| {
-            let type_element = sv
-                .children
-                .iter()
-                .find(|c| matches!(c.name.as_str(), "Real" | "Integer" | "Boolean" | "String" | "Enumeration"));
-            let simple_type =
-                type_element.and_then(|t| t.attr("declaredType")).and_then(|d| simple_types.get(d).copied());
-            Var { name: sv.attr("name").unwrap_or("?"), element: sv, type_element, simple_type }
-        })
-        .collect();
+    let simple_types = simple_types(root);
+    let vars = variables(root, &simple_types);
     let display = display_units(root);
 
     let mut out = String::new();
@@ -148,7 +130,44 @@ pub fn page(root: &Element, summary: Option<&str>, files: &[String]) -> String {
     }
     out.push_str("<nav><a href=\"#overview\">Overview</a><a href=\"#summary\">Model summary</a><a href=\"#interface\">Interface</a><a href=\"#structure\">Model structure</a><a href=\"#types\">Types and units</a><a href=\"#files\">Files</a></nav>\n</header>\n");
 
-    // Overview.
+    overview(&mut out, root, name, id, &vars);
+    summary_section(&mut out, summary, id);
+    interface(&mut out, &vars, &display);
+    model_structure(&mut out, root, &vars);
+    types_and_units(&mut out, root);
+    files_section(&mut out, root, id, files);
+    out
+}
+
+/// The SimpleTypes of the TypeDefinitions by name.
+fn simple_types(root: &Element) -> BTreeMap<&str, &Element> {
+    root.child("TypeDefinitions")
+        .into_iter()
+        .flat_map(|t| t.children_named("SimpleType"))
+        .filter_map(|s| s.attr("name").map(|n| (n, s)))
+        .collect()
+}
+
+/// The ScalarVariables in index order, with their type element and declared type.
+fn variables<'a>(root: &'a Element, simple_types: &BTreeMap<&str, &'a Element>) -> Vec<Var<'a>> {
+    root.child("ModelVariables")
+        .into_iter()
+        .flat_map(|m| m.children_named("ScalarVariable"))
+        .map(|sv| {
+            let type_element = sv
+                .children
+                .iter()
+                .find(|c| matches!(c.name.as_str(), "Real" | "Integer" | "Boolean" | "String" | "Enumeration"));
+            let simple_type =
+                type_element.and_then(|t| t.attr("declaredType")).and_then(|d| simple_types.get(d).copied());
+            Var { name: sv.attr("name").unwrap_or("?"), element: sv, type_element, simple_type }
+        })
+        .collect()
+}
+
+/// The overview: identity, variable counts, capability flags and the default experiment.
+fn overview(out: &mut String, root: &Element, name: &str, id: &str, vars: &[Var]) {
+    let cs = root.child("CoSimulation");
     out.push_str("<section id=\"overview\">\n<h2>Overview</h2>\n");
     let mut rows: Vec<(&str, String)> = vec![
         ("Model name", escape(name)),
@@ -181,7 +200,7 @@ pub fn page(root: &Element, summary: Option<&str>, files: &[String]) -> String {
             count("calculatedParameter")
         ),
     ));
-    kv_table(&mut out, &rows);
+    kv_table(out, &rows);
     out.push_str("<h3>Capability flags</h3>\n");
     let flags: Vec<(&str, String)> = cs
         .map(|c| {
@@ -192,7 +211,7 @@ pub fn page(root: &Element, summary: Option<&str>, files: &[String]) -> String {
                 .collect()
         })
         .unwrap_or_default();
-    kv_table(&mut out, &flags);
+    kv_table(out, &flags);
     out.push_str("<h3>Default experiment</h3>\n");
     match root.child("DefaultExperiment") {
         Some(experiment) => {
@@ -209,13 +228,15 @@ pub fn page(root: &Element, summary: Option<&str>, files: &[String]) -> String {
                     .map(|v| (label, format!("{}{}", escape(v), if k == "tolerance" { "" } else { " s" })))
             })
             .collect();
-            kv_table(&mut out, &rows);
+            kv_table(out, &rows);
         }
         None => out.push_str("<p>None declared.</p>\n"),
     }
     out.push_str("</section>\n");
+}
 
-    // Hand-written summary.
+/// The hand-written model summary (or a note that it is missing).
+fn summary_section(out: &mut String, summary: Option<&str>, id: &str) {
     out.push_str("<section id=\"summary\">\n<h2>Model summary</h2>\n");
     match summary {
         Some(fragment) => {
@@ -225,8 +246,10 @@ pub fn page(root: &Element, summary: Option<&str>, files: &[String]) -> String {
         None => writeln!(out, "<p class=\"missing\">No model summary has been written for this model yet (<code>docs/fmu/{}.html</code>).</p>", escape(id)).unwrap(),
     }
     out.push_str("</section>\n");
+}
 
-    // Interface.
+/// The interface: one table of variables per causality.
+fn interface(out: &mut String, vars: &[Var], display: &BTreeMap<(String, String), (f64, f64)>) {
     out.push_str("<section id=\"interface\">\n<h2>Interface</h2>\n<p>Values are in the SI unit of each variable; start, min and max are as declared in <code>modelDescription.xml</code>, with the start value in the display unit alongside.</p>\n");
     let groups = [
         ("input", "Inputs"),
@@ -236,17 +259,17 @@ pub fn page(root: &Element, summary: Option<&str>, files: &[String]) -> String {
     ];
     for (causality, title) in groups {
         let members: Vec<&Var> = vars.iter().filter(|v| v.causality() == causality).collect();
-        variable_table(&mut out, title, causality, &members, &display);
+        variable_table(out, title, causality, &members, display);
     }
     let others: Vec<&Var> = vars.iter().filter(|v| !groups.iter().any(|(c, _)| *c == v.causality())).collect();
     if !others.is_empty() {
-        variable_table(&mut out, "Other variables", "other", &others, &display);
+        variable_table(out, "Other variables", "other", &others, display);
     }
     out.push_str("</section>\n");
+}
 
-    model_structure(&mut out, root, &vars);
-    types_and_units(&mut out, root);
-
+/// The files of the FMU, and the footer.
+fn files_section(out: &mut String, root: &Element, id: &str, files: &[String]) {
     out.push_str("<section id=\"files\">\n<h2>Files</h2>\n<ul>\n");
     for file in files {
         writeln!(out, "<li><code>{}</code></li>", escape(file)).unwrap();
@@ -254,7 +277,6 @@ pub fn page(root: &Element, summary: Option<&str>, files: &[String]) -> String {
     out.push_str("<li><code>documentation/index.html</code> (this page)</li>\n</ul>\n");
     out.push_str("<p>One shared library serves every dct-fmu model; it selects the model by the GUID passed to <code>fmi2Instantiate</code>.</p>\n</section>\n");
     writeln!(out, "<footer>Generated by the dct-fmu packager from <code>modelDescription.xml</code> of {} (GUID <code>{}</code>).</footer>\n</body>\n</html>", escape(id), escape(root.attr("guid").unwrap_or(""))).unwrap();
-    out
 }
 
 fn variable_table(
@@ -347,46 +369,7 @@ fn model_structure(out: &mut String, root: &Element, vars: &[Var]) {
         out.push_str("<p>No outputs or no inputs, so no direct feedthrough.</p>\n");
     }
     if !outputs.is_empty() && !inputs.is_empty() {
-        out.push_str("<table class=\"structure\">\n<tr><th>output</th>");
-        for (_, input) in &inputs {
-            write!(out, "<th class=\"name\">{}</th>", escape(input.name)).unwrap();
-        }
-        out.push_str("<th>other dependencies</th></tr>\n");
-        for unknown in &outputs {
-            let index = unknown.attr("index").unwrap_or("?");
-            let declared = unknown.attr("dependencies");
-            let deps: Vec<&str> = declared.map(|d| d.split_whitespace().collect()).unwrap_or_default();
-            let kinds: Vec<&str> =
-                unknown.attr("dependenciesKind").map(|d| d.split_whitespace().collect()).unwrap_or_default();
-            write!(out, "<tr><td class=\"name\">{}</td>", escape(&name_of(index))).unwrap();
-            for (input_index, _) in &inputs {
-                let position = deps.iter().position(|d| d.parse::<usize>().ok() == Some(*input_index));
-                match (declared, position) {
-                    (None, _) => {
-                        out.push_str("<td class=\"mark\" title=\"not declared: may depend on every input\">?</td>")
-                    }
-                    (Some(_), Some(p)) => write!(
-                        out,
-                        "<td class=\"mark\" title=\"{}\">\u{25cf}</td>",
-                        escape(kinds.get(p).copied().unwrap_or("dependent"))
-                    )
-                    .unwrap(),
-                    (Some(_), None) => out.push_str("<td></td>"),
-                }
-            }
-            let other: Vec<String> = deps
-                .iter()
-                .filter(|d| !inputs.iter().any(|(i, _)| d.parse::<usize>().ok() == Some(*i)))
-                .map(|d| escape(&name_of(d)))
-                .collect();
-            writeln!(
-                out,
-                "<td>{}</td></tr>",
-                if declared.is_none() { "dependencies not declared (all)".to_owned() } else { other.join(", ") }
-            )
-            .unwrap();
-        }
-        out.push_str("</table>\n");
+        feedthrough_table(out, &inputs, &outputs, &name_of);
     }
     for (section, title) in [("Derivatives", "Derivatives"), ("InitialUnknowns", "Initial unknowns")] {
         if let Some(list) = structure.child(section) {
@@ -413,6 +396,55 @@ fn model_structure(out: &mut String, root: &Element, vars: &[Var]) {
         }
     }
     out.push_str("</section>\n");
+}
+
+/// The table of the outputs' direct dependencies on the inputs (`name_of`: a variable index's name).
+fn feedthrough_table(
+    out: &mut String,
+    inputs: &[(usize, &Var)],
+    outputs: &[&Element],
+    name_of: &dyn Fn(&str) -> String,
+) {
+    out.push_str("<table class=\"structure\">\n<tr><th>output</th>");
+    for (_, input) in inputs {
+        write!(out, "<th class=\"name\">{}</th>", escape(input.name)).unwrap();
+    }
+    out.push_str("<th>other dependencies</th></tr>\n");
+    for unknown in outputs {
+        let index = unknown.attr("index").unwrap_or("?");
+        let declared = unknown.attr("dependencies");
+        let deps: Vec<&str> = declared.map(|d| d.split_whitespace().collect()).unwrap_or_default();
+        let kinds: Vec<&str> =
+            unknown.attr("dependenciesKind").map(|d| d.split_whitespace().collect()).unwrap_or_default();
+        write!(out, "<tr><td class=\"name\">{}</td>", escape(&name_of(index))).unwrap();
+        for (input_index, _) in inputs {
+            let position = deps.iter().position(|d| d.parse::<usize>().ok() == Some(*input_index));
+            match (declared, position) {
+                (None, _) => {
+                    out.push_str("<td class=\"mark\" title=\"not declared: may depend on every input\">?</td>")
+                }
+                (Some(_), Some(p)) => write!(
+                    out,
+                    "<td class=\"mark\" title=\"{}\">\u{25cf}</td>",
+                    escape(kinds.get(p).copied().unwrap_or("dependent"))
+                )
+                .unwrap(),
+                (Some(_), None) => out.push_str("<td></td>"),
+            }
+        }
+        let other: Vec<String> = deps
+            .iter()
+            .filter(|d| !inputs.iter().any(|(i, _)| d.parse::<usize>().ok() == Some(*i)))
+            .map(|d| escape(&name_of(d)))
+            .collect();
+        writeln!(
+            out,
+            "<td>{}</td></tr>",
+            if declared.is_none() { "dependencies not declared (all)".to_owned() } else { other.join(", ") }
+        )
+        .unwrap();
+    }
+    out.push_str("</table>\n");
 }
 
 fn types_and_units(out: &mut String, root: &Element) {

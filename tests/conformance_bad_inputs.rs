@@ -111,6 +111,7 @@ struct Counts {
     accepted: u64,
 }
 
+/// Long because one scenario over every variable of every FMU with its summary table.
 #[test]
 fn bad_values_for_every_input_and_parameter() {
     let mut summary = Vec::new();
@@ -205,6 +206,8 @@ fn bad_values_for_every_input_and_parameter() {
 
 /// Unknown and wrong-type value references for every getter and setter; NULL arrays with
 /// n > 0 for every getter and setter and the other pointer arguments.
+///
+/// Long because one pass over every getter and setter of every FMU, each case next to the status it must give.
 #[test]
 fn unknown_and_wrong_type_references_and_null_pointers() {
     let mut summary = Vec::new();
@@ -352,6 +355,8 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
 /// The Powertrain's engine map: named by the String parameter `engine_map_file` or, when that is
 /// empty, `resources/engine_map.csv`. Every broken file fails initialization with a message
 /// naming the file; after fmi2Reset and a good map the instance works.
+///
+/// Long because one scenario: broken map after broken map on the same instance, then fmi2Reset and a good one.
 #[test]
 fn engine_map_file_missing_empty_non_numeric_non_monotonic() {
     let md = models().find(|m| m.model_identifier == "Powertrain").unwrap();

@@ -144,6 +144,9 @@ impl Fuzz<'_> {
     }
 
     /// One random call.
+    ///
+    /// Long because one arm per kind of random call with its shadow-model update: the roll ranges
+    /// (the call mix) read in one place.
     fn call(&mut self) {
         let c = self.fmu.c;
         let phase = self.shadow.phase;

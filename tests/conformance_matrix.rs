@@ -53,6 +53,7 @@ const STATES: [Phase; 6] = [
     Phase::Error,
 ];
 
+/// Long because one scenario: every function in every state of every FMU, then the summary.
 #[test]
 fn call_sequence_matrix_of_every_fmu() {
     let mut summary = Vec::new();

@@ -259,6 +259,8 @@ impl Circuit {
     /// Analytic ∂f/∂y in `mode`. The vapour clamp contributes zero slope at and below the
     /// limit (the slope from below: a cavitating volume stays clamped while it is drained; the
     /// slope from above there made the fill phase 3× more expensive, measured).
+    ///
+    /// Long because a table: every structural non-zero of ∂f/∂y, grouped by state equation.
     pub fn jacobian(&self, y: &State, inputs: &Inputs, mode: &Mode, j: &mut SMatrix<f64, N, N>) {
         let p = &self.params;
         let beta = p.bulk_modulus;

@@ -191,6 +191,8 @@ pub struct Structure<const N: usize> {
 impl<const N: usize> Structure<N> {
     /// `pattern[r]` has bit c set when ∂f_r/∂y_c may be non-zero (in any mode of the system);
     /// `order` is a permutation of 0..N, the elimination order. Evaluated at compile time.
+    ///
+    /// Long because a const fn (compile time, while loops only) whose passes share the permuted pattern.
     pub const fn new(order: [usize; N], pattern: [u64; N]) -> Self {
         assert!(N <= 64, "row masks are u64");
         let mut position = [N; N];

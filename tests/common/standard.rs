@@ -69,6 +69,8 @@ pub fn standard_table(name: &str) -> &'static [&'static str] {
 }
 
 /// Call `f` with legal arguments; the status it must return when the state allows it.
+///
+/// Long because one match arm per FMI function (a table).
 pub fn call_legally(
     f: Function,
     c: fmi2Component,

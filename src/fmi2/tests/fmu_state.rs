@@ -65,6 +65,7 @@ fn serialize_deserialize_into_a_fresh_instance_continues_bit_identically() {
     c.free_state(existing);
 }
 
+/// Long because one scenario: every corruption of the same serialized state in turn.
 #[test]
 fn every_corruption_of_a_serialized_state_is_rejected() {
     let a = Fmu::new("corrupt");

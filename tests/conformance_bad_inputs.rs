@@ -105,6 +105,7 @@ struct Counts {
     accepted: u64,
 }
 
+/// Long because one scenario over every variable of every FMU with its summary table.
 #[test]
 fn bad_values_for_every_input_and_parameter() {
     let mut summary = Vec::new();
@@ -199,6 +200,8 @@ fn bad_values_for_every_input_and_parameter() {
 
 /// Unknown and wrong-type value references for every getter and setter; NULL arrays with
 /// n > 0 for every getter and setter and the other pointer arguments.
+///
+/// Long because one pass over every getter and setter of every FMU, each case next to the status it must give.
 #[test]
 fn unknown_and_wrong_type_references_and_null_pointers() {
     let mut summary = Vec::new();

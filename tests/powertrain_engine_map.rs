@@ -14,6 +14,8 @@ use dct_fmu::fmi2::ffi::fmi2Status::*;
 /// The Powertrain's engine map: named by the String parameter `engine_map_file` or, when that is
 /// empty, `resources/engine_map.csv`. Every broken file fails initialization with a message
 /// naming the file; after fmi2Reset and a good map the instance works.
+///
+/// Long because one scenario: broken map after broken map on the same instance, then fmi2Reset and a good one.
 #[test]
 fn engine_map_file_missing_empty_non_numeric_non_monotonic() {
     let md = &dct_fmu::generated::powertrain::DESCRIPTION;

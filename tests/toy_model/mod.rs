@@ -56,6 +56,14 @@ impl Model for ToyFmu {
     fn initialize(&mut self, values: &mut Values, _start_time: f64, _log: &mut dyn ModelLog) -> ModelResult {
         let parameters = Parameters::from_values(values).map_err(ModelError::Error)?;
         parameters.check_bounds().map_err(ModelError::Error)?;
+        // What the XML cannot express: a band as wide as the step response's amplitude would
+        // call the output settled before it moves.
+        if parameters.gain != 0.0 && parameters.settle_tolerance >= parameters.gain.abs() {
+            return Err(ModelError::Error(format!(
+                "settle_tolerance ({}) must be below |gain| ({})",
+                parameters.settle_tolerance, parameters.gain
+            )));
+        }
         self.output = match parameters.start_mode {
             StartMode::Given => parameters.initial_output,
             StartMode::Steady => values.real(var::GAIN) * values.real(var::INPUT_SIGNAL),

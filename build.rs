@@ -5,24 +5,24 @@
 //!   start values where the standard needs them, min ≤ start ≤ max, an exact ModelStructure:
 //!   every output listed once in order with dependencies on inputs only, InitialUnknowns exactly
 //!   the outputs and calculated parameters, the log categories the FMI layer uses):
-//!   `build/interface.rs`, `build/structure.rs`;
+//!   `codegen/interface.rs`, `codegen/structure.rs`;
 //! * computes the GUID as a hash of the interface (names, value references, types, causality,
 //!   variability, initial, start, bounds, units, enumerations, capability flags, ModelStructure)
 //!   and refuses to build when the XML's `guid` differs, printing the value to put there;
 //! * writes `$OUT_DIR/generated.rs`: per model a module with its `ModelDescription`, typed
 //!   handles (`var::THROTTLE: RealVar`), value references (`vr::THROTTLE`), enumeration types and
-//!   items (`build/codegen.rs`), and its `Parameters` struct (`build/parameters.rs`).
+//!   items (`codegen/module.rs`), and its `Parameters` struct (`codegen/parameters.rs`).
 //!
 //! With the `toy-model` feature (tests only) the XML of `tests/toy_model/` is read as well: a
 //! fourth model that proves a model is its XML, its folder and one `export_models!` argument.
 
-#[path = "build/codegen.rs"]
-mod codegen;
-#[path = "build/interface.rs"]
+#[path = "codegen/module.rs"]
+mod module;
+#[path = "codegen/interface.rs"]
 mod interface;
-#[path = "build/parameters.rs"]
+#[path = "codegen/parameters.rs"]
 mod parameters;
-#[path = "build/structure.rs"]
+#[path = "codegen/structure.rs"]
 mod structure;
 #[path = "src/xml_tree.rs"]
 mod xml_tree;
@@ -44,7 +44,7 @@ fn model_descriptions(folder: &str) -> Vec<PathBuf> {
 }
 
 fn main() {
-    println!("cargo:rerun-if-changed=build");
+    println!("cargo:rerun-if-changed=codegen");
     println!("cargo:rerun-if-changed=src/xml_tree.rs");
     let mut files = model_descriptions("modelDescription");
     if std::env::var_os("CARGO_FEATURE_TOY_MODEL").is_some() {
@@ -59,8 +59,8 @@ fn main() {
         let text = std::fs::read_to_string(path).unwrap_or_else(|e| interface::fail(&file, e.to_string()));
         let root = xml_tree::parse(&text).unwrap_or_else(|e| interface::fail(&file, e));
         let interface = interface::read(&file, &root);
-        code.push_str(&codegen::generate(&interface, &root));
-        writeln!(registry, "    &{}::DESCRIPTION,", codegen::snake_case(&interface.model_identifier)).unwrap();
+        code.push_str(&module::generate(&interface, &root));
+        writeln!(registry, "    &{}::DESCRIPTION,", module::snake_case(&interface.model_identifier)).unwrap();
         writeln!(sources, "    {file:?},").unwrap();
     }
     registry.push_str("];\n");

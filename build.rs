@@ -16,10 +16,10 @@
 //! With the `toy-model` feature (tests only) the XML of `tests/toy_model/` is read as well: a
 //! fourth model that proves a model is its XML, its folder and one `export_models!` argument.
 
-#[path = "codegen/module.rs"]
-mod module;
 #[path = "codegen/interface.rs"]
 mod interface;
+#[path = "codegen/module.rs"]
+mod module;
 #[path = "codegen/parameters.rs"]
 mod parameters;
 #[path = "codegen/structure.rs"]

@@ -5,8 +5,8 @@
 
 use std::fmt::Write as _;
 
-use super::module::{bound_literal, constant_name, real_literal};
 use super::interface::{Interface, Var};
+use super::module::{bound_literal, constant_name, real_literal};
 
 /// `table2-fit` → `Table2Fit`, `speed_torque` → `SpeedTorque`.
 fn variant_name(item: &str) -> String {

@@ -9,7 +9,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="ShiftController"
-  guid="{710109bb-a7fd-dccc-c8c5-9dbcc30e5ad2}"
+  guid="{6c7b7ee6-b6cd-2baa-9316-cd6b26177f6e}"
   description="3-4 clutch-to-clutch upshift controller of Walker, Zhang, Tamba (2011) Fig. 8: preparation, torque phase, inertia phase with engine speed control (optionally torque balancing), lock-up; hydraulic (solenoid currents) or ideal (clamp forces) actuation"
   author="dct-fmu"
   version="0.1.0"
@@ -75,6 +75,14 @@
         <Item name="fixed" value="2" description="fixed_target_torque (W2011 Fig. 10: 300 N.m)"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="ShiftType" description="What the shift in progress does (docs/MODEL.md §3, Downshifts)">
+      <Enumeration>
+        <Item name="no_shift" value="0" description="Steady in current_gear"/>
+        <Item name="upshift" value="1" description="3-4 power-on upshift: torque phase, then inertia phase (W2011 §3)"/>
+        <Item name="power_on_downshift" value="2" description="4-3 with the engine driving (kickdown): inertia phase first (the off-going clutch slips, the engine rises to 3rd's speed), then the torque phase at synchronism"/>
+        <Item name="coast_downshift" value="3" description="4-3 with the engine dragged (pedal released): torque phase first, then the on-coming clutch pulls the engine up to 3rd's speed"/>
+      </Enumeration>
+    </SimpleType>
   </TypeDefinitions>
 
   <LogCategories>
@@ -92,7 +100,7 @@
     <ScalarVariable name="accelerator_pedal" valueReference="1" causality="input" variability="continuous" description="Driver demand (accelerator pedal, 0..1); the throttle follows it outside the inertia phase">
       <Real unit="1" min="0" max="1" start="0.3"/>
     </ScalarVariable>
-    <ScalarVariable name="requested_gear" valueReference="2" causality="input" variability="discrete" description="Requested gear; a change to the next gear up (3 to 4) while steady requests an upshift. 0 or other values are ignored (warning); downshift requests are refused (warning)">
+    <ScalarVariable name="requested_gear" valueReference="2" causality="input" variability="discrete" description="Requested gear (3 or 4); a change requests the shift to it: at once while steady, queued (queued_gear) during a shift. The value at initialization requests nothing; 0 or other values are ignored (warning)">
       <Integer start="3"/>
     </ScalarVariable>
     <ScalarVariable name="engine_speed" valueReference="3" causality="input" variability="continuous" description="Engine speed omega_E">
@@ -202,7 +210,7 @@
       <Integer/>
     </ScalarVariable>
     <!-- Parameters (index 38-92) -->
-    <ScalarVariable name="shift_start_time" valueReference="200" causality="parameter" variability="fixed" initial="exact" description="Time of the time-triggered 3-4 upshift command; a negative value disables it">
+    <ScalarVariable name="shift_start_time" valueReference="200" causality="parameter" variability="fixed" initial="exact" description="Time of the time-triggered shift to the other gear (3-4 from 3rd, 4-3 from 4th); a negative value disables it">
       <Real unit="s" min="-10000000000.0" max="10000000000.0" start="2.0"/>
     </ScalarVariable>
     <ScalarVariable name="strategy" valueReference="201" causality="parameter" variability="fixed" initial="exact" description="Engine control in the inertia phase: speed (engine speed follows the synchronous speed) or speed_torque (plus torque balancing before lock-up, W2011 Fig. 12)">
@@ -383,6 +391,25 @@
     <ScalarVariable name="torque_per_pressure" valueReference="304" causality="calculatedParameter" variability="fixed" initial="calculated" description="Kinetic torque gain n mu_D R_eff A_p above the kiss point">
       <Real unit="N.m/Pa"/>
     </ScalarVariable>
+    <!-- Shift type, target and queue; the downshift calibration (index 98-103) -->
+    <ScalarVariable name="shift_type" valueReference="125" causality="output" variability="discrete" initial="calculated" description="What the shift in progress does (no_shift while steady)">
+      <Enumeration declaredType="ShiftType"/>
+    </ScalarVariable>
+    <ScalarVariable name="target_gear" valueReference="126" causality="output" variability="discrete" initial="calculated" description="Gear the shift in progress goes to (current_gear while steady)">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="queued_gear" valueReference="127" causality="output" variability="discrete" initial="calculated" description="A requested_gear that changed during a shift, to be shifted to when the shift has ended; 0 for none">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="downshift_inertia_phase_time" valueReference="258" causality="parameter" variability="fixed" initial="exact" description="Downshifts: time in which the engine speed reference rises to 3rd's synchronous speed (raised cosine; est.)">
+      <Real unit="s" min="1e-3" max="10" start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="downshift_torque_phase_time" valueReference="260" causality="parameter" variability="fixed" initial="exact" description="Power-on downshift: time in which the on-coming torque rises to the engine torque at synchronism (raised cosine; slower than an upshift's: the output torque rises from the inertia phase's sag to 3rd's; est.)">
+      <Real unit="s" min="0" max="10" start="0.15"/>
+    </ScalarVariable>
+    <ScalarVariable name="downshift_blip_fraction" valueReference="259" causality="parameter" variability="fixed" initial="exact" description="Coast downshift: share of the torque that speeds the engine up given by a throttle blip (0: the on-coming clutch does it all)">
+      <Real unit="1" min="0" max="1" start="0"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -412,6 +439,9 @@
       <Unknown index="35" dependencies=""/>
       <Unknown index="36" dependencies=""/>
       <Unknown index="37" dependencies=""/>
+      <Unknown index="98" dependencies=""/>
+      <Unknown index="99" dependencies=""/>
+      <Unknown index="100" dependencies=""/>
     </Outputs>
     <!-- In initialization mode the outputs depend on the parameters and on no connected input
          but the pedal and the engine speed (throttle, engine_speed_reference,
@@ -448,6 +478,9 @@
       <Unknown index="95" dependencies="38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92"/>
       <Unknown index="96" dependencies="38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92"/>
       <Unknown index="97" dependencies="38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92"/>
+      <Unknown index="98" dependencies=""/>
+      <Unknown index="99" dependencies="43"/>
+      <Unknown index="100" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -354,11 +354,12 @@ fn shift_by_requested_gear() {
         "{:?}",
         log.events()
     );
-    // A 4 -> 3 request afterwards is refused with a warning.
+    // A 4 -> 3 request afterwards starts a downshift (tests/downshifts.rs runs them through).
     v.set_integer(var::REQUESTED_GEAR, 3);
     c.do_step(&mut v, 1.5, h, &SETTINGS, &mut log).unwrap();
-    assert_eq!(v.integer(var::SHIFT_PHASE), 0);
-    assert!(log.warnings().iter().any(|w| w.contains("downshifts are not implemented")), "{:?}", log.0);
+    assert_eq!(v.integer(var::SHIFT_PHASE), 1);
+    assert_eq!(v.integer(var::TARGET_GEAR), 3);
+    assert!(log.warnings().is_empty(), "{:?}", log.0);
 }
 
 /// Scripted inputs that change only at multiples of 5 ms (so every host step sees the same

@@ -59,7 +59,13 @@ def build_parser(prog):
 
 
 def add_simulate_arguments(sim):
-    sim.add_argument("case", nargs="?", default="all", choices=[*list(CASES), "all"])
+    sim.add_argument(
+        "case",
+        nargs="?",
+        default="all",
+        choices=[*list(CASES), "all", "drive"],
+        help="a case of docs/MODEL.md §4, all of them, or drive (~30 s with several shifts; dct/drive.py)",
+    )
     sim.add_argument("--step", type=float, default=1e-4, help="communication step [s] (default 1e-4)")
     sim.add_argument("--stop", type=float, default=3.0, help="stop time [s] (default 3)")
     sim.add_argument(
@@ -131,6 +137,8 @@ def simulate(args, parser):
         parser.error("--plain and --rate exclude each other")
     if args.plain:
         rates = {}
+    if args.case == "drive":
+        return simulate_drive(args, overrides)
     cases = list(CASES) if args.case == "all" else [args.case]
     out = pathlib.Path(args.out)
     table = {}
@@ -150,6 +158,29 @@ def simulate(args, parser):
             r.close()
     (out / "metrics.md").write_text(markdown_table(table, args.step))
     print(f"wrote {out}/{{{','.join(cases)}}}.csv/.png and {out}/metrics.md")
+    return 0
+
+
+def simulate_drive(args, overrides):
+    """`dct simulate drive`: the drive of dct/drive.py (its own stop time); returns the exit status."""
+    from . import drive
+    from .runner import SimulationError
+
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        res = drive.simulate_drive(overrides, step=args.step, fmu_dir=args.fmu_dir, controller=args.controller)
+    except (SimulationError, KeyError, ValueError, FileNotFoundError) as e:
+        print(f"dct: the drive failed: {e}", file=sys.stderr)
+        return 1
+    shifts = drive.report(res, out, plot=not args.no_plot)
+    for k, m in enumerate(shifts, 1):
+        print(
+            f"shift {k}: {drive.SHIFT_NAMES.get(m.get('shift_type', 0), 'shift')} {m['from_gear']}->{m['to_gear']} "
+            f"at {m['t_command']:.2f} s, {1e3 * m['shift_duration']:.0f} ms, flare {m['flare_rpm']:.0f} rpm, "
+            f"tie-up {m['tie_up_torque']:.1f} N.m, post-lock-up p-p {m['post_lockup_pp_wheel']:.2f} rad/s²"
+        )
+    print(f"wrote {out}/drive.csv, drive.md, drive.png and drive_shift1..{len(shifts)}.png")
     return 0
 
 
@@ -203,7 +234,8 @@ def simulate_one(name, args, overrides, rates, runners, out):
     if not args.no_plot:
         from .plots import plot_case
 
-        plot_case(out / f"{name}.png", res, m, title=f"{name}: {case.description} (W2011 {case.w2011.split(':')[0]})")
+        source = f" (W2011 {case.w2011.split(':')[0]})" if case.w2011.startswith("Fig") else ""
+        plot_case(out / f"{name}.png", res, m, title=f"{name}: {case.description}{source}")
     print(
         f"{name}: shift {1e3 * m['shift_duration']:.0f} ms, torque hole {m['torque_hole_pct']:.1f} %, "
         f"post-lock-up p-p {m['post_lockup_pp_wheel']:.2f} rad/s², {m['wall_time']:.2f} s wall "

@@ -112,3 +112,72 @@ def plot_case(path, res, metrics=None, title=None, window=(1.9, 3.0)):
 
 def _legend(ax):
     ax.legend(loc="upper left", bbox_to_anchor=(1.07, 1.0), fontsize=8, borderaxespad=0.0)
+
+
+def plot_drive(path, res, shifts):
+    """The whole drive (drive.py): vehicle speed and pedal, engine and synchronous speeds, the gears
+    and shift phases, the clutch and engine torques; a dotted line at every shift command."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = res["time"]
+    p = res.info.get("parameters", {})
+    g1 = p.get("powertrain.clutch1_gear_ratio", 4.443)
+    g2 = p.get("powertrain.clutch2_gear_ratio", 3.3912)
+    fig, axes = plt.subplots(4, 1, figsize=(12, 11), sharex=True, gridspec_kw=dict(height_ratios=[2, 2, 1, 2]))
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        for m in shifts:
+            ax.axvline(m["t_command"], color="0.5", lw=0.8, ls=":")
+
+    ax = axes[0]
+    ax.plot(t, 3.6 * res["powertrain.vehicle_speed"], color="C0", label="vehicle speed")
+    ax.set_ylabel("vehicle speed [km/h]")
+    pedal = ax.twinx()
+    pedal.plot(
+        t,
+        res["controller.accelerator_pedal"]
+        if "controller.accelerator_pedal" in res
+        else res["driver.accelerator_pedal"],
+        color="C1",
+        lw=0.9,
+    )
+    pedal.set_ylabel("pedal [-]", color="C1")
+    pedal.set_ylim(-0.05, 1.05)
+    for k, m in enumerate(shifts, 1):
+        ax.annotate(
+            f"{k}: {m['from_gear']}→{m['to_gear']}",
+            (m["t_command"], 0.95),
+            xycoords=("data", "axes fraction"),
+            fontsize=8,
+        )
+
+    ax = axes[1]
+    ax.plot(t, res["powertrain.engine_speed"] * RPM, label="engine")
+    ax.plot(t, g1 * res["powertrain.transmission_speed"] * RPM, ":", label="3rd synchronous $\\gamma_1\\omega_T$")
+    ax.plot(t, g2 * res["powertrain.transmission_speed"] * RPM, ":", label="4th synchronous $\\gamma_2\\omega_T$")
+    ax.set_ylabel("speed [rpm]")
+    _legend(ax)
+
+    ax = axes[2]
+    ax.step(t, res["driver.requested_gear"], where="post", color="C2", label="requested gear")
+    ax.step(t, res["controller.current_gear"], where="post", color="k", lw=0.9, label="current gear")
+    ax.step(
+        t, 2.5 + 0.1 * res["controller.shift_phase"], where="post", color="C3", lw=0.8, label="shift phase (×0.1 + 2.5)"
+    )
+    ax.set_ylabel("gear")
+    _legend(ax)
+
+    ax = axes[3]
+    ax.plot(t, res["powertrain.clutch1_torque"], label="clutch 1 $T_{C1}$")
+    ax.plot(t, res["powertrain.clutch2_torque"], label="clutch 2 $T_{C2}$")
+    ax.plot(t, res["powertrain.engine_torque"], ":", color="0.3", label="engine $T_E$")
+    ax.set_ylabel("torque [N·m]")
+    ax.set_xlabel("time [s]")
+    _legend(ax)
+    fig.suptitle("drive: 40 km/h in 3rd, upshifts, a kickdown and a coast downshift (hydraulic system)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

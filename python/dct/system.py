@@ -146,6 +146,31 @@ CASES = {
         "hydraulic actuation, speed+torque strategy, estimate x1.1",
         "Fig. 13: larger vibration in inertia phase and after lock-up",
     ),
+    # Downshifts 4->3 (docs/MODEL.md §3, "Downshifts"), beyond W2011: the shift command at 2.0 s from 4th.
+    "downshift": Case(
+        "downshift",
+        "hydraulic",
+        {
+            "powertrain.initial_gear": 4,
+            "controller.initial_gear": 4,
+            "powertrain.initial_vehicle_speed": 50.0 / 3.6,
+            "controller.accelerator_pedal": 0.8,
+        },
+        "hydraulic actuation, power-on (kickdown) downshift 4->3 at pedal 0.8, ~77 km/h at the command",
+        "not in W2011: inertia phase first, then the torque phase at synchronism",
+    ),
+    "coast_downshift": Case(
+        "coast_downshift",
+        "hydraulic",
+        {
+            "powertrain.initial_gear": 4,
+            "controller.initial_gear": 4,
+            "powertrain.initial_vehicle_speed": 60.0 / 3.6,
+            "controller.accelerator_pedal": 0.0,
+        },
+        "hydraulic actuation, coast downshift 4->3 at pedal 0 (engine dragged), ~52 km/h at the command",
+        "not in W2011: torque phase first, then the on-coming clutch pulls the engine up",
+    ),
 }
 
 

@@ -82,6 +82,9 @@ pub fn write_outputs(values: &mut Values, o: &Outputs) {
     values.set_integer(var::CURRENT_GEAR, o.current_gear);
     values.set_integer(var::SHIFT_COUNT, o.shift_count);
     values.set_integer(var::WARNING_COUNT, o.warning_count);
+    values.set_integer(var::SHIFT_TYPE, o.shift_type.item());
+    values.set_integer(var::TARGET_GEAR, o.target_gear);
+    values.set_integer(var::QUEUED_GEAR, o.queued_gear);
     values.set_boolean(var::TORQUE_BALANCING_ACTIVE, o.torque_balancing_active);
 }
 

@@ -6,10 +6,11 @@
 use crate::clone_reuse::{CapacityVec, Shared};
 use serde::{Deserialize, Serialize};
 
-use super::params::ControllerParams;
+use super::params::{ControllerParams, ShiftType};
 use crate::powertrain::EngineMap;
 
 mod clutch;
+mod downshift;
 mod engine;
 mod phases;
 mod requests;
@@ -95,6 +96,10 @@ pub struct Outputs {
     pub torque_balancing_active: bool,
     pub shift_count: i32,
     pub warning_count: i32,
+    pub shift_type: ShiftType,
+    pub target_gear: i32,
+    /// 0 for none.
+    pub queued_gear: i32,
 }
 
 /// What a sample reports besides its outputs, formatted by the receiver only if it delivers it
@@ -110,6 +115,9 @@ pub enum Message<'a> {
 /// Memory of the shift in progress (or of the last one).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct Shift {
+    kind: ShiftType,
+    /// The gear the shift goes to.
+    to_gear: i32,
     /// Clutch index (0 or 1) of the off-going and the on-coming clutch.
     off: usize,
     on: usize,
@@ -133,6 +141,22 @@ struct Shift {
     sync_speed: f64,
     integral: f64,
     balancing: bool,
+    /// Power-on downshift, inertia phase: the off-going clutch's torque command.
+    offgoing_command: f64,
+    /// Downshift inertia phase: the rate of the predicted synchronous speed (`sync_speed` is its
+    /// value at the phase start).
+    sync_rate: f64,
+    /// Downshift inertia phase: the slow correction of the prediction (`downshift.rs`).
+    sync_correction: f64,
+    /// A request logged as queued during this shift (one message per shift).
+    queue_logged: bool,
+}
+
+impl Shift {
+    /// Downshift inertia phase: the new gear's synchronous speed predicted `since` the phase start.
+    fn predicted_sync(&self, since: f64) -> f64 {
+        self.sync_speed + self.sync_rate * since
+    }
 }
 
 /// Warnings logged at most once.
@@ -153,6 +177,8 @@ pub struct Controller {
     phase: Phase,
     shift: Option<Shift>,
     last_requested_gear: i32,
+    /// A gear requested during a shift, shifted to when it has ended.
+    queued_gear: Option<i32>,
     time_trigger_done: bool,
     samples: u64,
     /// Torque restoration after lock-up: (lock-up time, engine torque of the throttle at lock-up).
@@ -181,6 +207,7 @@ crate::clone_reuse::clone_reusing_buffers!(Controller {
     phase,
     shift,
     last_requested_gear,
+    queued_gear,
     time_trigger_done,
     samples,
     torque_restoration,
@@ -209,6 +236,7 @@ impl Controller {
             phase: Phase::Steady,
             shift: None,
             last_requested_gear: gear,
+            queued_gear: None,
             time_trigger_done: false,
             samples: 0,
             torque_restoration: None,
@@ -236,6 +264,9 @@ impl Controller {
                 torque_balancing_active: false,
                 shift_count: 0,
                 warning_count: 0,
+                shift_type: ShiftType::NoShift,
+                target_gear: gear,
+                queued_gear: 0,
             },
             history: CapacityVec(Vec::with_capacity(history_len(&params) + 1)),
             full_current_pressure: params.pressure_for_current(params.max_current),
@@ -272,11 +303,23 @@ impl Controller {
         self.samples
     }
 
-    /// Initial outputs (before the first sample) for the inputs at initialization.
+    /// Initial outputs (before the first sample) for the inputs at initialization. The
+    /// `requested_gear` there is the reference a request changes from (an unconnected input at
+    /// its start value 3 requests nothing of a controller started in 4th).
     pub fn initial_outputs(&mut self, inputs: &Inputs) {
+        self.last_requested_gear = inputs.requested_gear;
         let mut sink = |_: Message<'_>| {};
         let u = self.sanitize(inputs, &mut sink, false);
         self.steady_outputs(&u);
+    }
+
+    /// The shift-type, target and queue outputs after this sample's transitions.
+    fn shift_outputs(&mut self) {
+        let shifting = self.phase != Phase::Steady;
+        let shift = self.shift.filter(|_| shifting);
+        self.out.shift_type = shift.map_or(ShiftType::NoShift, |s| s.kind);
+        self.out.target_gear = shift.map_or(self.gear, |s| s.to_gear);
+        self.out.queued_gear = self.queued_gear.unwrap_or(0);
     }
 
     /// Clutch index (0: clutch 1, 3rd; 1: clutch 2, 4th) of `gear`.
@@ -285,6 +328,15 @@ impl Controller {
             1
         } else {
             0
+        }
+    }
+
+    /// Gear of clutch `k` (the inverse of `clutch_of`).
+    fn gear_of(k: usize) -> i32 {
+        if k == 1 {
+            4
+        } else {
+            3
         }
     }
 
@@ -320,7 +372,13 @@ impl Controller {
             self.filter_engaged_torque(&u);
         }
         self.requests(t, &u, eps, log);
-        self.advance_phases(&p, t, &u, eps, log);
+        match self.shift.map(|s| s.kind) {
+            Some(ShiftType::PowerOnDownshift | ShiftType::CoastDownshift) => {
+                self.advance_downshift_phases(&p, t, &u, eps, log)
+            }
+            _ => self.advance_phases(&p, t, &u, eps, log),
+        }
+        self.shift_outputs();
 
         // Commands of the (new) phase.
         let Some(s) = self.shift else {

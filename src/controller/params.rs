@@ -3,7 +3,9 @@
 //! generated `Parameters` of modelDescription/ShiftController.xml (names, defaults and bounds
 //! from the XML); this file adds the map and the checks the XML cannot express.
 
-pub use crate::generated::shift_controller::enums::{Actuation, Strategy, TargetTorqueMode, TorquePhaseMode};
+pub use crate::generated::shift_controller::enums::{
+    Actuation, ShiftType, Strategy, TargetTorqueMode, TorquePhaseMode,
+};
 /// Every calibration, SI units, named as in the XML.
 pub use crate::generated::shift_controller::Parameters as ControllerParams;
 

@@ -84,11 +84,14 @@ def test_contract_names_exist_in_our_model_description():
         assert ours[name].causality == "parameter", name
 
 
-@pytest.mark.parametrize("actuation", ["hydraulic", "ideal"])
+@pytest.mark.parametrize("actuation", ["hydraulic", "ideal", "drive"])
 def test_contract_covers_the_connections(actuation):
-    """Every controller variable the system connects is required for that actuation."""
-    system = next(s for s in SYSTEMS.values() if s.actuation == actuation)
-    need = set(controller_contract(actuation))
+    """Every controller variable the system connects is required for that actuation (the drive:
+    the hydraulic system plus the driver block's pedal and requested gear)."""
+    from dct.drive import DRIVE_SYSTEM
+
+    system = DRIVE_SYSTEM if actuation == "drive" else next(s for s in SYSTEMS.values() if s.actuation == actuation)
+    need = set(controller_contract(system.actuation))
     for src, sv, dst, dv in system.connections:
         if src == "controller":
             assert sv in need, sv

@@ -25,6 +25,11 @@ from dct.ssp import load_ssp  # noqa: E402
 from dct.system import CASES, FMU_DIR, SYSTEMS  # noqa: E402
 
 HYDRAULIC_CASES = [c for c, case in CASES.items() if case.system == "hydraulic"]
+# The upshift cases of W2011 (from 3rd); the downshift cases start in 4th (docs/MODEL.md §3, "Downshifts").
+UPSHIFTS = [c for c, case in CASES.items() if case.parameters.get("controller.initial_gear", 3) == 3]
+DOWNSHIFTS = [c for c in CASES if c not in UPSHIFTS]
+#: The flare this controller holds in the hydraulic system (tests/downshifts.rs: 30 rpm, ideal).
+FLARE_LIMIT_RPM = 50.0
 REQUIRED = [FMU_DIR / f"{m}.fmu" for m in ("Powertrain", "ClutchHydraulics", "ShiftController")] + [
     s.ssp_path for s in SYSTEMS.values()
 ]
@@ -106,13 +111,18 @@ def test_ssp_under_runner(system):
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_shift_completes(runs, case):
+    """Upshifts within 0.6 s, downshifts within 0.8 s of the command (issue: the on-coming clutch
+    locked, the off-going one open and carrying nothing)."""
     m = metrics(runs, case)
+    up = case in UPSHIFTS
+    on, off = (2, 1) if up else (1, 2)
     assert not m["has_nan"]
-    assert math.isfinite(m["t_lockup"]), "clutch 2 never locked"
-    assert m["shift_duration"] <= 0.6, f"shift took {m['shift_duration']:.3f} s"
-    assert m["end_clutch2_locked"] and not m["end_clutch1_locked"]
-    assert abs(m["end_clutch1_torque"]) < 1.0, "clutch 1 still carries torque"
-    assert m["end_gear"] == 4 and m["end_engaged_gear"] == 4
+    assert math.isfinite(m["t_lockup"]), f"clutch {on} never locked"
+    assert m["shift_duration"] <= (0.6 if up else 0.8), f"shift took {m['shift_duration']:.3f} s"
+    assert m[f"end_clutch{on}_locked"] and not m[f"end_clutch{off}_locked"]
+    assert abs(m[f"end_clutch{off}_torque"]) < 1.0, f"clutch {off} still carries torque"
+    gear = 4 if up else 3
+    assert m["end_gear"] == gear and m["end_engaged_gear"] == gear
 
 
 @pytest.mark.parametrize("case", list(CASES))
@@ -120,17 +130,28 @@ def test_no_chatter_after_lockup(runs, case):
     assert metrics(runs, case)["lock_chatter"] == 0
 
 
-@pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.parametrize("case", [c for c in CASES if c != "downshift"])
 def test_no_offgoing_slip_before_torque_phase(runs, case):
+    """(A power-on downshift slips the off-going clutch in its inertia phase, before the torque
+    phase, on purpose.)"""
     m = metrics(runs, case)
     assert not m["offgoing_slip_before_torque_phase"], (
         f"clutch 1 slipped before the torque phase (max |slip| {m['offgoing_max_slip_before_torque_phase']:.3g} rad/s)"
     )
 
 
-@pytest.mark.parametrize("case", HYDRAULIC_CASES)
+@pytest.mark.parametrize("case", [c for c in HYDRAULIC_CASES if c in UPSHIFTS])
 def test_torque_hole(runs, case):
     assert metrics(runs, case)["torque_hole_pct"] <= 20.0
+
+
+@pytest.mark.parametrize("case", DOWNSHIFTS)
+def test_downshift_flare_and_tie_up(runs, case):
+    """The engine at most FLARE_LIMIT_RPM above 3rd's synchronous speed, and the clutches never
+    working against each other with more than 10 N.m beyond the handover (docs/MODEL.md §3, "Downshifts")."""
+    m = metrics(runs, case)
+    assert m["flare_rpm"] <= FLARE_LIMIT_RPM, f"flare {m['flare_rpm']:.0f} rpm"
+    assert m["tie_up_torque"] <= 10.0, f"tie-up {m['tie_up_torque']:.1f} N.m"
 
 
 @pytest.mark.parametrize("case", list(CASES))

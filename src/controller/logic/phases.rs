@@ -1,6 +1,6 @@
 //! The commands of each shift phase: clutch commands, throttle and the diagnostics outputs.
 
-use super::super::params::{Actuation, ControllerParams, TorquePhaseMode};
+use super::super::params::{Actuation, ControllerParams, ShiftType, TorquePhaseMode};
 use super::clutch::ClutchCommand;
 use super::engine::{least_squares_line, throttle_for_torque};
 use super::{history_len, Controller, Inputs, Phase, Shift};
@@ -36,6 +36,7 @@ impl Controller {
                 self.preparation_commands(p, s, since, eps);
                 u.accelerator_pedal
             }
+            _ if s.kind != ShiftType::Upshift => self.downshift_commands(p, u, since),
             Phase::TorquePhase => {
                 self.torque_phase_commands(p, u, s, since, ts);
                 u.accelerator_pedal
@@ -72,12 +73,15 @@ impl Controller {
     }
 
     /// Preparation: the off-going clutch held just above its torque, the on-coming one filled
-    /// (fast fill, then the kiss point).
+    /// (fast fill, then the kiss point plus its margin; the bare kiss point for a power-on downshift, whose on-coming
+    /// clutch must not drag before synchronism).
     fn preparation_commands(&mut self, p: &ControllerParams, s: &Shift, since: f64, eps: f64) {
         let hold = ClutchCommand { pressure: s.hold_pressure, current: None, torque: s.hold_torque };
         self.apply(s.off, hold);
         let fill = if since < p.fast_fill_time - eps && p.actuation == Actuation::Hydraulic {
             ClutchCommand { pressure: 0.0, current: Some(p.fast_fill_current), torque: 0.0 }
+        } else if s.kind == ShiftType::PowerOnDownshift {
+            self.at_kiss_point()
         } else {
             ClutchCommand { pressure: p.kiss_point_pressure() + p.kiss_point_margin, current: None, torque: 0.0 }
         };
@@ -133,7 +137,7 @@ impl Controller {
     }
 
     /// Fraction of the torque-phase ramps done `since` the torque-phase start (1 in step mode).
-    fn handover_fraction(&self, since: f64) -> f64 {
+    pub(super) fn handover_fraction(&self, since: f64) -> f64 {
         let p = &self.params;
         match p.torque_phase_mode {
             TorquePhaseMode::Ramp if p.torque_phase_time > 0.0 => (since / p.torque_phase_time).clamp(0.0, 1.0),
@@ -144,8 +148,9 @@ impl Controller {
     /// Torque phase: the on-coming torque command of this sample. It ramps towards `ramp_end` in
     /// `torque_phase_time`, but never faster than the off-going clutch's remaining torque divided
     /// by `handover_tracking_time`: the off-going torque then decays smoothly to zero instead of
-    /// being cut while it still carries load (which would ring the 38 Hz mode).
-    fn oncoming_torque_phase_command(&mut self, u: &Inputs, ts: f64) -> f64 {
+    /// being cut while it still carries load (which would ring the 38 Hz mode). (The torque
+    /// estimate is a magnitude, W2011 Eqs. 11-13: the same for a coast downshift.)
+    pub(super) fn oncoming_torque_phase_command(&mut self, u: &Inputs, ts: f64) -> f64 {
         let p = &self.params;
         let s = self.shift.as_mut().unwrap();
         if p.torque_phase_mode == TorquePhaseMode::Step || p.torque_phase_time <= 0.0 {

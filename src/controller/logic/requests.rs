@@ -1,7 +1,7 @@
 //! The inputs of a sample and the shift requests: sanitising, the engaged clutch's torque
 //! estimate, the time trigger and `requested_gear`, and the start of an upshift.
 
-use super::super::params::TargetTorqueMode;
+use super::super::params::{ShiftType, TargetTorqueMode};
 use super::{Controller, Inputs, Message, Phase, Shift};
 
 impl Controller {
@@ -103,6 +103,8 @@ impl Controller {
             p.pressure_for_torque(t_avg_off, p.static_friction_coefficient) + p.offgoing_pressure_margin;
         let hold_torque = p.torque_for_pressure(hold_pressure, p.static_friction_coefficient);
         self.shift = Some(Shift {
+            kind: ShiftType::Upshift,
+            to_gear: self.gear + 1,
             off,
             on,
             command_time: t,
@@ -120,6 +122,10 @@ impl Controller {
             sync_speed: 0.0,
             integral: 0.0,
             balancing: false,
+            offgoing_command: 0.0,
+            sync_rate: 0.0,
+            sync_correction: 0.0,
+            queue_logged: false,
         });
         self.history.clear();
         self.torque_restoration = None;
@@ -139,44 +145,83 @@ impl Controller {
         self.enter(Phase::Preparation, t, log);
     }
 
-    /// Shift requests of this sample: the time trigger and changes of `requested_gear`.
+    /// Start a shift from the engaged gear to `to_gear` (the other gear) at sample time `t`.
+    fn start_shift(&mut self, t: f64, u: &Inputs, to_gear: i32, reason: &str, log: &mut dyn FnMut(Message<'_>)) {
+        if to_gear > self.gear {
+            self.start_upshift(t, u, reason, log);
+        } else {
+            self.start_downshift(t, u, reason, log);
+        }
+    }
+
+    /// Shift requests of this sample: the time trigger, a request queued during the last shift,
+    /// and changes of `requested_gear`. A change during a shift is queued (one message per
+    /// shift): a shift is never reversed half-way, and the queued gear is shifted to at the first
+    /// steady sample after it.
     pub(super) fn requests(&mut self, t: f64, u: &Inputs, eps: f64, log: &mut dyn FnMut(Message<'_>)) {
         let p = &self.params;
         if p.shift_start_time >= 0.0 && !self.time_trigger_done && t >= p.shift_start_time - eps {
             self.time_trigger_done = true;
-            if self.phase == Phase::Steady && self.gear == 3 {
-                self.start_upshift(t, u, "shift_start_time", log);
+            if self.phase == Phase::Steady {
+                let other = if self.gear == 3 { 4 } else { 3 };
+                self.start_shift(t, u, other, "shift_start_time", log);
             } else {
                 let (start, gear, phase) = (p.shift_start_time, self.gear, self.phase as i32);
                 self.warn(
                     log,
-                    format_args!("shift_start_time = {start} s: no 3->4 upshift (gear {gear}, phase {phase})"),
+                    format_args!(
+                        "shift_start_time = {start} s: no shift (gear {gear}, phase {phase}: a shift is in progress)"
+                    ),
                 );
             }
         }
+        if self.phase == Phase::Steady {
+            if let Some(queued) = self.queued_gear.take() {
+                if queued != self.gear {
+                    self.start_shift(t, u, queued, "queued requested_gear", log);
+                }
+            }
+        }
         let r = u.requested_gear;
-        if r == self.last_requested_gear {
-            return;
-        }
-        self.last_requested_gear = r;
-        let target = if self.phase == Phase::Steady { self.gear } else { self.gear + 1 };
-        if r == target {
-            return;
-        }
         if r != 3 && r != 4 {
             if !self.warned.bad_gear {
                 self.warned.bad_gear = true;
                 self.warn(log, format_args!("requested_gear = {r} at t={t:.3} s is not a gear of this transmission (3 or 4): ignored (warned once)"));
             }
-        } else if self.phase != Phase::Steady {
-            self.warn(log, format_args!("requested_gear = {r} at t={t:.3} s during a shift: ignored"));
-        } else if r == self.gear + 1 {
-            self.start_upshift(t, u, "requested_gear", log);
-        } else {
-            self.warn(
-                log,
-                format_args!("requested_gear = {r} at t={t:.3} s: downshifts are not implemented; request refused"),
-            );
+            self.last_requested_gear = r;
+            return;
+        }
+        if r == self.last_requested_gear {
+            return;
+        }
+        // A change from a value that was no gear (an input not yet connected) makes the input
+        // valid: it is the reference the next change requests from, not a request.
+        let was_valid = matches!(self.last_requested_gear, 3 | 4);
+        self.last_requested_gear = r;
+        if !was_valid {
+            return;
+        }
+        let shifting = if self.phase == Phase::Steady { None } else { self.shift };
+        let Some(s) = shifting else {
+            if r != self.gear {
+                self.start_shift(t, u, r, "requested_gear", log);
+            }
+            return;
+        };
+        if r == s.to_gear {
+            self.queued_gear = None;
+            return;
+        }
+        self.queued_gear = Some(r);
+        if !s.queue_logged {
+            self.shift.as_mut().unwrap().queue_logged = true;
+            log(Message::Event(format_args!(
+                "requested_gear = {r} at t={t:.3} s during the {}->{} shift (phase {} ({})): queued; the shift to {r} starts when this one has ended",
+                Self::gear_of(s.off),
+                s.to_gear,
+                self.phase as i32,
+                self.phase.name()
+            )));
         }
     }
 }

@@ -69,8 +69,8 @@ impl Controller {
     }
 
     /// Inertia phase → lock-up: the new gear, the shift's times, the torque restoration's start.
-    fn lock_up(&mut self, t: f64, u: &Inputs, s: &Shift, log: &mut dyn FnMut(Message<'_>)) {
-        self.gear += 1;
+    pub(super) fn lock_up(&mut self, t: f64, u: &Inputs, s: &Shift, log: &mut dyn FnMut(Message<'_>)) {
+        self.gear = s.to_gear;
         self.engaged_torque = None;
         self.out.lockup_start_time = t;
         self.out.shift_duration = t - s.command_time;

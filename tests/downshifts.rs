@@ -57,6 +57,11 @@ struct Loop {
 
 impl Loop {
     fn new(gear: i32, speed: f64, pedal: f64) -> Loop {
+        Loop::with(gear, speed, pedal, |_| {})
+    }
+
+    /// As `new`, with `configure` applied to the controller's values before initialization.
+    fn with(gear: i32, speed: f64, pedal: f64, configure: impl FnOnce(&mut Values)) -> Loop {
         let ctx = InstanceContext { instance_name: "ctrl".into(), resource_dir: None };
         let mut controller = ShiftControllerFmu::new(&ctx).unwrap();
         let mut values = Values::from_start(ShiftControllerFmu::description());
@@ -65,6 +70,7 @@ impl Loop {
         values.set_integer(var::REQUESTED_GEAR, gear);
         values.set_real(var::SHIFT_START_TIME, -1.0);
         values.set_real(var::ACCELERATOR_PEDAL, pedal);
+        configure(&mut values);
         let params =
             PowertrainParams { initial_gear: gear, initial_vehicle_speed: speed, ..PowertrainParams::table1() };
         let mut powertrain = Powertrain::new(params, EngineMap::default_map()).unwrap();
@@ -219,6 +225,27 @@ fn coast_downshift_within_0_8_s() {
     check_downshift("coast downshift", &figures(&samples, 1.0, 3));
     let phases: Vec<i32> = samples.windows(2).filter(|w| w[0].phase != w[1].phase).map(|w| w[1].phase).collect();
     assert_eq!(phases, [1, 2, 3, 4, 0], "torque phase first");
+}
+
+/// The throttle blip of a coast downshift: the engine gives part of the speed-up torque, so the
+/// on-coming clutch brakes the vehicle less, and the shift still completes in time.
+#[test]
+fn a_coast_downshift_with_a_throttle_blip_brakes_less() {
+    let coast = |blip: f64| {
+        let mut l = Loop::with(4, 60.0 / 3.6, 0.0, |v| v.set_real(var::DOWNSHIFT_BLIP_FRACTION, blip));
+        let samples = l.run(2.5, &|t| (0.0, if t >= 1.0 { 3 } else { 4 }));
+        let inertia: Vec<&Sample> = samples.iter().filter(|s| s.phase == 3).collect();
+        let braking = inertia.iter().map(|s| -s.plant.clutch_torque[0]).fold(0.0, f64::max);
+        let throttle = inertia.iter().map(|s| s.plant.engine_torque).fold(f64::MIN, f64::max);
+        (figures(&samples, 1.0, 3), braking, throttle)
+    };
+    let (plain, braking, engine) = coast(0.0);
+    let (blip, braking_blip, engine_blip) = coast(0.5);
+    println!("coast: clutch 1 at most {braking:.0} N.m, engine at most {engine:.0} N.m; with a 0.5 blip {braking_blip:.0} / {engine_blip:.0} N.m, {:.0} ms", 1e3 * blip.duration);
+    assert!(engine < 0.0 && engine_blip > 20.0, "the blip opens the throttle: {engine} vs {engine_blip} N.m");
+    assert!(braking_blip < 0.8 * braking, "the on-coming clutch brakes less: {braking_blip} vs {braking} N.m");
+    check_downshift("coast downshift with blip", &blip);
+    assert!(plain.duration <= 0.8);
 }
 
 /// 3→4 at 2 s and 4→3 at 3.5 s from the start; at 5 s the plant is put back into its start

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 from .system import (
     CONTROLLER_CONTRACT,
+    CONTROLLER_CONTRACT_OPTIONAL,
     CONTROLLER_CONTRACT_PARAMETERS,
     CONTROLLER_MODEL_DESCRIPTION,
     controller_contract,
@@ -107,6 +108,11 @@ def check_model_description(md, actuation="hydraulic"):
                 )
             continue
         findings += _compare(name, r, cand[name], level)
+    for name, use in CONTROLLER_CONTRACT_OPTIONAL.items():
+        if name not in cand:
+            findings.append(Finding(INFO, name, "optional", f"no output {name}: {use}"))
+        else:
+            findings += _compare(name, ref[name], cand[name], WARNING)
     # direct feedthrough: outputs of the contract that depend on inputs
     inputs = {v.name for v in md.modelVariables if v.causality == "input"}
     for u in md.outputs:

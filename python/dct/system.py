@@ -228,6 +228,12 @@ CONTROLLER_CONTRACT = {
     "current_gear": "both",
     "target_clutch_torque": "both",
 }
+# Outputs the metrics use when a controller has them (python/dct/metrics.py); a missing one is
+# reported as information, a mismatching one as a warning.
+CONTROLLER_CONTRACT_OPTIONAL = {
+    "target_gear": "the metrics assume the other gear as the shift's target",
+    "shift_type": "the per-shift metrics report no shift type",
+}
 # Parameters of the contract: recommended, not required (a missing one is a warning; the runner
 # skips case parameters an external controller lacks).
 CONTROLLER_CONTRACT_PARAMETERS = ["shift_start_time", "strategy", "actuation", "torque_estimate_gain", "sample_period"]

@@ -280,6 +280,16 @@ impl Controller {
     /// Can the controller (e.g. decoded from a saved state) be continued? Parameters and map valid.
     pub fn check(&self) -> Result<(), String> {
         self.params.validate()?;
+        let gear = |g: i32| g == 3 || g == 4;
+        let shift_ok = self.shift.is_none_or(|s| gear(s.to_gear) && s.off < 2 && s.on < 2 && s.off != s.on);
+        if !(gear(self.gear) && self.queued_gear.is_none_or(gear) && shift_ok) {
+            return Err(format!(
+                "the controller's gears are not 3 or 4 (gear {}, queued {:?}, shift to {:?})",
+                self.gear,
+                self.queued_gear,
+                self.shift.map(|s| s.to_gear)
+            ));
+        }
         if self.full_current_pressure.to_bits() != self.params.pressure_for_current(self.params.max_current).to_bits() {
             return Err("the controller's full-current pressure does not match its parameters".to_owned());
         }

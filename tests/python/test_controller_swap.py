@@ -114,6 +114,11 @@ def test_checker_accepts_the_external_controller(external_fmu, capsys):
     assert not errors(findings), [str(f) for f in findings]
     # it lacks our strategy/actuation/torque_estimate_gain parameters: warnings only
     assert {f.variable for f in findings if f.kind == "missing"} == {"strategy", "actuation", "torque_estimate_gain"}
+    # and the optional outputs the per-shift metrics use: information only
+    assert {(f.level, f.variable) for f in findings if f.kind == "optional"} == {
+        (cc.INFO, "target_gear"),
+        (cc.INFO, "shift_type"),
+    }
     assert cc.main([str(external_fmu), "--actuation", "ideal"]) == 0
     assert "FITS" in capsys.readouterr().out
 

@@ -122,7 +122,7 @@ fn bound_check(v: &Var) -> Option<String> {
         _ => return None,
     };
     Some(format!(
-        "        crate::checks::within_bounds({:?}, {value}, {}, {})?;\n",
+        "            crate::checks::within_bounds({:?}, {value}, {}, {})?;\n",
         v.name,
         bound_literal(&v.min),
         bound_literal(&v.max)
@@ -140,7 +140,7 @@ pub fn parameters(interface: &Interface) -> String {
             .unwrap();
         writeln!(defaults, "            {}: {},", v.name, start_value(interface, v)).unwrap();
         writeln!(reads, "                {}: {},", v.name, read_value(v)).unwrap();
-        checks.push_str(&bound_check(v).map(|line| format!("    {line}")).unwrap_or_default());
+        checks.push_str(&bound_check(v).unwrap_or_default());
     }
     format!(
         r#"

@@ -6,6 +6,9 @@
 //! tested through the FMUs (tests/python/test_downshifts.py). Run with `--nocapture` for the
 //! figures.
 
+mod controller_plant;
+
+use controller_plant::{plant_inputs, set_plant_outputs};
 use dct_fmu::controller::fmu::ShiftControllerFmu;
 use dct_fmu::controller::ShiftType;
 use dct_fmu::fmi2::description::Values;
@@ -111,25 +114,6 @@ impl Loop {
 
     fn messages(&self, category: LogCategory) -> Vec<&str> {
         self.log.0.iter().filter(|(c, _)| *c == category).map(|(_, m)| m.as_str()).collect()
-    }
-}
-
-fn set_plant_outputs(v: &mut Values, o: &PtOutputs) {
-    v.set_real(var::ENGINE_SPEED, o.engine_speed);
-    v.set_real(var::DRUM_SPEED, o.drum_speed);
-    v.set_real(var::TRANSMISSION_SPEED, o.transmission_speed);
-    v.set_real(var::CLUTCH1_TORQUE_ESTIMATE, o.torque_estimate[0]);
-    v.set_real(var::CLUTCH2_TORQUE_ESTIMATE, o.torque_estimate[1]);
-    v.set_real(var::ENGINE_TORQUE, o.engine_torque);
-    v.set_boolean(var::CLUTCH1_LOCKED, o.locked[0]);
-    v.set_boolean(var::CLUTCH2_LOCKED, o.locked[1]);
-}
-
-fn plant_inputs(v: &Values) -> PtInputs {
-    PtInputs {
-        throttle: v.real(var::THROTTLE),
-        clamp_force: [v.real(var::CLUTCH1_FORCE_COMMAND), v.real(var::CLUTCH2_FORCE_COMMAND)],
-        road_grade: 0.0,
     }
 }
 

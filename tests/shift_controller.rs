@@ -7,6 +7,9 @@
 //! `CTRL_DUMP=name` writes a CSV trace of every closed-loop run to /tmp/ctrl_name_N.csv.
 //! Calibration sweeps over the assembled system: `python -m dct sweep` (docs/SWEEPS.md).
 
+mod controller_plant;
+
+use controller_plant::{plant_inputs, set_plant_outputs};
 use dct_fmu::controller::fmu::ShiftControllerFmu;
 use dct_fmu::controller::{ControllerParams, Phase};
 use dct_fmu::fmi2::description::Values;
@@ -14,9 +17,7 @@ use dct_fmu::fmi2::model::{InstanceContext, LogCategory, Model, ModelLog, StepSe
 use dct_fmu::generated::shift_controller::{enums, var};
 use dct_fmu::hydraulics::circuit::{Circuit, Inputs as HydInputs};
 use dct_fmu::hydraulics::params::Params as HydParams;
-use dct_fmu::powertrain::{
-    ClutchEventKind, EngineMap, Inputs as PtInputs, Outputs as PtOutputs, Powertrain, PowertrainParams,
-};
+use dct_fmu::powertrain::{ClutchEventKind, EngineMap, Outputs as PtOutputs, Powertrain, PowertrainParams};
 
 #[derive(Debug, Default)]
 struct Collect(Vec<(LogCategory, String)>);
@@ -62,25 +63,6 @@ fn outputs_finite(v: &Values) -> bool {
 
 fn ideal(v: &mut Values) {
     v.set_integer(var::ACTUATION, enums::actuation::IDEAL);
-}
-
-fn set_plant_outputs(v: &mut Values, o: &PtOutputs) {
-    v.set_real(var::ENGINE_SPEED, o.engine_speed);
-    v.set_real(var::DRUM_SPEED, o.drum_speed);
-    v.set_real(var::TRANSMISSION_SPEED, o.transmission_speed);
-    v.set_real(var::CLUTCH1_TORQUE_ESTIMATE, o.torque_estimate[0]);
-    v.set_real(var::CLUTCH2_TORQUE_ESTIMATE, o.torque_estimate[1]);
-    v.set_real(var::ENGINE_TORQUE, o.engine_torque);
-    v.set_boolean(var::CLUTCH1_LOCKED, o.locked[0]);
-    v.set_boolean(var::CLUTCH2_LOCKED, o.locked[1]);
-}
-
-fn plant_inputs(v: &Values) -> PtInputs {
-    PtInputs {
-        throttle: v.real(var::THROTTLE),
-        clamp_force: [v.real(var::CLUTCH1_FORCE_COMMAND), v.real(var::CLUTCH2_FORCE_COMMAND)],
-        road_grade: 0.0,
-    }
 }
 
 /// What a closed-loop run with the real powertrain (ideal actuation) measured.

@@ -21,10 +21,9 @@ one has settled.
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 
+from .standin import StandInInstance, stand_in_var
 from .system import HYDRAULIC_INSTANCES, SystemDef, _connections
 
 UP, UP_SLOPE = 62.0, 45.0  # km/h, km/h per unit pedal: 3->4 above UP + UP_SLOPE p
@@ -77,15 +76,11 @@ class ShiftSchedule:
         return gear
 
 
-def _var(name, type_, causality, vr):
-    return SimpleNamespace(name=name, type=type_, causality=causality, valueReference=vr, declaredType=None)
-
-
 class _DriverModel:
     identifier = "Driver"
 
     def __init__(self):
-        self.variables = {"vehicle_speed": _var("vehicle_speed", "Real", "input", 0)}
+        self.variables = {"vehicle_speed": stand_in_var("vehicle_speed", "Real", "input", 0)}
 
     def variable(self, name, instance="?"):
         if name not in self.variables:
@@ -93,38 +88,21 @@ class _DriverModel:
         return self.variables[name]
 
 
-class _Driver:
+class _Driver(StandInInstance):
     """The driver instance: pedal profile and shift schedule (the runner's stand-in interface,
     standin.py)."""
-
-    kind = "python"
 
     def __init__(self, name, gear):
         self.name = name
         self.model = _DriverModel()
-        self.out_real = [_var("accelerator_pedal", "Real", "output", 100)]
-        self.out_int = [_var("requested_gear", "Integer", "output", 200)]
+        self.out_real = [stand_in_var("accelerator_pedal", "Real", "output", 100)]
+        self.out_int = [stand_in_var("requested_gear", "Integer", "output", 200)]
         self.out_bool = []
         self.gear, self.last_request, self.speed = gear, -MIN_DWELL, 40.0 / 3.6
         self.pedal = pedal_at(0.0)
 
-    def setup(self, start, stop):
-        pass
-
     def set_value(self, name, value):
         raise KeyError(f"{self.name} (driver) has no parameter '{name}'")
-
-    def enter_init(self):
-        pass
-
-    def exit_init(self):
-        pass
-
-    def free(self):
-        pass
-
-    def terminate(self):
-        pass
 
     def bind(self, rbus, ibus, r_off, i_off, inputs):
         self.rnp_out = np.ctypeslib.as_array(rbus)[r_off : r_off + 1]

@@ -31,8 +31,31 @@ _OUT_R = [
 _OUT_I = ["shift_phase", "current_gear"]
 
 
-def _var(name, type_, causality, vr):
+def stand_in_var(name, type_, causality, vr):
+    """A variable of a Python stand-in, shaped like fmpy's ScalarVariable for the runner."""
     return SimpleNamespace(name=name, type=type_, causality=causality, valueReference=vr, declaredType=None)
+
+
+class StandInInstance:
+    """The lifecycle calls of the runner's instance interface (runner.FmuInstance) that a Python
+    stand-in takes as no-ops; a stand-in adds bind, set_inputs, do_step and get_outputs."""
+
+    kind = "python"
+
+    def setup(self, start, stop):
+        pass
+
+    def enter_init(self):
+        pass
+
+    def exit_init(self):
+        pass
+
+    def free(self):
+        pass
+
+    def terminate(self):
+        pass
 
 
 class StandInController:
@@ -50,7 +73,7 @@ class StandInController:
 class _Model:
     def __init__(self):
         self.identifier = "StandInController"
-        self.variables = {n: _var(n, t, "input", i) for i, (n, t) in enumerate(_IN)}
+        self.variables = {n: stand_in_var(n, t, "input", i) for i, (n, t) in enumerate(_IN)}
 
     def variable(self, name, instance="?"):
         if name not in self.variables:
@@ -58,36 +81,19 @@ class _Model:
         return self.variables[name]
 
 
-class _Instance:
-    kind = "python"
-
+class _Instance(StandInInstance):
     def __init__(self, name, cfg):
         self.name, self.cfg = name, cfg
         self.model = _Model()
-        self.out_real = [_var(n, "Real", "output", 100 + i) for i, n in enumerate(_OUT_R)]
-        self.out_int = [_var(n, "Integer", "output", 200 + i) for i, n in enumerate(_OUT_I)]
+        self.out_real = [stand_in_var(n, "Real", "output", 100 + i) for i, n in enumerate(_OUT_R)]
+        self.out_int = [stand_in_var(n, "Integer", "output", 200 + i) for i, n in enumerate(_OUT_I)]
         self.out_bool = []
         self.phase, self.gear, self.t_lock = 0, 3, None
         self.u = dict(clutch2_locked=0)
         self._compute(0.0)
 
-    def setup(self, start, stop):
-        pass
-
     def set_value(self, name, value):
         self.cfg[name] = float(value)
-
-    def enter_init(self):
-        pass
-
-    def exit_init(self):
-        pass
-
-    def free(self):
-        pass
-
-    def terminate(self):
-        pass
 
     def bind(self, rbus, ibus, r_off, i_off, inputs):
         self.rnp_out = np.ctypeslib.as_array(rbus)[r_off : r_off + len(self.out_real)]

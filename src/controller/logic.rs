@@ -152,6 +152,18 @@ struct Shift {
     queue_logged: bool,
 }
 
+/// What a shift is commanded with (the rest of `Shift` starts at zero).
+struct ShiftCommand {
+    kind: ShiftType,
+    to_gear: i32,
+    t_avg_off: f64,
+    t_req: f64,
+    target: f64,
+    ramp_end: f64,
+    /// The off-going clutch's hold pressure in the preparation.
+    hold_pressure: f64,
+}
+
 impl Shift {
     /// Downshift inertia phase: the new gear's synchronous speed predicted `since` the phase start.
     fn predicted_sync(&self, since: f64) -> f64 {
@@ -353,6 +365,48 @@ impl Controller {
     fn warn(&mut self, log: &mut dyn FnMut(Message<'_>), message: std::fmt::Arguments<'_>) {
         self.out.warning_count = self.out.warning_count.saturating_add(1);
         log(Message::Warning(message));
+    }
+
+    /// A shift from the engaged gear commanded at sample time `t`: its memory, the shift's
+    /// history cleared, the torque restoration ended and the shift's outputs reset.
+    fn begin_shift(&mut self, c: ShiftCommand, t: f64) {
+        let p = &self.params;
+        let off = Self::clutch_of(self.gear);
+        self.shift = Some(Shift {
+            kind: c.kind,
+            to_gear: c.to_gear,
+            off,
+            on: 1 - off,
+            command_time: t,
+            phase_start: t,
+            t_avg_off: c.t_avg_off,
+            t_req: c.t_req,
+            target: c.target,
+            ramp_end: c.ramp_end,
+            oncoming_command: 0.0,
+            handover: 0.0,
+            hold_pressure: c.hold_pressure,
+            hold_torque: p.torque_for_pressure(c.hold_pressure, p.static_friction_coefficient),
+            slip_start: 0.0,
+            slip_reference: 0.0,
+            sync_speed: 0.0,
+            integral: 0.0,
+            balancing: false,
+            offgoing_command: 0.0,
+            sync_rate: 0.0,
+            sync_correction: 0.0,
+            queue_logged: false,
+        });
+        self.history.clear();
+        self.torque_restoration = None;
+        self.out.shift_command_time = t;
+        self.out.torque_phase_start_time = -1.0;
+        self.out.inertia_phase_start_time = -1.0;
+        self.out.lockup_start_time = -1.0;
+        self.out.shift_duration = -1.0;
+        self.out.sampled_offgoing_torque = c.t_avg_off;
+        self.out.required_torque = c.t_req;
+        self.out.target_clutch_torque = c.target;
     }
 
     fn enter(&mut self, phase: Phase, t: f64, log: &mut dyn FnMut(Message<'_>)) {

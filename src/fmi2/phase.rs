@@ -81,9 +81,31 @@ const TER: u16 = Phase::Terminated.bit();
 const ERR: u16 = Phase::Error.bit();
 const FAT: u16 = Phase::Fatal.bit();
 
-/// Every function of the FMI 2.0 co-simulation API.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Function {
+/// The enum of the FMI 2.0 co-simulation functions, `Function::ALL` and `Function::name` from one
+/// list (the names in the order of the standard's fmi2FunctionTypes.h).
+macro_rules! functions {
+    ($($function:ident),+ $(,)?) => {
+        /// Every function of the FMI 2.0 co-simulation API.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum Function {
+            $($function),+
+        }
+
+        impl Function {
+            /// Every function, in the order of the standard's fmi2FunctionTypes.h.
+            pub const ALL: [Function; [$(Function::$function),+].len()] = [$(Function::$function),+];
+
+            /// The C name (`fmi2DoStep`).
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Function::$function => concat!("fmi2", stringify!($function))),+
+                }
+            }
+        }
+    };
+}
+
+functions!(
     GetTypesPlatform,
     GetVersion,
     SetDebugLogging,
@@ -118,90 +140,9 @@ pub enum Function {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
-}
+);
 
 impl Function {
-    /// Every function, in the order of the standard's fmi2FunctionTypes.h.
-    pub const ALL: [Function; 34] = {
-        use Function::*;
-        [
-            GetTypesPlatform,
-            GetVersion,
-            SetDebugLogging,
-            Instantiate,
-            FreeInstance,
-            SetupExperiment,
-            EnterInitializationMode,
-            ExitInitializationMode,
-            Terminate,
-            Reset,
-            GetReal,
-            GetInteger,
-            GetBoolean,
-            GetString,
-            SetReal,
-            SetInteger,
-            SetBoolean,
-            SetString,
-            GetFMUstate,
-            SetFMUstate,
-            FreeFMUstate,
-            SerializedFMUstateSize,
-            SerializeFMUstate,
-            DeSerializeFMUstate,
-            GetDirectionalDerivative,
-            SetRealInputDerivatives,
-            GetRealOutputDerivatives,
-            DoStep,
-            CancelStep,
-            GetStatus,
-            GetRealStatus,
-            GetIntegerStatus,
-            GetBooleanStatus,
-            GetStringStatus,
-        ]
-    };
-
-    pub fn name(self) -> &'static str {
-        use Function::*;
-        match self {
-            GetTypesPlatform => "fmi2GetTypesPlatform",
-            GetVersion => "fmi2GetVersion",
-            SetDebugLogging => "fmi2SetDebugLogging",
-            Instantiate => "fmi2Instantiate",
-            FreeInstance => "fmi2FreeInstance",
-            SetupExperiment => "fmi2SetupExperiment",
-            EnterInitializationMode => "fmi2EnterInitializationMode",
-            ExitInitializationMode => "fmi2ExitInitializationMode",
-            Terminate => "fmi2Terminate",
-            Reset => "fmi2Reset",
-            GetReal => "fmi2GetReal",
-            GetInteger => "fmi2GetInteger",
-            GetBoolean => "fmi2GetBoolean",
-            GetString => "fmi2GetString",
-            SetReal => "fmi2SetReal",
-            SetInteger => "fmi2SetInteger",
-            SetBoolean => "fmi2SetBoolean",
-            SetString => "fmi2SetString",
-            GetFMUstate => "fmi2GetFMUstate",
-            SetFMUstate => "fmi2SetFMUstate",
-            FreeFMUstate => "fmi2FreeFMUstate",
-            SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
-            SerializeFMUstate => "fmi2SerializeFMUstate",
-            DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
-            GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
-            SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
-            GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
-            DoStep => "fmi2DoStep",
-            CancelStep => "fmi2CancelStep",
-            GetStatus => "fmi2GetStatus",
-            GetRealStatus => "fmi2GetRealStatus",
-            GetIntegerStatus => "fmi2GetIntegerStatus",
-            GetBooleanStatus => "fmi2GetBooleanStatus",
-            GetStringStatus => "fmi2GetStringStatus",
-        }
-    }
-
     /// The phases in which the standard allows the call (bit set of `Phase::bit`).
     pub fn allowed(self) -> u16 {
         use Function::*;

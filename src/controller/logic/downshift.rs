@@ -17,7 +17,7 @@
 use super::super::params::{ControllerParams, ShiftType};
 use super::clutch::ClutchCommand;
 use super::engine::{least_squares_line, throttle_for_torque};
-use super::{Controller, Inputs, Message, Phase, Shift};
+use super::{Controller, Inputs, Message, Phase, ShiftCommand};
 
 /// Time constant of the correction of the predicted synchronous speed (s).
 const SYNC_CORRECTION_TIME: f64 = 0.1;
@@ -39,7 +39,6 @@ impl Controller {
     pub(super) fn start_downshift(&mut self, t: f64, u: &Inputs, reason: &str, log: &mut dyn FnMut(Message<'_>)) {
         let p = self.params.clone();
         let off = Self::clutch_of(self.gear);
-        let on = 1 - off;
         let estimate = self.engaged_torque.unwrap_or(u.torque_estimate[off]);
         let t_avg_off = if estimate.is_finite() {
             estimate
@@ -60,41 +59,9 @@ impl Controller {
         // The drum-side torque the on-coming clutch takes over (coast: in the torque phase; power-on:
         // at synchronism, updated to the engine torque then).
         let t_req = p.torque_estimate_gain * magnitude;
-        self.shift = Some(Shift {
-            kind,
-            to_gear: self.gear - 1,
-            off,
-            on,
-            command_time: t,
-            phase_start: t,
-            t_avg_off,
-            t_req,
-            target: t_req,
-            ramp_end: p.handover_torque_ratio * t_req,
-            oncoming_command: 0.0,
-            handover: 0.0,
-            hold_pressure,
-            hold_torque: p.torque_for_pressure(hold_pressure, p.static_friction_coefficient),
-            slip_start: 0.0,
-            slip_reference: 0.0,
-            sync_speed: 0.0,
-            integral: 0.0,
-            balancing: false,
-            offgoing_command: magnitude,
-            sync_rate: 0.0,
-            sync_correction: 0.0,
-            queue_logged: false,
-        });
-        self.history.clear();
-        self.torque_restoration = None;
-        self.out.shift_command_time = t;
-        self.out.torque_phase_start_time = -1.0;
-        self.out.inertia_phase_start_time = -1.0;
-        self.out.lockup_start_time = -1.0;
-        self.out.shift_duration = -1.0;
-        self.out.sampled_offgoing_torque = t_avg_off;
-        self.out.required_torque = t_req;
-        self.out.target_clutch_torque = t_req;
+        let to_gear = self.gear - 1;
+        let ramp_end = p.handover_torque_ratio * t_req;
+        self.begin_shift(ShiftCommand { kind, to_gear, t_avg_off, t_req, target: t_req, ramp_end, hold_pressure }, t);
         let (from, name) = (self.gear, kind.name().replace('_', " "));
         log(Message::Event(format_args!(
             "{reason}: {name} {from}->{} at t={t:.3} s (T_avg,off = {t_avg_off:.1} N.m)",
@@ -203,9 +170,7 @@ impl Controller {
         sh.sync_rate = ratio * alpha_t;
         sh.sync_correction = 0.0;
         sh.slip_start = (u.drum_speed - sh.sync_speed).min(0.0);
-        sh.slip_reference = sh.slip_start;
         sh.integral = 0.0;
-        sh.handover = sh.oncoming_command;
         self.enter(Phase::InertiaPhase, t, log);
     }
 
@@ -233,7 +198,6 @@ impl Controller {
     pub(super) fn downshift_commands(&mut self, p: &ControllerParams, u: &Inputs, since: f64) -> f64 {
         let s = self.shift.unwrap();
         let ts = p.sample_period;
-        let r = self.handover_fraction(since);
         match (s.kind, self.phase) {
             (ShiftType::PowerOnDownshift, Phase::InertiaPhase) => {
                 let torque = self.offgoing_speed_control(u, since, ts);
@@ -268,20 +232,8 @@ impl Controller {
                 u.accelerator_pedal
             }
             (_, Phase::TorquePhase) => {
-                let command = self.oncoming_torque_phase_command(u, ts);
-                let on = self.kinetic(command);
-                self.apply(s.on, on);
-                let off = if r >= 1.0 {
-                    Self::open()
-                } else {
-                    let torque = (1.0 - r) * s.hold_torque;
-                    ClutchCommand {
-                        pressure: p.pressure_for_torque(torque, p.static_friction_coefficient),
-                        current: None,
-                        torque,
-                    }
-                };
-                self.apply(s.off, off);
+                // Coast: the upshift's handover (the torque flows from the wheels).
+                self.torque_phase_commands(p, u, &s, since, ts);
                 u.accelerator_pedal
             }
             _ => {

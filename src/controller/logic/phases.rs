@@ -89,7 +89,7 @@ impl Controller {
     }
 
     /// Torque phase: the on-coming torque ramps up while the off-going clutch's ramps down.
-    fn torque_phase_commands(&mut self, p: &ControllerParams, u: &Inputs, s: &Shift, since: f64, ts: f64) {
+    pub(super) fn torque_phase_commands(&mut self, p: &ControllerParams, u: &Inputs, s: &Shift, since: f64, ts: f64) {
         let r = self.handover_fraction(since);
         let command = self.oncoming_torque_phase_command(u, ts);
         let on = self.kinetic(command);

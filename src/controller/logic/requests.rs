@@ -2,7 +2,7 @@
 //! estimate, the time trigger and `requested_gear`, and the start of an upshift.
 
 use super::super::params::{ShiftType, TargetTorqueMode};
-use super::{Controller, Inputs, Message, Phase, Shift};
+use super::{Controller, Inputs, Message, Phase, ShiftCommand};
 
 impl Controller {
     /// Replace non-finite inputs by the last good value (warn once); clamp the pedal.
@@ -101,42 +101,11 @@ impl Controller {
         let ramp_end = p.handover_torque_ratio * p.torque_estimate_gain * t_avg_off;
         let hold_pressure =
             p.pressure_for_torque(t_avg_off, p.static_friction_coefficient) + p.offgoing_pressure_margin;
-        let hold_torque = p.torque_for_pressure(hold_pressure, p.static_friction_coefficient);
-        self.shift = Some(Shift {
-            kind: ShiftType::Upshift,
-            to_gear: self.gear + 1,
-            off,
-            on,
-            command_time: t,
-            phase_start: t,
-            t_avg_off,
-            t_req,
-            target,
-            ramp_end,
-            oncoming_command: 0.0,
-            handover: 0.0,
-            hold_pressure,
-            hold_torque,
-            slip_start: 0.0,
-            slip_reference: 0.0,
-            sync_speed: 0.0,
-            integral: 0.0,
-            balancing: false,
-            offgoing_command: 0.0,
-            sync_rate: 0.0,
-            sync_correction: 0.0,
-            queue_logged: false,
-        });
-        self.history.clear();
-        self.torque_restoration = None;
-        self.out.shift_command_time = t;
-        self.out.torque_phase_start_time = -1.0;
-        self.out.inertia_phase_start_time = -1.0;
-        self.out.lockup_start_time = -1.0;
-        self.out.shift_duration = -1.0;
-        self.out.sampled_offgoing_torque = t_avg_off;
-        self.out.required_torque = t_req;
-        self.out.target_clutch_torque = target;
+        let to_gear = self.gear + 1;
+        self.begin_shift(
+            ShiftCommand { kind: ShiftType::Upshift, to_gear, t_avg_off, t_req, target, ramp_end, hold_pressure },
+            t,
+        );
         log(Message::Event(format_args!(
             "{reason}: upshift {}->{} at t={t:.3} s (T_avg,off = {t_avg_off:.1} N.m, T_req = {t_req:.1} N.m, target {target:.1} N.m)",
             self.gear,

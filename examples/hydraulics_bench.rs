@@ -23,8 +23,8 @@ use std::time::Instant;
 
 use dct_fmu::fmi2::description::Values;
 use dct_fmu::fmi2::exports::*;
-use dct_fmu::fmi2::ffi::fmi2Status::fmi2OK;
-use dct_fmu::fmi2::ffi::*;
+use fmi2_ffi::fmi2Status::fmi2OK;
+use fmi2_ffi::*;
 use dct_fmu::fmi2::model::{InstanceContext, LogCategory, Model, ModelLog, StepSettings};
 use dct_fmu::fmi2Instantiate;
 use dct_fmu::generated::clutch_hydraulics::{var, vr, DESCRIPTION};

@@ -46,7 +46,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use dct_fmu::fmi2::exports;
-use dct_fmu::fmi2::ffi::*;
+use fmi2_ffi::*;
 
 /// Counts heap allocations (alloc, alloc_zeroed, realloc) of this process.
 struct CountingAllocator;

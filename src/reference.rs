@@ -19,8 +19,8 @@ use std::ptr::{null, null_mut};
 
 use crate::fmi2::description::{Causality, ModelDescription, VarType, Variability};
 use crate::fmi2::exports::*;
-use crate::fmi2::ffi::fmi2Status::*;
-use crate::fmi2::ffi::*;
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
 use crate::fmi2::model::Scenario;
 pub use crate::fmi2::model::Signal;
 use crate::fmi2Instantiate;

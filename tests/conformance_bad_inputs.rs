@@ -18,8 +18,8 @@ use std::ptr::{null, null_mut};
 use common::*;
 use dct_fmu::fmi2::description::{Causality, ModelDescription, VarType, Variability, Variable};
 use dct_fmu::fmi2::exports::*;
-use dct_fmu::fmi2::ffi::fmi2Status::*;
-use dct_fmu::fmi2::ffi::*;
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
 
 #[derive(Clone, Copy, Debug)]
 enum Bad {
@@ -77,17 +77,17 @@ fn set(f: &Fmu, v: &Variable, bad: Bad) -> fmi2Status {
     let vr = v.value_reference;
     unsafe {
         match bad {
-            Bad::Real(x) => fmi2SetReal(f.c, &vr, 1, &x),
-            Bad::Integer(x) => fmi2SetInteger(f.c, &vr, 1, &x),
-            Bad::Boolean(x) => fmi2SetBoolean(f.c, &vr, 1, &x),
+            Bad::Real(x) => fmi2SetReal(f.component(), &vr, 1, &x),
+            Bad::Integer(x) => fmi2SetInteger(f.component(), &vr, 1, &x),
+            Bad::Boolean(x) => fmi2SetBoolean(f.component(), &vr, 1, &x),
             Bad::NullString => {
                 let p: fmi2String = null();
-                fmi2SetString(f.c, &vr, 1, &p)
+                fmi2SetString(f.component(), &vr, 1, &p)
             }
             Bad::NonUtf8 => {
                 let bytes = b"map\xff\xfe.csv\0";
                 let p = bytes.as_ptr() as *const c_char;
-                fmi2SetString(f.c, &vr, 1, &p)
+                fmi2SetString(f.component(), &vr, 1, &p)
             }
         }
     }
@@ -221,34 +221,34 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
         unsafe {
             let (mut r, mut i, mut b, mut s) = (0.0, 0, 0, null());
             let vr = unknown;
-            expect(fmi2GetReal(f.c, &vr, 1, &mut r), &["unknown Real value reference"], "get unknown");
-            expect(fmi2GetInteger(f.c, &vr, 1, &mut i), &["unknown Integer value reference"], "get unknown");
-            expect(fmi2GetBoolean(f.c, &vr, 1, &mut b), &["unknown Boolean value reference"], "get unknown");
-            expect(fmi2GetString(f.c, &vr, 1, &mut s), &["unknown String value reference"], "get unknown");
-            expect(fmi2SetReal(f.c, &vr, 1, &r), &["unknown Real value reference"], "set unknown");
-            expect(fmi2SetInteger(f.c, &vr, 1, &i), &["unknown Integer value reference"], "set unknown");
-            expect(fmi2SetBoolean(f.c, &vr, 1, &b), &["unknown Boolean value reference"], "set unknown");
+            expect(fmi2GetReal(f.component(), &vr, 1, &mut r), &["unknown Real value reference"], "get unknown");
+            expect(fmi2GetInteger(f.component(), &vr, 1, &mut i), &["unknown Integer value reference"], "get unknown");
+            expect(fmi2GetBoolean(f.component(), &vr, 1, &mut b), &["unknown Boolean value reference"], "get unknown");
+            expect(fmi2GetString(f.component(), &vr, 1, &mut s), &["unknown String value reference"], "get unknown");
+            expect(fmi2SetReal(f.component(), &vr, 1, &r), &["unknown Real value reference"], "set unknown");
+            expect(fmi2SetInteger(f.component(), &vr, 1, &i), &["unknown Integer value reference"], "set unknown");
+            expect(fmi2SetBoolean(f.component(), &vr, 1, &b), &["unknown Boolean value reference"], "set unknown");
             let text = c"x".as_ptr();
-            expect(fmi2SetString(f.c, &vr, 1, &text), &["unknown String value reference"], "set unknown");
+            expect(fmi2SetString(f.component(), &vr, 1, &text), &["unknown String value reference"], "set unknown");
             cases += 8;
             // Every variable through the getters of the other types.
             for v in md.variables {
                 let vr = v.value_reference;
                 let what = format!("{} through another type", v.name);
                 if v.var_type != VarType::Real {
-                    expect(fmi2GetReal(f.c, &vr, 1, &mut r), &[v.name, "not a Real"], &what);
+                    expect(fmi2GetReal(f.component(), &vr, 1, &mut r), &[v.name, "not a Real"], &what);
                     cases += 1;
                 }
                 if v.var_type != VarType::Integer {
-                    expect(fmi2GetInteger(f.c, &vr, 1, &mut i), &[v.name, "not an Integer"], &what);
+                    expect(fmi2GetInteger(f.component(), &vr, 1, &mut i), &[v.name, "not an Integer"], &what);
                     cases += 1;
                 }
                 if v.var_type != VarType::Boolean {
-                    expect(fmi2GetBoolean(f.c, &vr, 1, &mut b), &[v.name, "not a Boolean"], &what);
+                    expect(fmi2GetBoolean(f.component(), &vr, 1, &mut b), &[v.name, "not a Boolean"], &what);
                     cases += 1;
                 }
                 if v.var_type != VarType::String {
-                    expect(fmi2GetString(f.c, &vr, 1, &mut s), &[v.name, "not a String"], &what);
+                    expect(fmi2GetString(f.component(), &vr, 1, &mut s), &[v.name, "not a String"], &what);
                     cases += 1;
                 }
             }
@@ -258,72 +258,72 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
             let (_, before) = f.get_real(real.value_reference);
             let vrs = [real.value_reference, unknown];
             let values = [before + 0.0, 1.0];
-            expect(fmi2SetReal(f.c, vrs.as_ptr(), 2, values.as_ptr()), &["unknown Real value reference"], "mixed");
+            expect(fmi2SetReal(f.component(), vrs.as_ptr(), 2, values.as_ptr()), &["unknown Real value reference"], "mixed");
             cases += 1;
             // NULL arrays with n > 0.
             let vrs = [real.value_reference; 3];
             let mut out = [0.0; 3];
             let mut ints = [0; 3];
             let mut strings = [null(); 3];
-            expect(fmi2GetReal(f.c, null(), 3, out.as_mut_ptr()), &["vr[] is NULL but its length is 3"], "NULL vr");
-            expect(fmi2GetReal(f.c, vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
-            expect(fmi2GetInteger(f.c, null(), 3, ints.as_mut_ptr()), &["vr[] is NULL"], "NULL vr");
-            expect(fmi2GetInteger(f.c, vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
-            expect(fmi2GetBoolean(f.c, null(), 3, ints.as_mut_ptr()), &["vr[] is NULL"], "NULL vr");
-            expect(fmi2GetBoolean(f.c, vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
-            expect(fmi2GetString(f.c, null(), 3, strings.as_mut_ptr()), &["vr[] is NULL"], "NULL vr");
-            expect(fmi2GetString(f.c, vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
-            expect(fmi2SetReal(f.c, null(), 3, out.as_ptr()), &["vr[] is NULL"], "NULL vr");
-            expect(fmi2SetReal(f.c, vrs.as_ptr(), 3, null()), &["value[] is NULL"], "NULL value");
-            expect(fmi2SetInteger(f.c, null(), 3, ints.as_ptr()), &["vr[] is NULL"], "NULL vr");
-            expect(fmi2SetInteger(f.c, vrs.as_ptr(), 3, null()), &["value[] is NULL"], "NULL value");
-            expect(fmi2SetBoolean(f.c, null(), 3, ints.as_ptr()), &["vr[] is NULL"], "NULL vr");
-            expect(fmi2SetBoolean(f.c, vrs.as_ptr(), 3, null()), &["value[] is NULL"], "NULL value");
-            expect(fmi2SetString(f.c, null(), 3, strings.as_ptr()), &["vr[] is NULL"], "NULL vr");
-            expect(fmi2SetString(f.c, vrs.as_ptr(), 3, null()), &["value[] is NULL"], "NULL value");
-            expect(fmi2SetDebugLogging(f.c, fmi2True, 2, null()), &["categories is NULL"], "NULL categories");
+            expect(fmi2GetReal(f.component(), null(), 3, out.as_mut_ptr()), &["vr[] is NULL but its length is 3"], "NULL vr");
+            expect(fmi2GetReal(f.component(), vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
+            expect(fmi2GetInteger(f.component(), null(), 3, ints.as_mut_ptr()), &["vr[] is NULL"], "NULL vr");
+            expect(fmi2GetInteger(f.component(), vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
+            expect(fmi2GetBoolean(f.component(), null(), 3, ints.as_mut_ptr()), &["vr[] is NULL"], "NULL vr");
+            expect(fmi2GetBoolean(f.component(), vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
+            expect(fmi2GetString(f.component(), null(), 3, strings.as_mut_ptr()), &["vr[] is NULL"], "NULL vr");
+            expect(fmi2GetString(f.component(), vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
+            expect(fmi2SetReal(f.component(), null(), 3, out.as_ptr()), &["vr[] is NULL"], "NULL vr");
+            expect(fmi2SetReal(f.component(), vrs.as_ptr(), 3, null()), &["value[] is NULL"], "NULL value");
+            expect(fmi2SetInteger(f.component(), null(), 3, ints.as_ptr()), &["vr[] is NULL"], "NULL vr");
+            expect(fmi2SetInteger(f.component(), vrs.as_ptr(), 3, null()), &["value[] is NULL"], "NULL value");
+            expect(fmi2SetBoolean(f.component(), null(), 3, ints.as_ptr()), &["vr[] is NULL"], "NULL vr");
+            expect(fmi2SetBoolean(f.component(), vrs.as_ptr(), 3, null()), &["value[] is NULL"], "NULL value");
+            expect(fmi2SetString(f.component(), null(), 3, strings.as_ptr()), &["vr[] is NULL"], "NULL vr");
+            expect(fmi2SetString(f.component(), vrs.as_ptr(), 3, null()), &["value[] is NULL"], "NULL value");
+            expect(fmi2SetDebugLogging(f.component(), fmi2True, 2, null()), &["categories is NULL"], "NULL categories");
             let unknown_category = [c"logNope".as_ptr()];
-            expect(fmi2SetDebugLogging(f.c, fmi2True, 1, unknown_category.as_ptr()), &["logNope"], "unknown category");
-            expect(fmi2GetFMUstate(f.c, null_mut()), &["FMUstate is NULL"], "NULL state slot");
-            expect(fmi2SetFMUstate(f.c, null_mut()), &["FMUstate is NULL"], "NULL state");
-            expect(fmi2FreeFMUstate(f.c, null_mut()), &["FMUstate is NULL"], "NULL state slot");
+            expect(fmi2SetDebugLogging(f.component(), fmi2True, 1, unknown_category.as_ptr()), &["logNope"], "unknown category");
+            expect(fmi2GetFMUstate(f.component(), null_mut()), &["FMUstate is NULL"], "NULL state slot");
+            expect(fmi2SetFMUstate(f.component(), null_mut()), &["FMUstate is NULL"], "NULL state");
+            expect(fmi2FreeFMUstate(f.component(), null_mut()), &["FMUstate is NULL"], "NULL state slot");
             let mut garbage = [0u64; 8];
-            expect(fmi2SetFMUstate(f.c, garbage.as_mut_ptr().cast()), &["not an FMU state"], "foreign state");
-            let (_, state) = f.get_state();
+            expect(fmi2SetFMUstate(f.component(), garbage.as_mut_ptr().cast()), &["not an FMU state"], "foreign state");
+            let (_, mut state) = f.get_state();
             let mut size = 0usize;
-            expect(fmi2SerializedFMUstateSize(f.c, state, null_mut()), &["size is NULL"], "NULL size");
-            assert_eq!(fmi2SerializedFMUstateSize(f.c, state, &mut size), fmi2OK);
+            expect(fmi2SerializedFMUstateSize(f.component(), state, null_mut()), &["size is NULL"], "NULL size");
+            assert_eq!(fmi2SerializedFMUstateSize(f.component(), state, &mut size), fmi2OK);
             let mut buffer = vec![0 as fmi2Byte; size + 8];
             // A buffer whose length differs from fmi2SerializedFMUstateSize, each way.
             expect(
-                fmi2SerializeFMUstate(f.c, state, buffer.as_mut_ptr(), size - 1),
+                fmi2SerializeFMUstate(f.component(), state, buffer.as_mut_ptr(), size - 1),
                 &["size is", "fmi2SerializedFMUstateSize"],
                 "short buffer",
             );
             expect(
-                fmi2SerializeFMUstate(f.c, state, buffer.as_mut_ptr(), size + 8),
+                fmi2SerializeFMUstate(f.component(), state, buffer.as_mut_ptr(), size + 8),
                 &["size is", "fmi2SerializedFMUstateSize"],
                 "long buffer",
             );
-            expect(fmi2SerializeFMUstate(f.c, state, null_mut(), size), &["serializedState is NULL"], "NULL buffer");
-            assert_eq!(fmi2SerializeFMUstate(f.c, state, buffer.as_mut_ptr(), size), fmi2OK);
+            expect(fmi2SerializeFMUstate(f.component(), state, null_mut(), size), &["serializedState is NULL"], "NULL buffer");
+            assert_eq!(fmi2SerializeFMUstate(f.component(), state, buffer.as_mut_ptr(), size), fmi2OK);
             let mut out_state = null_mut();
             expect(
-                fmi2DeSerializeFMUstate(f.c, buffer.as_ptr(), size - 1, &mut out_state),
+                fmi2DeSerializeFMUstate(f.component(), buffer.as_ptr(), size - 1, &mut out_state),
                 &["truncated"],
                 "short size",
             );
-            expect(fmi2DeSerializeFMUstate(f.c, buffer.as_ptr(), size + 8, &mut out_state), &["trailing"], "long size");
+            expect(fmi2DeSerializeFMUstate(f.component(), buffer.as_ptr(), size + 8, &mut out_state), &["trailing"], "long size");
             expect(
-                fmi2DeSerializeFMUstate(f.c, null(), size, &mut out_state),
+                fmi2DeSerializeFMUstate(f.component(), null(), size, &mut out_state),
                 &["serializedState is NULL"],
                 "NULL bytes",
             );
-            expect(fmi2DeSerializeFMUstate(f.c, buffer.as_ptr(), size, null_mut()), &["FMUstate is NULL"], "NULL slot");
-            expect(fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, null_mut()), &["value is NULL"], "NULL status");
-            expect(fmi2GetRealStatus(f.c, 77, &mut r), &["77 is not an fmi2StatusKind"], "bad kind");
+            expect(fmi2DeSerializeFMUstate(f.component(), buffer.as_ptr(), size, null_mut()), &["FMUstate is NULL"], "NULL slot");
+            expect(fmi2GetRealStatus(f.component(), fmi2LastSuccessfulTime, null_mut()), &["value is NULL"], "NULL status");
+            expect(fmi2GetRealStatus(f.component(), 77, &mut r), &["77 is not an fmi2StatusKind"], "bad kind");
             assert!(out_state.is_null());
-            assert_eq!(f.free_state(state), fmi2OK);
+            assert_eq!(f.free_state(&mut state), fmi2OK);
             cases += 34;
             // NULL component: fmi2Error, nothing to log to.
             let n: fmi2Component = null_mut();

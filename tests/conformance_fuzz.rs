@@ -27,8 +27,8 @@ use std::ptr::{null, null_mut};
 use common::*;
 use dct_fmu::fmi2::description::{Causality, ModelDescription, VarType, Variable};
 use dct_fmu::fmi2::exports::*;
-use dct_fmu::fmi2::ffi::fmi2Status::*;
-use dct_fmu::fmi2::ffi::*;
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
 use dct_fmu::fmi2::phase::{Function, Phase};
 use states::*;
 use values::{random_integer, random_real};
@@ -137,7 +137,7 @@ impl Fuzz<'_> {
         let t = if self.rng.chance(0.05) { self.shadow.time + 0.5 } else { self.shadow.time };
         let bad = bad || t != self.shadow.time;
         self.trace.push(format!("fmi2DoStep({t}, {h})"));
-        let status = unsafe { fmi2DoStep(self.fmu.c, t, h, fmi2True) };
+        let status = unsafe { fmi2DoStep(self.fmu.component(), t, h, fmi2True) };
         let legal = self.allowed(Function::DoStep);
         self.check(Function::DoStep, status, legal, bad);
         if legal && !bad {
@@ -153,7 +153,7 @@ impl Fuzz<'_> {
 
     /// A setter of one input, parameter or output (outputs are never settable).
     fn set_value(&mut self) {
-        let c = self.fmu.c;
+        let c = self.fmu.component();
         let mut bad = self.rng.chance(0.15);
         let Some(v) = self.random_variable(|v| {
             matches!(v.causality, Causality::Input | Causality::Parameter) || v.causality == Causality::Output
@@ -201,7 +201,7 @@ impl Fuzz<'_> {
 
     /// A getter of several variables of one type (outputs may run the lazy initialization).
     fn get_values(&mut self) {
-        let c = self.fmu.c;
+        let c = self.fmu.component();
         let n = 1 + self.rng.below(6);
         let t = *self.rng.pick(&[VarType::Real, VarType::Integer, VarType::Boolean, VarType::String]);
         let vrs: Vec<u32> =
@@ -247,7 +247,7 @@ impl Fuzz<'_> {
     fn get_state(&mut self) {
         self.trace.push("fmi2GetFMUstate".into());
         let mut s = null_mut();
-        let status = unsafe { fmi2GetFMUstate(self.fmu.c, &mut s) };
+        let status = unsafe { fmi2GetFMUstate(self.fmu.component(), &mut s) };
         self.check(Function::GetFMUstate, status, self.allowed(Function::GetFMUstate), false);
         if !s.is_null() {
             self.states.push((s, self.shadow.resume(), self.shadow.time));
@@ -258,7 +258,7 @@ impl Fuzz<'_> {
         let i = self.rng.below(self.states.len());
         let (s, p, t) = self.states[i];
         self.trace.push(format!("fmi2SetFMUstate(#{i})"));
-        let status = unsafe { fmi2SetFMUstate(self.fmu.c, s) };
+        let status = unsafe { fmi2SetFMUstate(self.fmu.component(), s) };
         self.check(Function::SetFMUstate, status, self.allowed(Function::SetFMUstate), false);
         if self.allowed(Function::SetFMUstate) {
             self.shadow.phase = p;
@@ -269,7 +269,7 @@ impl Fuzz<'_> {
 
     /// Serialize a taken state and deserialize it into a new one.
     fn copy_state(&mut self) {
-        let c = self.fmu.c;
+        let c = self.fmu.component();
         let i = self.rng.below(self.states.len());
         let (s, p, t) = self.states[i];
         self.trace.push(format!("serialize + deserialize(#{i})"));
@@ -292,7 +292,7 @@ impl Fuzz<'_> {
         let i = self.rng.below(self.states.len());
         let (mut s, _, _) = self.states[i];
         self.trace.push(format!("fmi2FreeFMUstate(#{i})"));
-        let status = unsafe { fmi2FreeFMUstate(self.fmu.c, &mut s) };
+        let status = unsafe { fmi2FreeFMUstate(self.fmu.component(), &mut s) };
         self.check(Function::FreeFMUstate, status, self.allowed(Function::FreeFMUstate), false);
         if status == fmi2OK {
             self.states.swap_remove(i);
@@ -301,7 +301,7 @@ impl Fuzz<'_> {
 
     /// A life-cycle call (the two initialization-mode calls twice as often as the others).
     fn life_cycle(&mut self) {
-        let c = self.fmu.c;
+        let c = self.fmu.component();
         let f = *self.rng.pick(&[
             Function::SetupExperiment,
             Function::EnterInitializationMode,
@@ -343,7 +343,7 @@ impl Fuzz<'_> {
 
     /// A status query, fmi2SetDebugLogging, or an unsupported function.
     fn status_or_unsupported(&mut self) {
-        let c = self.fmu.c;
+        let c = self.fmu.component();
         let which = self.rng.below(6);
         let (f, status) = unsafe {
             match which {
@@ -399,7 +399,7 @@ fn call_sequence_fuzzer() {
                 fuzz.call();
             }
             for (mut s, _, _) in std::mem::take(&mut fuzz.states) {
-                assert_eq!(unsafe { fmi2FreeFMUstate(fuzz.fmu.c, &mut s) }, fmi2OK);
+                assert_eq!(unsafe { fmi2FreeFMUstate(fuzz.fmu.component(), &mut s) }, fmi2OK);
             }
             calls += fuzz.calls;
         }

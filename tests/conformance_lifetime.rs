@@ -13,7 +13,7 @@ use std::{path::PathBuf, process::Command};
 
 use common::*;
 use dct_fmu::fmi2::description::{Causality, ModelDescription, VarType};
-use dct_fmu::fmi2::ffi::fmi2Status::*;
+use fmi2_ffi::fmi2Status::*;
 
 fn rss_kb() -> u64 {
     let statm = std::fs::read_to_string("/proc/self/statm").unwrap();
@@ -24,11 +24,11 @@ fn cycle(md: &'static ModelDescription, i: usize) {
     let f = Fmu::new(md, &format!("cycle-{i}"));
     assert!(f.init() <= fmi2Warning);
     assert!(f.run(3, 1e-3) <= fmi2Warning);
-    let bytes = f.state_bytes();
-    let (status, s) = f.deserialize(&bytes);
+    let bytes = f.state_bytes().expect("the FMU state as bytes");
+    let (status, mut s) = f.deserialize(&bytes);
     assert_eq!(status, fmi2OK);
     assert_eq!(f.set_state(s), fmi2OK);
-    assert_eq!(f.free_state(s), fmi2OK);
+    assert_eq!(f.free_state(&mut s), fmi2OK);
     assert_eq!(f.enter(), fmi2Error, "an illegal call, logged");
     assert_eq!(f.terminate(), fmi2OK);
 }

@@ -1,57 +1,36 @@
 //! Call-sequence matrix of the three real FMUs: every fmi2 function in every state of the FMI
 //! 2.0 co-simulation state machine the model can reach, through the exported C functions; the
-//! status must be the standard's (§4.2.4, transcribed in tests/common/standard.rs): a legal call
+//! status must be the standard's (§4.2.4, transcribed in the fmi2-host crate: `fmi2_host::call_sequence`): a legal call
 //! gives its documented result, an illegal one fmi2Error with a message naming the function and
 //! the state, and changes nothing. Writes results/conformance/matrix.json.
 
 mod common;
 
-use common::standard::{call_legally, standard_table, ALL_FUNCTIONS};
 use common::*;
-use dct_fmu::fmi2::ffi::fmi2Status::*;
-use dct_fmu::fmi2::phase::{Function, Phase};
-
-/// The functions that, when allowed, move the instance to another state (or may): after one of
-/// them the instance is not reused for the next cell.
-fn changes_state(f: Function) -> bool {
-    use Function::*;
-    matches!(
-        f,
-        EnterInitializationMode | ExitInitializationMode | Terminate | Reset | SetFMUstate | DoStep | SetupExperiment
-    )
-}
+use dct_fmu::fmi2::description::{ModelDescription, VarType};
+use dct_fmu::fmi2::phase::Phase;
+use fmi2_ffi::fmi2Status::{self, *};
+use fmi2_host::call_sequence::{check_matrix, standard_table, Donor, Matrix};
+use fmi2_host::Instance;
 
 /// fmi2Get<Type> of every variable of that type (None for other functions).
-fn get_every_variable(f: Function, fmu: &Fmu) -> Option<dct_fmu::fmi2::ffi::fmi2Status> {
-    use dct_fmu::fmi2::description::VarType;
-    use dct_fmu::fmi2::exports::*;
-    let t = match f {
-        Function::GetReal => VarType::Real,
-        Function::GetInteger => VarType::Integer,
-        Function::GetBoolean => VarType::Boolean,
-        Function::GetString => VarType::String,
+fn get_every_variable(md: &ModelDescription, function: &str, fmu: &Instance) -> Option<fmi2Status> {
+    let t = match function {
+        "fmi2GetReal" => VarType::Real,
+        "fmi2GetInteger" => VarType::Integer,
+        "fmi2GetBoolean" => VarType::Boolean,
+        "fmi2GetString" => VarType::String,
         _ => return None,
     };
-    let vrs: Vec<u32> = fmu.md.variables.iter().filter(|v| v.var_type == t).map(|v| v.value_reference).collect();
+    let vrs: Vec<u32> = md.variables.iter().filter(|v| v.var_type == t).map(|v| v.value_reference).collect();
     let n = vrs.len();
-    Some(unsafe {
-        match t {
-            VarType::Real => fmi2GetReal(fmu.c, vrs.as_ptr(), n, vec![0.0; n].as_mut_ptr()),
-            VarType::Integer => fmi2GetInteger(fmu.c, vrs.as_ptr(), n, vec![0; n].as_mut_ptr()),
-            VarType::Boolean => fmi2GetBoolean(fmu.c, vrs.as_ptr(), n, vec![0; n].as_mut_ptr()),
-            VarType::String => fmi2GetString(fmu.c, vrs.as_ptr(), n, vec![std::ptr::null(); n].as_mut_ptr()),
-        }
+    Some(match t {
+        VarType::Real => fmu.get_reals(&vrs, &mut vec![0.0; n]),
+        VarType::Integer => fmu.get_integers(&vrs, &mut vec![0; n]),
+        VarType::Boolean => fmu.get_booleans(&vrs, &mut vec![0; n]),
+        VarType::String => fmu.get_strings(&vrs).0,
     })
 }
-
-const STATES: [Phase; 6] = [
-    Phase::Instantiated,
-    Phase::InitializationMode,
-    Phase::StepComplete,
-    Phase::StepFailed,
-    Phase::Terminated,
-    Phase::Error,
-];
 
 /// Long because one scenario: every function in every state of every FMU, then the summary.
 #[test]
@@ -60,78 +39,54 @@ fn call_sequence_matrix_of_every_fmu() {
     for md in models() {
         let donor = Fmu::new(md, "donor");
         assert!(donor.init() <= fmi2Warning);
-        let (status, donor_state) = donor.get_state();
-        assert_eq!(status, fmi2OK);
-        let donor_bytes = donor.serialize(donor_state);
+        let donor = Donor::new(donor.into_instance());
         let error = error_recipe(md);
         assert!(error.is_some(), "{}: no parameter value found that fails initialization", md.model_name);
-        let (mut cells, mut legal, mut refused) = (0u64, 0u64, 0u64);
-        let mut states = 0u64;
-        for phase in STATES {
-            let Some(mut fmu) = reach(md, phase, error) else {
-                assert!(phase == Phase::StepFailed, "{} cannot reach {}", md.model_name, phase.name());
-                continue;
+        let mut reach_state = |state: &str| {
+            let phase = Phase::ALL.into_iter().find(|p| p.name() == state).unwrap();
+            let fmu = reach(md, phase, error);
+            assert!(
+                fmu.is_some() || matches!(phase, Phase::StepFailed | Phase::StepInProgress | Phase::StepCanceled | Phase::Fatal),
+                "{} cannot reach {state}",
+                md.model_name
+            );
+            fmu.map(Fmu::into_instance)
+        };
+        // Besides the standard's outcome: no panic, and the getters once more with every
+        // variable of their type: all values readable wherever the getter is allowed (in
+        // initializationMode this runs the lazy initialization), refused as a whole where not.
+        let mut after_call = |fmu: &Instance, cell: &str| {
+            let panics = |fmu: &Instance| {
+                fmu.records().into_iter().filter(|r| r.message.contains("internal error (panic)")).count()
             };
-            states += 1;
-            for f in ALL_FUNCTIONS {
-                if matches!(
-                    f,
-                    Function::GetTypesPlatform | Function::GetVersion | Function::Instantiate | Function::FreeInstance
-                ) {
-                    continue;
-                }
-                let allowed = standard_table(f.name()).contains(&phase.name());
-                let (status, when_allowed) = call_legally(f, fmu.c, donor_state, &donor_bytes);
-                let message = fmu.errors().first().cloned().unwrap_or_default();
-                let cell = format!("{}: {} in {}", md.model_name, f.name(), phase.name());
-                assert!(!matches!(status, fmi2Fatal | fmi2Pending), "{cell}: {status:?}");
-                assert!(fmu.panics().is_empty(), "{cell}: {:?}", fmu.panics());
-                if allowed {
-                    // The models may warn (e.g. the ShiftController about unconnected inputs).
-                    let status = if status == fmi2Warning && when_allowed == fmi2OK { fmi2OK } else { status };
-                    assert_eq!(status, when_allowed, "{cell}: {:?}", fmu.records());
-                    assert!(!message.contains("illegal call sequence"), "{cell}: {message}");
-                    if when_allowed == fmi2Error {
-                        assert!(message.contains("not supported"), "{cell}: {message}");
-                    }
-                    legal += 1;
-                } else {
-                    assert_eq!(status, fmi2Error, "{cell} must be refused");
-                    assert!(
-                        message.contains(f.name())
-                            && message.contains("illegal call sequence")
-                            && message.contains(&format!("state {}", phase.name())),
-                        "{cell}: {message}"
-                    );
-                    refused += 1;
-                }
-                // The getters once more with every variable of their type: all values readable
-                // wherever the getter is allowed (in initializationMode this runs the lazy
-                // initialization), refused as a whole where it is not.
-                if let Some(status) = get_every_variable(f, &fmu) {
-                    let expected_ok = allowed && status <= fmi2Warning;
-                    assert!(
-                        expected_ok || (!allowed && status == fmi2Error),
-                        "{cell} (every variable): {status:?} {:?}",
-                        fmu.records()
-                    );
-                    assert!(fmu.panics().is_empty(), "{cell}: {:?}", fmu.panics());
-                }
-                cells += 1;
-                if allowed && changes_state(f) {
-                    fmu = reach(md, phase, error).expect("reached before");
-                } else {
-                    fmu.clear();
-                }
+            assert_eq!(panics(fmu), 0, "{}: {cell}: {:?}", md.model_name, fmu.records());
+            let function = cell.split(' ').next().unwrap();
+            let state = cell.rsplit(' ').next().unwrap();
+            if let Some(status) = get_every_variable(md, function, fmu) {
+                let allowed = standard_table(function).contains(&state);
+                assert!(
+                    (allowed && status <= fmi2Warning) || (!allowed && status == fmi2Error),
+                    "{}: {cell} (every variable): {status:?} {:?}",
+                    md.model_name,
+                    fmu.records()
+                );
+                assert_eq!(panics(fmu), 0, "{}: {cell}: {:?}", md.model_name, fmu.records());
             }
-            // Free in every reachable state.
-            drop(fmu);
-        }
-        assert!(states >= 5, "{}: only {states} states", md.model_name);
-        assert_eq!(donor.free_state(donor_state), fmi2OK);
+        };
+        // The models may warn (e.g. the ShiftController about unconnected inputs).
+        let counts = check_matrix(
+            Matrix { reach: &mut reach_state, warnings_allowed: true, after_call: &mut after_call },
+            &donor,
+        );
+        assert!(counts.states >= 5, "{}: only {} states", md.model_name, counts.states);
         summary.push((
             md.model_identifier,
-            vec![("states", states), ("calls_checked", cells), ("legal", legal), ("refused", refused)],
+            vec![
+                ("states", counts.states),
+                ("calls_checked", counts.calls),
+                ("legal", counts.legal),
+                ("refused", counts.refused),
+            ],
         ));
     }
     write_summary("matrix", &summary);

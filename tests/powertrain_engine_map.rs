@@ -9,7 +9,7 @@ mod common;
 use std::path::Path;
 
 use common::*;
-use dct_fmu::fmi2::ffi::fmi2Status::*;
+use fmi2_ffi::fmi2Status::*;
 
 /// The Powertrain's engine map: named by the String parameter `engine_map_file` or, when that is
 /// empty, `resources/engine_map.csv`. Every broken file fails initialization with a message

@@ -14,7 +14,7 @@ use std::path::Path;
 use std::process::Command;
 
 use common::*;
-use dct_fmu::fmi2::ffi::fmi2Status::*;
+use fmi2_ffi::fmi2Status::*;
 use dct_fmu::generated::toy::DESCRIPTION;
 
 /// y(t) of the lag after a unit input step at t = 0 from y = 0: K (1 − e^(−t/τ)).

@@ -20,7 +20,7 @@
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use super::ffi::*;
+use fmi2_ffi::*;
 use super::instance::FmuInstance;
 use super::logger::Logger;
 use super::model::InstanceContext;
@@ -483,39 +483,45 @@ status_getter!(fmi2GetIntegerStatus, GetIntegerStatus, fmi2Integer, get_integer_
 status_getter!(fmi2GetBooleanStatus, GetBooleanStatus, fmi2Boolean, get_boolean_status);
 status_getter!(fmi2GetStringStatus, GetStringStatus, fmi2String, get_string_status);
 
-// Every export has exactly the type of fmi2FunctionTypes.h.
-const _: () = {
-    let _: fmi2GetTypesPlatformTYPE = fmi2GetTypesPlatform;
-    let _: fmi2GetVersionTYPE = fmi2GetVersion;
-    let _: fmi2SetDebugLoggingTYPE = fmi2SetDebugLogging;
-    let _: fmi2FreeInstanceTYPE = fmi2FreeInstance;
-    let _: fmi2SetupExperimentTYPE = fmi2SetupExperiment;
-    let _: fmi2EnterInitializationModeTYPE = fmi2EnterInitializationMode;
-    let _: fmi2ExitInitializationModeTYPE = fmi2ExitInitializationMode;
-    let _: fmi2TerminateTYPE = fmi2Terminate;
-    let _: fmi2ResetTYPE = fmi2Reset;
-    let _: fmi2GetRealTYPE = fmi2GetReal;
-    let _: fmi2GetIntegerTYPE = fmi2GetInteger;
-    let _: fmi2GetBooleanTYPE = fmi2GetBoolean;
-    let _: fmi2GetStringTYPE = fmi2GetString;
-    let _: fmi2SetRealTYPE = fmi2SetReal;
-    let _: fmi2SetIntegerTYPE = fmi2SetInteger;
-    let _: fmi2SetBooleanTYPE = fmi2SetBoolean;
-    let _: fmi2SetStringTYPE = fmi2SetString;
-    let _: fmi2GetFMUstateTYPE = fmi2GetFMUstate;
-    let _: fmi2SetFMUstateTYPE = fmi2SetFMUstate;
-    let _: fmi2FreeFMUstateTYPE = fmi2FreeFMUstate;
-    let _: fmi2SerializedFMUstateSizeTYPE = fmi2SerializedFMUstateSize;
-    let _: fmi2SerializeFMUstateTYPE = fmi2SerializeFMUstate;
-    let _: fmi2DeSerializeFMUstateTYPE = fmi2DeSerializeFMUstate;
-    let _: fmi2GetDirectionalDerivativeTYPE = fmi2GetDirectionalDerivative;
-    let _: fmi2SetRealInputDerivativesTYPE = fmi2SetRealInputDerivatives;
-    let _: fmi2GetRealOutputDerivativesTYPE = fmi2GetRealOutputDerivatives;
-    let _: fmi2DoStepTYPE = fmi2DoStep;
-    let _: fmi2CancelStepTYPE = fmi2CancelStep;
-    let _: fmi2GetStatusTYPE = fmi2GetStatus;
-    let _: fmi2GetRealStatusTYPE = fmi2GetRealStatus;
-    let _: fmi2GetIntegerStatusTYPE = fmi2GetIntegerStatus;
-    let _: fmi2GetBooleanStatusTYPE = fmi2GetBooleanStatus;
-    let _: fmi2GetStringStatusTYPE = fmi2GetStringStatus;
-};
+/// The table of this layer's exports with `instantiate` (the one export a binary stamps out over
+/// its model list, `export_models!`): what an in-process importer calls instead of looking the
+/// symbols up. Building it also checks that every export has exactly the type of
+/// fmi2FunctionTypes.h.
+pub const fn functions(instantiate: fmi2InstantiateTYPE) -> Functions {
+    Functions {
+        get_types_platform: fmi2GetTypesPlatform,
+        get_version: fmi2GetVersion,
+        set_debug_logging: fmi2SetDebugLogging,
+        instantiate,
+        free_instance: fmi2FreeInstance,
+        setup_experiment: fmi2SetupExperiment,
+        enter_initialization_mode: fmi2EnterInitializationMode,
+        exit_initialization_mode: fmi2ExitInitializationMode,
+        terminate: fmi2Terminate,
+        reset: fmi2Reset,
+        get_real: fmi2GetReal,
+        get_integer: fmi2GetInteger,
+        get_boolean: fmi2GetBoolean,
+        get_string: fmi2GetString,
+        set_real: fmi2SetReal,
+        set_integer: fmi2SetInteger,
+        set_boolean: fmi2SetBoolean,
+        set_string: fmi2SetString,
+        get_fmu_state: fmi2GetFMUstate,
+        set_fmu_state: fmi2SetFMUstate,
+        free_fmu_state: fmi2FreeFMUstate,
+        serialized_fmu_state_size: fmi2SerializedFMUstateSize,
+        serialize_fmu_state: fmi2SerializeFMUstate,
+        de_serialize_fmu_state: fmi2DeSerializeFMUstate,
+        get_directional_derivative: fmi2GetDirectionalDerivative,
+        set_real_input_derivatives: fmi2SetRealInputDerivatives,
+        get_real_output_derivatives: fmi2GetRealOutputDerivatives,
+        do_step: fmi2DoStep,
+        cancel_step: fmi2CancelStep,
+        get_status: fmi2GetStatus,
+        get_real_status: fmi2GetRealStatus,
+        get_integer_status: fmi2GetIntegerStatus,
+        get_boolean_status: fmi2GetBooleanStatus,
+        get_string_status: fmi2GetStringStatus,
+    }
+}

@@ -32,7 +32,7 @@
 use std::ffi::{c_char, CStr, CString};
 
 use super::description::{Causality, ModelDescription, SetPhase, Values, VarType, Variability, Variable};
-use super::ffi::{self, fmi2Status};
+use fmi2_ffi::{self, fmi2Status};
 use super::logger::{c_string, Logger, LOG_CALLS};
 use super::model::{InstanceContext, Model, ModelError, StepSettings};
 use super::phase::{Function, Phase};
@@ -106,11 +106,11 @@ pub trait FmuInstance: Send {
 
     fn do_step(&mut self, current_communication_point: f64, step_size: f64, no_set_fmu_state_prior: bool)
         -> fmi2Status;
-    fn get_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut fmi2Status) -> fmi2Status;
-    fn get_real_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut f64) -> fmi2Status;
-    fn get_integer_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut i32) -> fmi2Status;
-    fn get_boolean_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut i32) -> fmi2Status;
-    fn get_string_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut *const c_char) -> fmi2Status;
+    fn get_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, value: &mut fmi2Status) -> fmi2Status;
+    fn get_real_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, value: &mut f64) -> fmi2Status;
+    fn get_integer_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, value: &mut i32) -> fmi2Status;
+    fn get_boolean_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, value: &mut i32) -> fmi2Status;
+    fn get_string_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, value: &mut *const c_char) -> fmi2Status;
 }
 
 /// The generic instance of model `M`.
@@ -469,19 +469,19 @@ impl<M: Model> Instance<M> {
         snapshot.model.check_state(snapshot.time).map_err(|e| format!("serialized FMU state is inconsistent: {e}"))
     }
 
-    fn status_kind_name(kind: ffi::fmi2StatusKind) -> Option<&'static str> {
+    fn status_kind_name(kind: fmi2_ffi::fmi2StatusKind) -> Option<&'static str> {
         match kind {
-            ffi::fmi2DoStepStatus => Some("fmi2DoStepStatus"),
-            ffi::fmi2PendingStatus => Some("fmi2PendingStatus"),
-            ffi::fmi2LastSuccessfulTime => Some("fmi2LastSuccessfulTime"),
-            ffi::fmi2Terminated => Some("fmi2Terminated"),
+            fmi2_ffi::fmi2DoStepStatus => Some("fmi2DoStepStatus"),
+            fmi2_ffi::fmi2PendingStatus => Some("fmi2PendingStatus"),
+            fmi2_ffi::fmi2LastSuccessfulTime => Some("fmi2LastSuccessfulTime"),
+            fmi2_ffi::fmi2Terminated => Some("fmi2Terminated"),
             _ => None,
         }
     }
 
     /// A status the function cannot give: fmi2Error for a kind that does not exist,
     /// fmi2Discard (the standard's answer) for one this function or FMU does not provide.
-    fn status_unavailable(&mut self, kind: ffi::fmi2StatusKind, why: &str) -> fmi2Status {
+    fn status_unavailable(&mut self, kind: fmi2_ffi::fmi2StatusKind, why: &str) -> fmi2Status {
         match Self::status_kind_name(kind) {
             None => self.fail(&format!("{kind} is not an fmi2StatusKind")),
             Some(name) => {

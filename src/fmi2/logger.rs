@@ -11,7 +11,7 @@
 
 use std::ffi::{c_void, CString};
 
-use super::ffi::{fmi2CallbackLogger, fmi2Status};
+use fmi2_ffi::{fmi2CallbackLogger, fmi2Status};
 use super::model::{LogCategory, ModelLog};
 
 pub const LOG_STATUS_ERROR: &str = "logStatusError";

@@ -51,9 +51,10 @@ pub fn find<'a>(models: &'a [ModelEntry], guid: &str) -> Option<&'a ModelEntry> 
 }
 
 /// Invoked once, at the crate root, with every model type of the binary (each implements
-/// [`Model`] over its generated description; an argument may carry `#[cfg(...)]`): defines `MODELS`, the list fmi2Instantiate
-/// serves, and the exported `fmi2Instantiate` over it. Every other export works on the instance
-/// behind `fmi2Component` and needs no list (`exports.rs`).
+/// [`Model`] over its generated description; an argument may carry `#[cfg(...)]`): defines
+/// `MODELS`, the list fmi2Instantiate serves, the exported `fmi2Instantiate` over it, and
+/// `FUNCTIONS`, the table of every export. Every other export works on the instance behind
+/// `fmi2Component` and needs no list (`exports.rs`).
 #[macro_export]
 macro_rules! export_models {
     ($($(#[$attribute:meta])* $model:ty),+ $(,)?) => {
@@ -69,14 +70,14 @@ macro_rules! export_models {
         #[no_mangle]
         #[allow(non_snake_case)]
         pub unsafe extern "C" fn fmi2Instantiate(
-            instanceName: $crate::fmi2::ffi::fmi2String,
-            fmuType: $crate::fmi2::ffi::fmi2Type,
-            fmuGUID: $crate::fmi2::ffi::fmi2String,
-            fmuResourceLocation: $crate::fmi2::ffi::fmi2String,
-            functions: *const $crate::fmi2::ffi::fmi2CallbackFunctions,
-            visible: $crate::fmi2::ffi::fmi2Boolean,
-            loggingOn: $crate::fmi2::ffi::fmi2Boolean,
-        ) -> $crate::fmi2::ffi::fmi2Component {
+            instanceName: ::fmi2_ffi::fmi2String,
+            fmuType: ::fmi2_ffi::fmi2Type,
+            fmuGUID: ::fmi2_ffi::fmi2String,
+            fmuResourceLocation: ::fmi2_ffi::fmi2String,
+            functions: *const ::fmi2_ffi::fmi2CallbackFunctions,
+            visible: ::fmi2_ffi::fmi2Boolean,
+            loggingOn: ::fmi2_ffi::fmi2Boolean,
+        ) -> ::fmi2_ffi::fmi2Component {
             unsafe {
                 $crate::fmi2::exports::instantiate_from(
                     MODELS,
@@ -91,9 +92,8 @@ macro_rules! export_models {
             }
         }
 
-        // The export has exactly the type of fmi2FunctionTypes.h.
-        const _: () = {
-            let _: $crate::fmi2::ffi::fmi2InstantiateTYPE = fmi2Instantiate;
-        };
+        /// Every export of this binary as a table, for an importer linked with it (tests, tools:
+        /// the `fmi2-host` crate) instead of one that looks the symbols up.
+        pub static FUNCTIONS: ::fmi2_ffi::Functions = $crate::fmi2::exports::functions(fmi2Instantiate);
     };
 }

@@ -1,11 +1,7 @@
-//! Tests of the generic layer, driven through the exported C functions with a logger that
-//! records every message.
-//!
-//! The recording logger is `super::recorder` (the arch restriction is its).
+//! Tests of the generic layer on internal test models, driven through the exported C functions
+//! by the `fmi2-host` importer, whose logger records every message (the arch restriction is the
+//! recording logger's).
 #![cfg(any(target_arch = "x86_64", all(target_arch = "aarch64", not(target_vendor = "apple"))))]
-
-#[path = "../../tests/common/standard.rs"]
-mod standard;
 
 mod call_sequence;
 mod failures;

@@ -1,20 +1,16 @@
-//! The in-process importer of the conformance tests: the three real models of this crate
-//! (`dct_fmu::generated::ALL`, served by `dct_fmu::MODELS` exactly as the packaged binary
-//! serves them) driven through the exported C functions, with a recording logger.
+//! What the integration tests share: the real models of this crate (`dct_fmu::generated::ALL`,
+//! served by `dct_fmu::MODELS` exactly as the packaged binary serves them) as `Fmu` instances of
+//! the `fmi2-host` importer, with a recording logger; the states the conformance tests put them
+//! in; a deterministic random generator; the summaries of results/conformance/.
 #![allow(dead_code)]
 
-pub mod standard;
-
-use std::ffi::{CStr, CString};
+use std::ops::Deref;
 use std::path::{Path, PathBuf};
-use std::ptr::{null, null_mut};
 
 use dct_fmu::fmi2::description::{Causality, ModelDescription, VarType, Variable};
-use dct_fmu::fmi2::exports::*;
-use dct_fmu::fmi2::ffi::fmi2Status::*;
-use dct_fmu::fmi2::ffi::*;
-use dct_fmu::fmi2::recorder::{Record, Recorder};
-use dct_fmu::fmi2Instantiate;
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
+use fmi2_host::{Instance, Instantiation};
 
 pub const REPO: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -40,136 +36,53 @@ pub fn file_uri(path: &Path) -> String {
     }
 }
 
-/// One instance of a real model.
+/// One instance of a real model, through the `fmi2-host` importer over the exports linked into
+/// this test (`dct_fmu::FUNCTIONS`, exactly what the packaged binary exports).
 pub struct Fmu {
-    pub c: fmi2Component,
+    instance: Instance<'static>,
     pub md: &'static ModelDescription,
-    pub recorder: Box<Recorder>,
 }
 
-// SAFETY: an instance may move between threads (used by one thread at a time, as FMI requires).
-unsafe impl Send for Fmu {}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
+impl Deref for Fmu {
+    type Target = Instance<'static>;
+    fn deref(&self) -> &Instance<'static> {
+        &self.instance
     }
 }
 
 impl Fmu {
     pub fn with_uri(md: &'static ModelDescription, name: &str, uri: Option<&str>, logging_on: bool) -> Fmu {
-        let recorder = Box::<Recorder>::default();
-        let callbacks = recorder.callbacks();
-        let name = CString::new(name).unwrap();
-        let guid = CString::new(md.guid).unwrap();
-        let uri = uri.map(|u| CString::new(u).unwrap());
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                uri.as_ref().map_or(null(), |u| u.as_ptr()),
-                &callbacks,
-                fmi2False,
-                logging_on as fmi2Boolean,
-            )
-        };
-        assert!(!c.is_null(), "{}: fmi2Instantiate failed: {:?}", md.model_name, recorder.records());
-        Fmu { c, md, recorder }
+        let how = Instantiation::new(name, md.guid).resources(uri).logging(logging_on);
+        let instance = Instance::new(&dct_fmu::FUNCTIONS, &how)
+            .unwrap_or_else(|records| panic!("{}: fmi2Instantiate failed: {records:?}", md.model_name));
+        Fmu { instance, md }
     }
 
     pub fn new(md: &'static ModelDescription, name: &str) -> Fmu {
         Fmu::with_uri(md, name, Some(&resource_uri(md)), false)
     }
 
-    pub fn records(&self) -> Vec<Record> {
-        self.recorder.records()
+    pub fn into_instance(self) -> Instance<'static> {
+        self.instance
     }
-    pub fn clear(&self) {
-        self.recorder.clear();
-    }
-    pub fn errors(&self) -> Vec<String> {
-        self.records().into_iter().filter(|r| r.status == fmi2Error).map(|r| r.message).collect()
-    }
+
     /// Messages that report a contained panic: each one is a bug (nothing may panic).
     pub fn panics(&self) -> Vec<String> {
         self.records().into_iter().map(|r| r.message).filter(|m| m.contains("internal error (panic)")).collect()
     }
+
     pub fn var(&self, name: &str) -> &'static Variable {
         self.md.by_name(name).unwrap_or_else(|| panic!("{} has no variable {name}", self.md.model_name))
     }
 
-    pub fn setup(&self, stop: Option<f64>) -> fmi2Status {
-        unsafe { fmi2SetupExperiment(self.c, fmi2False, 0.0, 0.0, stop.is_some() as i32, stop.unwrap_or(0.0)) }
-    }
-    pub fn enter(&self) -> fmi2Status {
-        unsafe { fmi2EnterInitializationMode(self.c) }
-    }
-    pub fn exit(&self) -> fmi2Status {
-        unsafe { fmi2ExitInitializationMode(self.c) }
-    }
-    /// setupExperiment, enter and exit initialization mode; the worst status.
-    pub fn init(&self) -> fmi2Status {
-        let s = self.setup(None);
-        if s > fmi2Warning {
-            return s;
-        }
-        let e = self.enter();
-        if e > fmi2Warning {
-            return e;
-        }
-        s.max(e).max(self.exit())
-    }
-    pub fn step(&self, t: f64, h: f64) -> fmi2Status {
-        unsafe { fmi2DoStep(self.c, t, h, fmi2True) }
-    }
-    pub fn terminate(&self) -> fmi2Status {
-        unsafe { fmi2Terminate(self.c) }
-    }
-    pub fn reset(&self) -> fmi2Status {
-        unsafe { fmi2Reset(self.c) }
-    }
+    /// The last successful time, which must be readable.
     pub fn time(&self) -> f64 {
-        let mut t = f64::NAN;
-        assert_eq!(unsafe { fmi2GetRealStatus(self.c, fmi2LastSuccessfulTime, &mut t) }, fmi2OK);
+        let (status, t) = self.last_successful_time();
+        assert_eq!(status, fmi2OK, "{:?}", self.records());
         t
     }
 
-    pub fn set_real(&self, vr: u32, x: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &vr, 1, &x) }
-    }
-    pub fn set_integer(&self, vr: u32, x: i32) -> fmi2Status {
-        unsafe { fmi2SetInteger(self.c, &vr, 1, &x) }
-    }
-    pub fn set_boolean(&self, vr: u32, x: bool) -> fmi2Status {
-        let x = x as fmi2Boolean;
-        unsafe { fmi2SetBoolean(self.c, &vr, 1, &x) }
-    }
-    pub fn set_string(&self, vr: u32, x: Option<&str>) -> fmi2Status {
-        let s = x.map(|s| CString::new(s).unwrap());
-        let p = s.as_ref().map_or(null(), |s| s.as_ptr());
-        unsafe { fmi2SetString(self.c, &vr, 1, &p) }
-    }
-    pub fn get_real(&self, vr: u32) -> (fmi2Status, f64) {
-        let mut x = f64::NAN;
-        (unsafe { fmi2GetReal(self.c, &vr, 1, &mut x) }, x)
-    }
-    pub fn get_integer(&self, vr: u32) -> (fmi2Status, i32) {
-        let mut x = i32::MIN;
-        (unsafe { fmi2GetInteger(self.c, &vr, 1, &mut x) }, x)
-    }
-    pub fn get_boolean(&self, vr: u32) -> (fmi2Status, i32) {
-        let mut x = -1;
-        (unsafe { fmi2GetBoolean(self.c, &vr, 1, &mut x) }, x)
-    }
-    pub fn get_string(&self, vr: u32) -> (fmi2Status, String) {
-        let mut p: fmi2String = null();
-        let s = unsafe { fmi2GetString(self.c, &vr, 1, &mut p) };
-        let text =
-            if p.is_null() { String::new() } else { unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned() };
-        (s, text)
-    }
-    /// Every variable's value as bits (Real bits, Integer, Boolean, String hash-free text).
+    /// Every variable's value as text (Real bits, Integer, Boolean, String).
     pub fn snapshot_values(&self) -> Vec<String> {
         self.md
             .variables
@@ -181,53 +94,6 @@ impl Fmu {
                 VarType::String => self.get_string(v.value_reference).1,
             })
             .collect()
-    }
-
-    pub fn get_state(&self) -> (fmi2Status, fmi2FMUstate) {
-        let mut s: fmi2FMUstate = null_mut();
-        (unsafe { fmi2GetFMUstate(self.c, &mut s) }, s)
-    }
-    pub fn set_state(&self, s: fmi2FMUstate) -> fmi2Status {
-        unsafe { fmi2SetFMUstate(self.c, s) }
-    }
-    pub fn free_state(&self, mut s: fmi2FMUstate) -> fmi2Status {
-        unsafe { fmi2FreeFMUstate(self.c, &mut s) }
-    }
-    pub fn serialize(&self, s: fmi2FMUstate) -> Vec<u8> {
-        let mut size = 0usize;
-        assert_eq!(unsafe { fmi2SerializedFMUstateSize(self.c, s, &mut size) }, fmi2OK);
-        let mut bytes = vec![0u8; size];
-        assert_eq!(unsafe { fmi2SerializeFMUstate(self.c, s, bytes.as_mut_ptr().cast(), size) }, fmi2OK);
-        bytes
-    }
-    pub fn deserialize(&self, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
-        let mut s: fmi2FMUstate = null_mut();
-        let status = unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut s) };
-        (status, s)
-    }
-    /// The serialized state of the instance now.
-    pub fn state_bytes(&self) -> Vec<u8> {
-        let (status, s) = self.get_state();
-        assert_eq!(status, fmi2OK, "{:?}", self.records());
-        let bytes = self.serialize(s);
-        assert_eq!(self.free_state(s), fmi2OK);
-        bytes
-    }
-
-    /// `n` steps of `h` from the current time; the first status that is not fmi2OK/fmi2Warning
-    /// ends the run and is returned.
-    pub fn run(&self, n: usize, h: f64) -> fmi2Status {
-        let mut t = self.time();
-        let mut worst = fmi2OK;
-        for _ in 0..n {
-            let s = self.step(t, h);
-            if s > fmi2Warning {
-                return s;
-            }
-            worst = worst.max(s);
-            t += h;
-        }
-        worst
     }
 }
 
@@ -311,7 +177,7 @@ pub fn error_recipe(md: &'static ModelDescription) -> Option<(&'static Variable,
 /// `Model::discard_step` (the Powertrain's integrator gives up; the ClutchHydraulics settles to
 /// a steady state and takes any step; the ShiftController has no integrator, and its only
 /// discard, a non-finite step size, is refused by the FMI layer before it reaches the model).
-/// For models without one, stepFailed is covered on the internal test model (src/fmi2/tests.rs).
+/// For models without one, stepFailed is covered on the internal test model (src/fmi2/tests/call_sequence.rs).
 pub fn discard_step(md: &ModelDescription) -> Option<f64> {
     dct_fmu::fmi2::registry::find(dct_fmu::MODELS, md.guid).and_then(|entry| (entry.discard_step)())
 }

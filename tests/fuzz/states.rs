@@ -10,9 +10,9 @@ use super::*;
 /// Valid serialized states of `md` at several points of a run with varied inputs.
 pub fn valid_states(md: &'static ModelDescription, rng: &mut Rng) -> Vec<Vec<u8>> {
     let f = Fmu::new(md, "states");
-    let mut out = vec![f.state_bytes()];
+    let mut out = vec![f.state_bytes().expect("the FMU state as bytes")];
     assert!(f.init() <= fmi2Warning);
-    out.push(f.state_bytes());
+    out.push(f.state_bytes().expect("the FMU state as bytes"));
     let inputs: Vec<&Variable> = with_causality(md, Causality::Input).collect();
     for _ in 0..6 {
         for v in &inputs {
@@ -26,7 +26,7 @@ pub fn valid_states(md: &'static ModelDescription, rng: &mut Rng) -> Vec<Vec<u8>
             }
         }
         assert!(f.run(25, 1e-3) <= fmi2Warning, "{:?}", f.records());
-        out.push(f.state_bytes());
+        out.push(f.state_bytes().expect("the FMU state as bytes"));
     }
     out
 }
@@ -103,13 +103,13 @@ pub struct StateCounts {
 }
 
 /// Set an accepted state and step: any status but fmi2Fatal is fine; a panic is not.
-pub fn exercise(f: &Fmu, state: fmi2FMUstate, n: &mut StateCounts, what: &str) {
+pub fn exercise(f: &Fmu, mut state: fmi2FMUstate, n: &mut StateCounts, what: &str) {
     let status = f.set_state(state);
     assert!(status == fmi2OK || status == fmi2Error, "{what}: {status:?}");
     let _ = f.snapshot_values();
     let t = {
         let mut t = 0.0;
-        unsafe { fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t) };
+        unsafe { fmi2GetRealStatus(f.component(), fmi2LastSuccessfulTime, &mut t) };
         t
     };
     let mut worst = fmi2OK;
@@ -126,7 +126,7 @@ pub fn exercise(f: &Fmu, state: fmi2FMUstate, n: &mut StateCounts, what: &str) {
         n.accepted_then_failed += 1;
     }
     assert!(f.panics().is_empty(), "{what}: a decoded state made the model panic: {:?}", f.panics());
-    assert_eq!(f.free_state(state), fmi2OK);
+    assert_eq!(f.free_state(&mut state), fmi2OK);
     assert_eq!(f.reset(), fmi2OK);
 }
 

@@ -149,7 +149,7 @@ impl<M: Model> FmuInstance for Instance<M> {
             VarType::Boolean,
             vr,
             values,
-            |vals, v| if vals.boolean[v.index] { ffi::fmi2True } else { ffi::fmi2False },
+            |vals, v| if vals.boolean[v.index] { fmi2_ffi::fmi2True } else { fmi2_ffi::fmi2False },
         )
     }
 
@@ -192,7 +192,7 @@ impl<M: Model> FmuInstance for Instance<M> {
             values,
             |_, _| Ok(()),
             |vals, v, x| {
-                let x = x != ffi::fmi2False;
+                let x = x != fmi2_ffi::fmi2False;
                 std::mem::replace(&mut vals.boolean[v.index], x) != x
             },
         )
@@ -356,39 +356,39 @@ impl<M: Model> FmuInstance for Instance<M> {
         }
     }
 
-    fn get_status(&mut self, kind: ffi::fmi2StatusKind, _value: &mut fmi2Status) -> fmi2Status {
+    fn get_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, _value: &mut fmi2Status) -> fmi2Status {
         match kind {
-            ffi::fmi2DoStepStatus => {
+            fmi2_ffi::fmi2DoStepStatus => {
                 self.status_unavailable(kind, "fmi2DoStep never runs asynchronously (canRunAsynchronuously=false)")
             }
             _ => self.status_unavailable(kind, "fmi2GetStatus only gives fmi2DoStepStatus"),
         }
     }
 
-    fn get_real_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut f64) -> fmi2Status {
-        if kind == ffi::fmi2LastSuccessfulTime {
+    fn get_real_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, value: &mut f64) -> fmi2Status {
+        if kind == fmi2_ffi::fmi2LastSuccessfulTime {
             *value = self.time;
             return OK;
         }
         self.status_unavailable(kind, "fmi2GetRealStatus only gives fmi2LastSuccessfulTime")
     }
 
-    fn get_integer_status(&mut self, kind: ffi::fmi2StatusKind, _value: &mut i32) -> fmi2Status {
+    fn get_integer_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, _value: &mut i32) -> fmi2Status {
         self.status_unavailable(kind, "FMI 2.0 defines no Integer status")
     }
 
-    fn get_boolean_status(&mut self, kind: ffi::fmi2StatusKind, value: &mut i32) -> fmi2Status {
-        if kind == ffi::fmi2Terminated {
+    fn get_boolean_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, value: &mut i32) -> fmi2Status {
+        if kind == fmi2_ffi::fmi2Terminated {
             // The FMU never asks the master to end the simulation.
-            *value = ffi::fmi2False;
+            *value = fmi2_ffi::fmi2False;
             return OK;
         }
         self.status_unavailable(kind, "fmi2GetBooleanStatus only gives fmi2Terminated")
     }
 
-    fn get_string_status(&mut self, kind: ffi::fmi2StatusKind, _value: &mut *const c_char) -> fmi2Status {
+    fn get_string_status(&mut self, kind: fmi2_ffi::fmi2StatusKind, _value: &mut *const c_char) -> fmi2Status {
         match kind {
-            ffi::fmi2PendingStatus => self.status_unavailable(kind, "no asynchronous step is ever pending"),
+            fmi2_ffi::fmi2PendingStatus => self.status_unavailable(kind, "no asynchronous step is ever pending"),
             _ => self.status_unavailable(kind, "fmi2GetStringStatus only gives fmi2PendingStatus"),
         }
     }

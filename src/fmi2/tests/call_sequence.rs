@@ -3,16 +3,27 @@
 use std::ffi::CStr;
 use std::ptr::null_mut;
 
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::Functions;
+use fmi2_host::call_sequence::{check_matrix, standard_table, Donor, Matrix, STATES};
+use fmi2_host::Instance;
+
 use super::super::exports::*;
-use super::super::ffi::fmi2Status::*;
 use super::super::phase::{Function, Phase};
 use super::helpers::Fmu;
-use super::standard::{call_legally, standard_table, ALL_FUNCTIONS};
 use crate::generated::powertrain::vr;
 
 #[test]
+fn the_functions_are_those_of_the_header() {
+    let names: Vec<&str> = Function::ALL.iter().map(|f| f.name()).collect();
+    assert_eq!(names, Functions::NAMES);
+    let states: Vec<&str> = Phase::ALL.iter().map(|p| p.name()).collect();
+    assert_eq!(states, STATES);
+}
+
+#[test]
 fn masks_equal_the_standard_table_in_every_state() {
-    for f in ALL_FUNCTIONS {
+    for f in Function::ALL {
         for phase in Phase::ALL {
             assert_eq!(
                 f.allowed_in(phase),
@@ -25,7 +36,13 @@ fn masks_equal_the_standard_table_in_every_state() {
     }
 }
 
-fn in_phase(phase: Phase) -> Fmu {
+/// The states the test model reaches (stepInProgress and stepCanceled need asynchronous
+/// steps, fatal a broken FMU).
+fn reachable(phase: Phase) -> bool {
+    !matches!(phase, Phase::StepInProgress | Phase::StepCanceled | Phase::Fatal)
+}
+
+fn in_phase(phase: Phase) -> Instance<'static> {
     let f = Fmu::new("matrix");
     match phase {
         Phase::Instantiated => {}
@@ -41,7 +58,7 @@ fn in_phase(phase: Phase) -> Fmu {
         }
         Phase::Terminated => {
             f.init();
-            assert_eq!(unsafe { fmi2Terminate(f.c) }, fmi2OK);
+            assert_eq!(unsafe { fmi2Terminate(f.component()) }, fmi2OK);
         }
         Phase::Error => {
             f.init();
@@ -51,61 +68,23 @@ fn in_phase(phase: Phase) -> Fmu {
         _ => unreachable!(),
     }
     f.clear();
-    f
+    f.into_instance()
 }
 
 #[test]
 fn call_sequence_matrix_through_the_c_api() {
     let donor = Fmu::new("donor");
     donor.init();
-    let donor_state = donor.get_state();
-    let donor_bytes = donor.serialize(donor_state);
-    let reachable = [
-        Phase::Instantiated,
-        Phase::InitializationMode,
-        Phase::StepComplete,
-        Phase::StepFailed,
-        Phase::Terminated,
-        Phase::Error,
-    ];
-    let mut cells = 0;
-    for phase in reachable {
-        for f in ALL_FUNCTIONS {
-            if matches!(
-                f,
-                Function::GetTypesPlatform | Function::GetVersion | Function::Instantiate | Function::FreeInstance
-            ) {
-                continue;
-            }
-            let fmu = in_phase(phase);
-            let allowed = standard_table(f.name()).contains(&phase.name());
-            let (status, when_allowed) = call_legally(f, fmu.c, donor_state, &donor_bytes);
-            let message = fmu.errors().first().cloned().unwrap_or_default();
-            let cell = format!("{} in {}", f.name(), phase.name());
-            if allowed {
-                assert_eq!(status, when_allowed, "{cell}: {:?}", fmu.records());
-                assert!(!message.contains("illegal call sequence"), "{cell}: {message}");
-                if when_allowed == fmi2Error {
-                    assert!(message.contains("not supported"), "{cell}: {message}");
-                }
-            } else {
-                assert_eq!(status, fmi2Error, "{cell} must be refused");
-                assert!(
-                    message.contains(f.name())
-                        && message.contains("illegal call sequence")
-                        && message.contains(&format!("state {}", phase.name())),
-                    "{cell}: {message}"
-                );
-            }
-            cells += 1;
-        }
-    }
-    assert_eq!(cells, 6 * 30);
-    donor.free_state(donor_state);
-    // FreeInstance in every reachable state (Drop), and of NULL.
-    for phase in reachable {
-        drop(in_phase(phase));
-    }
+    let donor = Donor::new(donor.into_instance());
+    let mut reach = |state: &str| {
+        let phase = Phase::ALL.into_iter().find(|p| p.name() == state).unwrap();
+        reachable(phase).then(|| in_phase(phase))
+    };
+    let counts = check_matrix(
+        Matrix { reach: &mut reach, warnings_allowed: false, after_call: &mut |_, _| {} },
+        &donor,
+    );
+    assert_eq!((counts.states, counts.calls), (6, 6 * 30));
     unsafe { fmi2FreeInstance(null_mut()) };
 }
 

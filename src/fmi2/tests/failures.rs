@@ -1,8 +1,8 @@
 //! Failures: panics, model errors, initialization failure, discard and rollback.
 
 use super::super::exports::*;
-use super::super::ffi::fmi2Status::*;
-use super::super::ffi::*;
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
 use super::helpers::Fmu;
 use crate::generated::powertrain::vr;
 
@@ -21,7 +21,7 @@ fn a_panic_becomes_fmi2error_and_the_error_state() {
     f.expect_error(f.step(t, 0.01), &["illegal call sequence", "state error"]);
     f.expect_error(f.set_r(vr::THROTTLE, 0.1), &["state error"]);
     // Recovery by reset gives a fresh run.
-    assert_eq!(unsafe { fmi2Reset(f.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(f.component()) }, fmi2OK);
     f.init();
     let fresh = Fmu::new("fresh");
     fresh.init();
@@ -33,7 +33,7 @@ fn a_model_error_enters_the_error_state_and_setfmustate_recovers() {
     let f = Fmu::new("error");
     f.init();
     f.run(2, 0.01);
-    let good = f.get_state();
+    let good = f.state();
     let reference = f.run(4, 0.01);
     assert_eq!(f.set_state(good), fmi2OK);
     assert_eq!(f.set_r(vr::CLUTCH2_CLAMP_FORCE, 9.5e5), fmi2OK);
@@ -42,7 +42,7 @@ fn a_model_error_enters_the_error_state_and_setfmustate_recovers() {
     f.expect_error(f.step(t, 0.01), &["state error"]);
     assert_eq!(f.set_state(good), fmi2OK, "fmi2SetFMUstate is allowed in the error state");
     assert_eq!(f.run(4, 0.01), reference);
-    f.free_state(good);
+    f.release(good);
 }
 
 #[test]
@@ -53,11 +53,11 @@ fn initialization_failure() {
     assert_eq!(f.enter(), fmi2OK);
     let mut x = 0.0;
     f.expect_error(
-        unsafe { fmi2GetReal(f.c, &vr::ENGINE_SPEED, 1, &mut x) },
+        unsafe { fmi2GetReal(f.component(), &vr::ENGINE_SPEED, 1, &mut x) },
         &["initialization failed", "friction_surfaces = 40"],
     );
     f.expect_error(f.exit(), &["state error"]);
-    assert_eq!(unsafe { fmi2Reset(f.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(f.component()) }, fmi2OK);
     f.init();
 }
 
@@ -73,7 +73,7 @@ fn discard_then_rollback_continues_bit_identically() {
     assert_eq!(f.set_r(vr::THROTTLE, 0.55), fmi2OK);
     f.run(5, 0.01);
     let at_five = (f.time(), f.get_r(vr::ENGINE_SPEED));
-    let saved = f.get_state();
+    let saved = f.state();
     assert_eq!(f.set_r(vr::ROAD_GRADE, -0.5), fmi2OK);
     assert_eq!(f.step(at_five.0, 0.01), fmi2Discard);
     let discard = f.records().into_iter().find(|r| r.status == fmi2Discard).expect("discard logged");
@@ -84,7 +84,7 @@ fn discard_then_rollback_continues_bit_identically() {
     assert_eq!(f.get_r(vr::ENGINE_SPEED).to_bits(), at_five.1.to_bits());
     assert_eq!(f.get_i(vr::SOLVER_STEPS), 5);
     let mut s = fmi2OK;
-    assert_eq!(unsafe { fmi2GetStatus(f.c, fmi2DoStepStatus, &mut s) }, fmi2Discard);
+    assert_eq!(unsafe { fmi2GetStatus(f.component(), fmi2DoStepStatus, &mut s) }, fmi2Discard);
     f.clear();
     f.expect_error(f.step(at_five.0, 0.01), &["state stepFailed"]);
     f.expect_error(f.set_r(vr::ROAD_GRADE, 0.0), &["state stepFailed"]);
@@ -94,5 +94,5 @@ fn discard_then_rollback_continues_bit_identically() {
     let mut whole = expected[..5].to_vec();
     whole.append(&mut rest);
     assert_eq!(whole, expected);
-    f.free_state(saved);
+    f.release(saved);
 }

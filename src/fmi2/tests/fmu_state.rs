@@ -1,7 +1,7 @@
 //! FMU states: get/set in place, serialization, corrupted states, reset.
 
 use super::super::exports::*;
-use super::super::ffi::fmi2Status::*;
+use fmi2_ffi::fmi2Status::*;
 use super::super::state;
 use super::super::test_model::TestModel;
 use super::helpers::Fmu;
@@ -11,11 +11,11 @@ use crate::generated::powertrain::{vr, GUID};
 fn get_fmu_state_updates_in_place() {
     let f = Fmu::new("inplace");
     f.init();
-    let s = f.get_state();
+    let s = f.state();
     let mut same = s;
     f.run(3, 0.01);
     let after_three = f.get_r(vr::ENGINE_SPEED);
-    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut same) }, fmi2OK);
+    assert_eq!(unsafe { fmi2GetFMUstate(f.component(), &mut same) }, fmi2OK);
     assert_eq!(same, s, "the same pointer, updated");
     f.run(3, 0.01);
     assert_eq!(f.set_state(s), fmi2OK);
@@ -23,12 +23,12 @@ fn get_fmu_state_updates_in_place() {
     assert_eq!(f.get_i(vr::SOLVER_STEPS), 3);
     // A state of another model is refused.
     let m = Fmu::mini("mini");
-    let ms = m.get_state();
+    let ms = m.state();
     f.expect_error(f.set_state(ms), &["GUID {mini-test-model}"]);
     let mut p = ms;
-    f.expect_error(unsafe { fmi2FreeFMUstate(f.c, &mut p) }, &["GUID"]);
-    m.free_state(ms);
-    f.free_state(s);
+    f.expect_error(unsafe { fmi2FreeFMUstate(f.component(), &mut p) }, &["GUID"]);
+    m.release(ms);
+    f.release(s);
 }
 
 #[test]
@@ -37,10 +37,10 @@ fn serialize_deserialize_into_a_fresh_instance_continues_bit_identically() {
     a.init();
     assert_eq!(a.set_r(vr::THROTTLE, 0.6), fmi2OK);
     a.run(7, 0.01);
-    let s = a.get_state();
-    let bytes = a.serialize(s);
-    assert_eq!(a.serialize(s), bytes, "deterministic");
-    a.free_state(s);
+    let s = a.state();
+    let bytes = a.bytes(s);
+    assert_eq!(a.bytes(s), bytes, "deterministic");
+    a.release(s);
     let expected = a.run(20, 0.01);
     let expected_flag = a.get_b(vr::CLUTCH1_LOCKED);
 
@@ -48,7 +48,7 @@ fn serialize_deserialize_into_a_fresh_instance_continues_bit_identically() {
     let (status, state) = b.deserialize(&bytes);
     assert_eq!(status, fmi2OK, "{:?}", b.records());
     assert_eq!(b.set_state(state), fmi2OK, "from instantiated into stepComplete");
-    b.free_state(state);
+    b.release(state);
     assert_eq!(b.get_r(vr::THROTTLE), 0.6);
     assert_eq!(b.run(20, 0.01), expected);
     assert_eq!(b.get_b(vr::CLUTCH1_LOCKED), expected_flag);
@@ -56,13 +56,13 @@ fn serialize_deserialize_into_a_fresh_instance_continues_bit_identically() {
     // Deserializing over an existing state replaces it.
     let c = Fmu::new("c");
     c.init();
-    let mut existing = c.get_state();
+    let mut existing = c.state();
     let before = existing;
-    assert_eq!(unsafe { fmi2DeSerializeFMUstate(c.c, bytes.as_ptr().cast(), bytes.len(), &mut existing) }, fmi2OK);
+    assert_eq!(unsafe { fmi2DeSerializeFMUstate(c.component(), bytes.as_ptr().cast(), bytes.len(), &mut existing) }, fmi2OK);
     assert_eq!(existing, before);
     assert_eq!(c.set_state(existing), fmi2OK);
     assert_eq!(c.run(20, 0.01), expected);
-    c.free_state(existing);
+    c.release(existing);
 }
 
 /// Long because one scenario: every corruption of the same serialized state in turn.
@@ -71,9 +71,9 @@ fn every_corruption_of_a_serialized_state_is_rejected() {
     let a = Fmu::new("corrupt");
     a.init();
     a.run(3, 0.01);
-    let s = a.get_state();
-    let good = a.serialize(s);
-    a.free_state(s);
+    let s = a.state();
+    let good = a.bytes(s);
+    a.release(s);
     let guid_at = 8 + 4 + 4;
     let recrc = |mut body: Vec<u8>| {
         body.truncate(body.len() - 4);
@@ -148,9 +148,9 @@ fn every_corruption_of_a_serialized_state_is_rejected() {
     }
     // A state of another model.
     let m = Fmu::mini("mini");
-    let ms = m.get_state();
-    let mini_bytes = m.serialize(ms);
-    m.free_state(ms);
+    let ms = m.state();
+    let mini_bytes = m.bytes(ms);
+    m.release(ms);
     let (status, _) = b.deserialize(&mini_bytes);
     b.expect_error(status, &["GUID {mini-test-model}"]);
     assert_eq!(b.run(2, 0.01).len(), 4, "the instance is untouched");
@@ -163,7 +163,7 @@ fn reset_reruns_identically_and_keeps_logging_settings() {
     f.init();
     assert_eq!(f.set_r(vr::THROTTLE, 0.9), fmi2OK);
     let first = f.run(10, 0.01);
-    assert_eq!(unsafe { fmi2Reset(f.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(f.component()) }, fmi2OK);
     f.clear();
     assert_eq!(f.setup(None), fmi2OK);
     assert_eq!(f.enter(), fmi2OK);

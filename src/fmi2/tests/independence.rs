@@ -1,6 +1,6 @@
 //! Independence: several instances, threads, many instantiate/free cycles.
 
-use super::super::ffi::fmi2Status::*;
+use fmi2_ffi::fmi2Status::*;
 use super::helpers::Fmu;
 use crate::generated::powertrain::vr;
 
@@ -70,12 +70,12 @@ fn many_instantiate_free_cycles() {
         let f = Fmu::new(&format!("cycle-{i}"));
         f.init();
         assert_eq!(f.step(0.0, 0.01), fmi2OK);
-        let s = f.get_state();
+        let s = f.state();
         if i % 2 == 0 {
-            f.free_state(s);
+            f.release(s);
         } else {
-            let _ = f.serialize(s);
-            f.free_state(s);
+            let _ = f.bytes(s);
+            f.release(s);
         }
     }
 }

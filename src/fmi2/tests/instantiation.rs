@@ -1,15 +1,40 @@
 //! fmi2Instantiate: GUID, type, arguments, logger and resource location.
 
 use std::ffi::CString;
-use std::ptr::{null, null_mut};
+use std::ptr::null;
+
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
+use fmi2_host::recorder::Record;
+use fmi2_host::{Instance, Instantiation, Logger};
 
 use super::super::exports::*;
-use super::super::ffi::fmi2Status::*;
-use super::super::ffi::*;
 use super::super::registry::{entry, ModelEntry};
 use super::super::test_model::MiniModel;
-use super::helpers::{instantiate, Fmu, TEST_MODELS};
+use super::helpers::{Fmu, TEST_FUNCTIONS, TEST_MODELS};
 use crate::generated::powertrain::{vr, GUID};
+
+/// fmi2Instantiate over a registry that serves the MiniModel only.
+unsafe extern "C" fn instantiate_mini_only(
+    name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    static ONLY_MINI: &[ModelEntry] = &[entry::<MiniModel>()];
+    unsafe { instantiate_from(ONLY_MINI, name, fmu_type, guid, resource_location, functions, visible, logging_on) }
+}
+
+/// What fmi2Instantiate logged when it refused (it must refuse).
+fn refusal(functions: &'static Functions, how: &Instantiation) -> Vec<Record> {
+    match Instance::new(functions, how) {
+        Ok(_) => panic!("instantiated: {how:?}"),
+        Err(records) => records,
+    }
+}
 
 #[test]
 fn instantiate_checks_guid_type_and_arguments() {
@@ -22,22 +47,20 @@ fn instantiate_checks_guid_type_and_arguments() {
         (Some("fail-new"), fmi2CoSimulation, Some(GUID), "could not be created: the test model refuses"),
     ];
     for (name, fmu_type, guid, expected) in cases {
-        let (c, recorder) = instantiate(TEST_MODELS, name, fmu_type, guid, None, false);
-        assert!(c.is_null(), "{expected}");
-        let records = recorder.records.lock().unwrap();
+        let how = Instantiation { name, fmu_type, guid, ..Instantiation::new("", "") };
+        let records = refusal(&TEST_FUNCTIONS, &how);
         assert!(
             records.iter().any(|r| r.status == fmi2Error && r.message.contains(expected)),
             "{expected}: {records:?}"
         );
     }
     // The unknown-GUID message lists what the binary serves.
-    let (_, recorder) = instantiate(TEST_MODELS, Some("a"), fmi2CoSimulation, Some("{nope}"), None, false);
-    assert!(recorder.records.lock().unwrap()[0].message.contains(&format!("Powertrain {GUID}")));
+    let records = refusal(&TEST_FUNCTIONS, &Instantiation::new("a", "{nope}"));
+    assert!(records[0].message.contains(&format!("Powertrain {GUID}")));
     // A GUID of another model than the list serves.
-    let only_mini: &[ModelEntry] = &[entry::<MiniModel>()];
-    let (c, recorder) = instantiate(only_mini, Some("a"), fmi2CoSimulation, Some(GUID), None, false);
-    assert!(c.is_null());
-    let message = &recorder.records.lock().unwrap()[0].message;
+    static MINI_ONLY: Functions = functions(instantiate_mini_only);
+    let records = refusal(&MINI_ONLY, &Instantiation::new("a", GUID));
+    let message = &records[0].message;
     assert!(message.contains(&format!("unknown GUID {GUID}")) && !message.contains("Powertrain"), "{message}");
     // NULL callback struct.
     let name = CString::new("x").unwrap();
@@ -49,27 +72,12 @@ fn instantiate_checks_guid_type_and_arguments() {
 
 #[test]
 fn a_null_logger_is_accepted() {
-    let name = CString::new("quiet").unwrap();
-    let guid = CString::new(GUID).unwrap();
-    let callbacks = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    };
-    unsafe {
-        let c = instantiate_from(TEST_MODELS, name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), null(), &callbacks, 0, 1);
-        assert!(!c.is_null());
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
-        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
-        assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
-        let grade = 0.5;
-        assert_eq!(fmi2SetReal(c, &vr::ROAD_GRADE, 1, &grade), fmi2OK);
-        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), fmi2Error, "panic contained without a logger");
-        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), fmi2Error);
-        fmi2FreeInstance(c);
-    }
+    let how = Instantiation::new("quiet", GUID).logging(true).logger(Logger::Null);
+    let f = Instance::new(&TEST_FUNCTIONS, &how).expect("instantiated without a logger");
+    assert_eq!(f.init(), fmi2OK);
+    assert_eq!(f.set_real(vr::ROAD_GRADE, 0.5), fmi2OK);
+    assert_eq!(f.step(0.0, 0.1), fmi2Error, "panic contained without a logger");
+    assert_eq!(f.step(0.0, 0.1), fmi2Error);
 }
 
 #[test]

@@ -3,8 +3,8 @@
 use std::ptr::null;
 
 use super::super::exports::*;
-use super::super::ffi::fmi2Status::*;
-use super::super::ffi::*;
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
 use super::helpers::Fmu;
 use crate::generated::powertrain::{vr, GUID};
 
@@ -54,7 +54,7 @@ fn model_warnings_are_rate_limited_and_never_a_status() {
     assert!(warnings[..MODEL_WARNING_LIMIT].iter().all(|m| m == "full throttle (100%s%n)"));
     assert!(warnings[MODEL_WARNING_LIMIT].contains("further warnings of this instance are not logged"));
     // fmi2Reset starts the count again.
-    assert_eq!(unsafe { fmi2Reset(f.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(f.component()) }, fmi2OK);
     f.init();
     assert_eq!(f.set_r(vr::THROTTLE, 1.0), fmi2OK);
     let before = f.records().len();
@@ -88,7 +88,7 @@ fn debug_logging_categories() {
     f.expect_error(f.debug_logging(true, &["logEvents", "logNope"]), &["unknown log category \"logNope\"", "logCalls"]);
     f.run(1, 0.01);
     assert!(f.records().is_empty(), "a rejected call changes nothing");
-    f.expect_error(unsafe { fmi2SetDebugLogging(f.c, 1, 2, null()) }, &["categories is NULL"]);
+    f.expect_error(unsafe { fmi2SetDebugLogging(f.component(), 1, 2, null()) }, &["categories is NULL"]);
     let p: [fmi2String; 1] = [null()];
-    f.expect_error(unsafe { fmi2SetDebugLogging(f.c, 1, 1, p.as_ptr()) }, &["categories[0] is NULL"]);
+    f.expect_error(unsafe { fmi2SetDebugLogging(f.component(), 1, 1, p.as_ptr()) }, &["categories[0] is NULL"]);
 }

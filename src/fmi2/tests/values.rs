@@ -3,8 +3,8 @@
 use std::ptr::{null, null_mut};
 
 use super::super::exports::*;
-use super::super::ffi::fmi2Status::*;
-use super::super::ffi::*;
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
 use super::helpers::Fmu;
 use crate::generated::powertrain::vr;
 
@@ -34,10 +34,10 @@ fn every_bad_value_is_refused_with_the_variable_named() {
     // A rejected array changes nothing, even the valid elements before the bad one.
     let vrs = [vr::THROTTLE, vr::CLUTCH1_CLAMP_FORCE];
     let bad = [0.5, -1.0];
-    f.expect_error(unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, bad.as_ptr()) }, &["clutch1_clamp_force = -1"]);
+    f.expect_error(unsafe { fmi2SetReal(f.component(), vrs.as_ptr(), 2, bad.as_ptr()) }, &["clutch1_clamp_force = -1"]);
     let vrs_i = [vr::FRICTION_SURFACES, 4242];
     f.expect_error(
-        unsafe { fmi2SetInteger(f.c, vrs_i.as_ptr(), 2, [3, 3].as_ptr()) },
+        unsafe { fmi2SetInteger(f.component(), vrs_i.as_ptr(), 2, [3, 3].as_ptr()) },
         &["unknown Integer value reference 4242"],
     );
     assert_eq!(f.setup(None), fmi2OK);
@@ -48,7 +48,7 @@ fn every_bad_value_is_refused_with_the_variable_named() {
     assert_eq!(f.get_s(vr::ENGINE_MAP_FILE), "maps/é 100%.csv");
     let mut x = 0;
     f.expect_error(
-        unsafe { fmi2GetInteger(f.c, &vr::THROTTLE, 1, &mut x) },
+        unsafe { fmi2GetInteger(f.component(), &vr::THROTTLE, 1, &mut x) },
         &["vr 1 is a Real (throttle), not an Integer"],
     );
     assert_eq!(f.exit(), fmi2OK);
@@ -107,38 +107,38 @@ fn null_pointers_and_lengths() {
     let mut out = [0.0; 2];
     unsafe {
         f.expect_error(
-            fmi2GetReal(f.c, null(), 2, out.as_mut_ptr()),
+            fmi2GetReal(f.component(), null(), 2, out.as_mut_ptr()),
             &["fmi2GetReal", "vr[] is NULL but its length is 2"],
         );
-        f.expect_error(fmi2GetReal(f.c, vrs.as_ptr(), 2, null_mut()), &["value[] is NULL"]);
-        f.expect_error(fmi2SetReal(f.c, vrs.as_ptr(), 2, null()), &["fmi2SetReal", "value[] is NULL"]);
-        f.expect_error(fmi2SetString(f.c, null(), 1, null()), &["vr[] is NULL"]);
-        f.expect_error(fmi2GetBoolean(f.c, null(), 1, null_mut()), &["vr[] is NULL"]);
-        assert_eq!(fmi2GetReal(f.c, null(), 0, null_mut()), fmi2OK, "nvr = 0 is fine");
-        assert_eq!(fmi2SetInteger(f.c, null(), 0, null()), fmi2OK);
-        assert_eq!(fmi2GetReal(f.c, vrs.as_ptr(), 2, out.as_mut_ptr()), fmi2OK);
+        f.expect_error(fmi2GetReal(f.component(), vrs.as_ptr(), 2, null_mut()), &["value[] is NULL"]);
+        f.expect_error(fmi2SetReal(f.component(), vrs.as_ptr(), 2, null()), &["fmi2SetReal", "value[] is NULL"]);
+        f.expect_error(fmi2SetString(f.component(), null(), 1, null()), &["vr[] is NULL"]);
+        f.expect_error(fmi2GetBoolean(f.component(), null(), 1, null_mut()), &["vr[] is NULL"]);
+        assert_eq!(fmi2GetReal(f.component(), null(), 0, null_mut()), fmi2OK, "nvr = 0 is fine");
+        assert_eq!(fmi2SetInteger(f.component(), null(), 0, null()), fmi2OK);
+        assert_eq!(fmi2GetReal(f.component(), vrs.as_ptr(), 2, out.as_mut_ptr()), fmi2OK);
         assert_eq!(out, [0.3, 0.0]);
-        f.expect_error(fmi2GetFMUstate(f.c, null_mut()), &["FMUstate is NULL"]);
-        f.expect_error(fmi2SetFMUstate(f.c, null_mut()), &["FMUstate is NULL"]);
+        f.expect_error(fmi2GetFMUstate(f.component(), null_mut()), &["FMUstate is NULL"]);
+        f.expect_error(fmi2SetFMUstate(f.component(), null_mut()), &["FMUstate is NULL"]);
         let mut garbage = [0u64; 8];
-        f.expect_error(fmi2SetFMUstate(f.c, garbage.as_mut_ptr().cast()), &["not an FMU state of this FMU"]);
+        f.expect_error(fmi2SetFMUstate(f.component(), garbage.as_mut_ptr().cast()), &["not an FMU state of this FMU"]);
         let mut p: fmi2FMUstate = garbage.as_mut_ptr().cast();
-        f.expect_error(fmi2FreeFMUstate(f.c, &mut p), &["not an FMU state"]);
-        f.expect_error(fmi2GetFMUstate(f.c, &mut p), &["not an FMU state"]);
-        let s = f.get_state();
-        f.expect_error(fmi2SerializedFMUstateSize(f.c, s, null_mut()), &["size is NULL"]);
-        f.expect_error(fmi2SerializeFMUstate(f.c, s, null_mut(), 10), &["serializedState is NULL"]);
+        f.expect_error(fmi2FreeFMUstate(f.component(), &mut p), &["not an FMU state"]);
+        f.expect_error(fmi2GetFMUstate(f.component(), &mut p), &["not an FMU state"]);
+        let s = f.state();
+        f.expect_error(fmi2SerializedFMUstateSize(f.component(), s, null_mut()), &["size is NULL"]);
+        f.expect_error(fmi2SerializeFMUstate(f.component(), s, null_mut(), 10), &["serializedState is NULL"]);
         let mut small = [0 as fmi2Byte; 4];
         f.expect_error(
-            fmi2SerializeFMUstate(f.c, s, small.as_mut_ptr(), 4),
+            fmi2SerializeFMUstate(f.component(), s, small.as_mut_ptr(), 4),
             &["size is 4 but the serialized FMU state has"],
         );
-        f.expect_error(fmi2DeSerializeFMUstate(f.c, null(), 10, &mut p), &["serializedState is NULL"]);
-        f.free_state(s);
-        f.expect_error(fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, null_mut()), &["value is NULL"]);
+        f.expect_error(fmi2DeSerializeFMUstate(f.component(), null(), 10, &mut p), &["serializedState is NULL"]);
+        f.release(s);
+        f.expect_error(fmi2GetRealStatus(f.component(), fmi2LastSuccessfulTime, null_mut()), &["value is NULL"]);
         let mut x = 0.0;
-        f.expect_error(fmi2GetRealStatus(f.c, 99, &mut x), &["99 is not an fmi2StatusKind"]);
-        assert_eq!(fmi2GetRealStatus(f.c, fmi2Terminated, &mut x), fmi2Discard);
+        f.expect_error(fmi2GetRealStatus(f.component(), 99, &mut x), &["99 is not an fmi2StatusKind"]);
+        assert_eq!(fmi2GetRealStatus(f.component(), fmi2Terminated, &mut x), fmi2Discard);
         // A NULL component is an error for every function (nothing to log to).
         let n: fmi2Component = null_mut();
         assert_eq!(fmi2DoStep(n, 0.0, 1.0, 0), fmi2Error);
@@ -159,17 +159,17 @@ fn unsupported_functions_say_why() {
     f.init();
     unsafe {
         f.expect_error(
-            fmi2GetDirectionalDerivative(f.c, null(), 0, null(), 0, null(), null_mut()),
+            fmi2GetDirectionalDerivative(f.component(), null(), 0, null(), 0, null(), null_mut()),
             &["providesDirectionalDerivative"],
         );
-        f.expect_error(fmi2SetRealInputDerivatives(f.c, null(), 0, null(), null()), &["canInterpolateInputs"]);
-        f.expect_error(fmi2GetRealOutputDerivatives(f.c, null(), 0, null(), null_mut()), &["maxOutputDerivativeOrder"]);
-        f.expect_error(fmi2CancelStep(f.c), &["fmi2CancelStep", "illegal call sequence"]);
+        f.expect_error(fmi2SetRealInputDerivatives(f.component(), null(), 0, null(), null()), &["canInterpolateInputs"]);
+        f.expect_error(fmi2GetRealOutputDerivatives(f.component(), null(), 0, null(), null_mut()), &["maxOutputDerivativeOrder"]);
+        f.expect_error(fmi2CancelStep(f.component()), &["fmi2CancelStep", "illegal call sequence"]);
         let mut s = fmi2OK;
-        assert_eq!(fmi2GetStatus(f.c, fmi2DoStepStatus, &mut s), fmi2Discard);
+        assert_eq!(fmi2GetStatus(f.component(), fmi2DoStepStatus, &mut s), fmi2Discard);
         assert!(f.last().contains("canRunAsynchronuously"));
         let mut b = 5;
-        assert_eq!(fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut b), fmi2OK);
+        assert_eq!(fmi2GetBooleanStatus(f.component(), fmi2Terminated, &mut b), fmi2OK);
         assert_eq!(b, fmi2False);
     }
 }

@@ -1,10 +1,13 @@
-//! The FMI 2.0 C types (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`), written by hand.
+//! The FMI 2.0 Co-Simulation C interface (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`) as Rust
+//! types, written by hand, and [`Functions`], the table of every function of an FMU.
 //!
 //! `fmi-sys` would generate these with bindgen, which needs libclang at build time; the FMU
 //! build stays free of that (and of a C compiler), so the few types the co-simulation API uses
 //! are spelled out here, with the header's names. The `*TYPE` aliases are the function-pointer
-//! types of `fmi2FunctionTypes.h`; `exports.rs` checks at compile time that every exported
-//! function has exactly that type.
+//! types of `fmi2FunctionTypes.h`; the exporting layer checks at compile time that every
+//! exported function has exactly that type, and an importer holds them in a [`Functions`]
+//! table, whether it looked them up in a shared library or took the exports linked into its
+//! own binary.
 //!
 //! Enumerations that the importer passes *to* us (`fmi2Type`, `fmi2StatusKind`) are plain
 //! `c_int` aliases with constants, not Rust enums: an out-of-range value from C must be a
@@ -176,6 +179,81 @@ pub type fmi2GetRealStatusTYPE = unsafe extern "C" fn(fmi2Component, fmi2StatusK
 pub type fmi2GetIntegerStatusTYPE = unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> fmi2Status;
 pub type fmi2GetBooleanStatusTYPE = unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> fmi2Status;
 pub type fmi2GetStringStatusTYPE = unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status;
+
+/// The table of every function of an FMI 2.0 Co-Simulation FMU: one field per function of
+/// `fmi2FunctionTypes.h` (common and co-simulation parts), named as the C function without its
+/// `fmi2` prefix, in snake case, in the header's order; `NAMES` holds the C names in the same
+/// order.
+macro_rules! function_table {
+    ($($field:ident: $type:ident = $name:literal),+ $(,)?) => {
+        /// Every function of an FMU, as an importer holds them.
+        #[derive(Clone, Copy)]
+        pub struct Functions {
+            $(pub $field: $type),+
+        }
+
+        impl Functions {
+            /// The C names of the functions, in the header's order.
+            pub const NAMES: [&'static str; [$($name),+].len()] = [$($name),+];
+
+            /// The table from a symbol lookup (a shared library's `dlsym`/`GetProcAddress`); the
+            /// error names the first symbol that is missing.
+            ///
+            /// # Safety
+            /// Every non-NULL address `lookup` returns must be the named function of FMI 2.0,
+            /// with the type of fmi2FunctionTypes.h, and stay valid while the table is used.
+            pub unsafe fn from_symbols(
+                mut lookup: impl FnMut(&str) -> Option<*const c_void>,
+            ) -> Result<Functions, String> {
+                Ok(Functions {
+                    $($field: {
+                        let address = lookup($name).filter(|a| !a.is_null())
+                            .ok_or_else(|| format!("the library exports no {}", $name))?;
+                        // SAFETY: the caller promises the symbol has this function type.
+                        unsafe { std::mem::transmute::<*const c_void, $type>(address) }
+                    }),+
+                })
+            }
+        }
+    };
+}
+
+function_table!(
+    get_types_platform: fmi2GetTypesPlatformTYPE = "fmi2GetTypesPlatform",
+    get_version: fmi2GetVersionTYPE = "fmi2GetVersion",
+    set_debug_logging: fmi2SetDebugLoggingTYPE = "fmi2SetDebugLogging",
+    instantiate: fmi2InstantiateTYPE = "fmi2Instantiate",
+    free_instance: fmi2FreeInstanceTYPE = "fmi2FreeInstance",
+    setup_experiment: fmi2SetupExperimentTYPE = "fmi2SetupExperiment",
+    enter_initialization_mode: fmi2EnterInitializationModeTYPE = "fmi2EnterInitializationMode",
+    exit_initialization_mode: fmi2ExitInitializationModeTYPE = "fmi2ExitInitializationMode",
+    terminate: fmi2TerminateTYPE = "fmi2Terminate",
+    reset: fmi2ResetTYPE = "fmi2Reset",
+    get_real: fmi2GetRealTYPE = "fmi2GetReal",
+    get_integer: fmi2GetIntegerTYPE = "fmi2GetInteger",
+    get_boolean: fmi2GetBooleanTYPE = "fmi2GetBoolean",
+    get_string: fmi2GetStringTYPE = "fmi2GetString",
+    set_real: fmi2SetRealTYPE = "fmi2SetReal",
+    set_integer: fmi2SetIntegerTYPE = "fmi2SetInteger",
+    set_boolean: fmi2SetBooleanTYPE = "fmi2SetBoolean",
+    set_string: fmi2SetStringTYPE = "fmi2SetString",
+    get_fmu_state: fmi2GetFMUstateTYPE = "fmi2GetFMUstate",
+    set_fmu_state: fmi2SetFMUstateTYPE = "fmi2SetFMUstate",
+    free_fmu_state: fmi2FreeFMUstateTYPE = "fmi2FreeFMUstate",
+    serialized_fmu_state_size: fmi2SerializedFMUstateSizeTYPE = "fmi2SerializedFMUstateSize",
+    serialize_fmu_state: fmi2SerializeFMUstateTYPE = "fmi2SerializeFMUstate",
+    de_serialize_fmu_state: fmi2DeSerializeFMUstateTYPE = "fmi2DeSerializeFMUstate",
+    get_directional_derivative: fmi2GetDirectionalDerivativeTYPE = "fmi2GetDirectionalDerivative",
+    set_real_input_derivatives: fmi2SetRealInputDerivativesTYPE = "fmi2SetRealInputDerivatives",
+    get_real_output_derivatives: fmi2GetRealOutputDerivativesTYPE = "fmi2GetRealOutputDerivatives",
+    do_step: fmi2DoStepTYPE = "fmi2DoStep",
+    cancel_step: fmi2CancelStepTYPE = "fmi2CancelStep",
+    get_status: fmi2GetStatusTYPE = "fmi2GetStatus",
+    get_real_status: fmi2GetRealStatusTYPE = "fmi2GetRealStatus",
+    get_integer_status: fmi2GetIntegerStatusTYPE = "fmi2GetIntegerStatus",
+    get_boolean_status: fmi2GetBooleanStatusTYPE = "fmi2GetBooleanStatus",
+    get_string_status: fmi2GetStringStatusTYPE = "fmi2GetStringStatus",
+);
 
 #[cfg(test)]
 mod tests {

@@ -1,6 +1,5 @@
-//! An in-process importer's logger that records every message, for the tests (unit tests in
-//! `fmi2::tests`, the conformance tests in `tests/`) and tools that drive the exported C
-//! functions of this crate directly.
+//! The importer's logger that records every message of an instance, so that tests can assert on
+//! what the FMU said (its status, category and text, and that the format was "%s").
 //!
 //! The recording logger is a non-variadic `extern "C"` function with one extra string
 //! parameter, stored as the variadic `fmi2CallbackLogger` (defining C-variadic functions is not
@@ -8,12 +7,11 @@
 //! passes its first variadic pointer argument exactly like a sixth fixed pointer argument, so
 //! the recorder reads the FMU's one "%s" argument correctly; it only reads it when the format
 //! is "%s", and records the format so that tests can assert it always is.
-#![cfg(any(target_arch = "x86_64", all(target_arch = "aarch64", not(target_vendor = "apple"))))]
 
 use std::ffi::{c_char, c_void, CStr};
 use std::sync::Mutex;
 
-use super::ffi::*;
+use fmi2_ffi::*;
 
 /// One logged message.
 #[derive(Debug, Clone)]

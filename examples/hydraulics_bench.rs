@@ -17,16 +17,12 @@
 //!   error is printed too.
 //!
 //! cargo run --release --example hydraulics_bench
-use std::ffi::CString;
-use std::ptr::{null, null_mut};
 use std::time::Instant;
 
 use dct_fmu::fmi2::description::Values;
-use dct_fmu::fmi2::exports::*;
 use fmi2_ffi::fmi2Status::fmi2OK;
-use fmi2_ffi::*;
+use fmi2_host::{Instance, Instantiation, Logger};
 use dct_fmu::fmi2::model::{InstanceContext, LogCategory, Model, ModelLog, StepSettings};
-use dct_fmu::fmi2Instantiate;
 use dct_fmu::generated::clutch_hydraulics::{var, vr, DESCRIPTION};
 use dct_fmu::hydraulics::circuit::{ix, State, NE};
 use dct_fmu::hydraulics::fmu::ClutchHydraulicsFmu;
@@ -99,17 +95,11 @@ fn model_run(dt: f64, tol: f64, t_end: f64) -> Run {
     }
 }
 
-/// The same through the C ABI of the generic FMI layer, as an importer calls it.
+/// The same through the C ABI of the generic FMI layer, as an importer calls it (the `fmi2-host`
+/// importer over the exports linked into this binary, no logger).
 fn c_abi_run(dt: f64, tol: f64, t_end: f64) -> Run {
-    let name = CString::new("bench").unwrap();
-    let guid = CString::new(DESCRIPTION.guid).unwrap();
-    let callbacks = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    };
+    let how = Instantiation::new("bench", DESCRIPTION.guid).logger(Logger::Null);
+    let fmu = Instance::new(&dct_fmu::FUNCTIONS, &how).expect("fmi2Instantiate");
     let vr_i = [vr::SOLENOID_CURRENT];
     let vr_out = [vr::CLUTCH_PRESSURE, vr::CLAMP_FORCE, vr::PISTON_POSITION];
     let vr_stats = [vr::SOLVER_STEPS, vr::SOLVER_REJECTED_STEPS, vr::SOLVER_RHS_EVALUATIONS];
@@ -118,31 +108,25 @@ fn c_abi_run(dt: f64, tol: f64, t_end: f64) -> Run {
     let mut out = [0.0; 3];
     let mut stats = [0; 3];
     let mut pk = Vec::with_capacity(SAMPLES + 1);
-    unsafe {
-        let c = fmi2Instantiate(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), null(), &callbacks, 0, 0);
-        assert!(!c.is_null());
-        assert_eq!(fmi2SetupExperiment(c, 1, tol, 0.0, 0, 0.0), fmi2OK);
-        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
-        assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
-        assert_eq!(fmi2GetReal(c, vr_out.as_ptr(), 3, out.as_mut_ptr()), fmi2OK);
-        pk.push(out[0]);
-        let start = Instant::now();
-        for k in 0..n {
-            let t = k as f64 * dt;
-            let i = [fast_fill(t)];
-            assert_eq!(fmi2SetReal(c, vr_i.as_ptr(), 1, i.as_ptr()), fmi2OK);
-            assert_eq!(fmi2DoStep(c, t, dt, 1), fmi2OK);
-            assert_eq!(fmi2GetReal(c, vr_out.as_ptr(), 3, out.as_mut_ptr()), fmi2OK);
-            if (k + 1) % every == 0 && pk.len() <= SAMPLES {
-                pk.push(out[0]);
-            }
+    assert_eq!(fmu.setup_experiment(Some(tol), 0.0, None), fmi2OK);
+    assert_eq!(fmu.enter(), fmi2OK);
+    assert_eq!(fmu.exit(), fmi2OK);
+    assert_eq!(fmu.get_reals(&vr_out, &mut out), fmi2OK);
+    pk.push(out[0]);
+    let start = Instant::now();
+    for k in 0..n {
+        let t = k as f64 * dt;
+        assert_eq!(fmu.set_reals(&vr_i, &[fast_fill(t)]), fmi2OK);
+        assert_eq!(fmu.step(t, dt), fmi2OK);
+        assert_eq!(fmu.get_reals(&vr_out, &mut out), fmi2OK);
+        if (k + 1) % every == 0 && pk.len() <= SAMPLES {
+            pk.push(out[0]);
         }
-        let wall = start.elapsed().as_secs_f64();
-        assert_eq!(fmi2GetInteger(c, vr_stats.as_ptr(), 3, stats.as_mut_ptr()), fmi2OK);
-        assert_eq!(fmi2Terminate(c), fmi2OK);
-        fmi2FreeInstance(c);
-        Run { contact: f64::NAN, pk, wall, steps: stats[0], rejected: stats[1], rhs: stats[2] }
     }
+    let wall = start.elapsed().as_secs_f64();
+    assert_eq!(fmu.get_integers(&vr_stats, &mut stats), fmi2OK);
+    assert_eq!(fmu.terminate(), fmi2OK);
+    Run { contact: f64::NAN, pk, wall, steps: stats[0], rejected: stats[1], rhs: stats[2] }
 }
 
 /// One classical RK4 step of size h.
@@ -163,7 +147,7 @@ fn rk4_step(c: &Circuit, y: &State, inputs: &Inputs, mode: &dct_fmu::hydraulics:
 /// comparison measures the integrators, not a cruder event treatment.
 fn rk4_run(h: f64) -> Run {
     let c = Circuit::new(Params::default()).unwrap();
-    let inputs0 = Inputs { current: 0.0, supply_pressure: 2.5e6 };
+    let inputs0 = Inputs { solenoid_current: 0.0, supply_pressure: 2.5e6 };
     let (mut y, mut mode) = c.steady_state(&inputs0).unwrap();
     let n = (WINDOW / h).round() as u64;
     let every = (1e-3 / h).round() as u64;
@@ -175,8 +159,8 @@ fn rk4_run(h: f64) -> Run {
     let start = Instant::now();
     for k in 0..n {
         let t = k as f64 * h;
-        let inputs = Inputs { current: fast_fill(t), supply_pressure: 2.5e6 };
-        y[ix::I] = inputs.current;
+        let inputs = Inputs { solenoid_current: fast_fill(t), supply_pressure: 2.5e6 };
+        y[ix::I] = inputs.solenoid_current;
         let mut done = 0.0; // part of the step already integrated
         for _ in 0..8 {
             // events pending at the current state (right after an event: e.g. contact, then

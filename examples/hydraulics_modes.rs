@@ -52,9 +52,9 @@ fn worst_step(
 fn main() {
     let p = Params::default();
     let circuit = Circuit::new(p.clone()).unwrap();
-    let exhausted = Inputs { current: 0.0, supply_pressure: 25e5 };
+    let exhausted = Inputs { solenoid_current: 0.0, supply_pressure: 25e5 };
     let (y, mode) = circuit.steady_state(&exhausted).unwrap();
-    let fill = Inputs { current: p.max_current, ..exhausted };
+    let fill = Inputs { solenoid_current: p.max_current, ..exhausted };
     let mut sim = Simulator::new(y, mode);
     let (dt, rtol) = (1e-3, 1e-6);
     let mut t = 0.0;

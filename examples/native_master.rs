@@ -39,14 +39,13 @@
 //! allocations inside fmi2DoStep, fmi2Set* calls of the step loop per instance) for
 //! python/dct/native.py.
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::ffi::CString;
 use std::io::Write;
-use std::ptr::null_mut;
+use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use dct_fmu::fmi2::exports;
 use fmi2_ffi::*;
+use fmi2_host::{Instance, Instantiation, Library, Logger};
 
 /// Counts heap allocations (alloc, alloc_zeroed, realloc) of this process.
 struct CountingAllocator;
@@ -75,68 +74,6 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn allocations() -> u64 {
     ALLOCATIONS.load(Ordering::Relaxed)
-}
-
-/// The FMI 2.0 entry points the master calls.
-#[derive(Clone, Copy)]
-struct Api {
-    instantiate: fmi2InstantiateTYPE,
-    free_instance: fmi2FreeInstanceTYPE,
-    setup_experiment: fmi2SetupExperimentTYPE,
-    enter_initialization_mode: fmi2EnterInitializationModeTYPE,
-    exit_initialization_mode: fmi2ExitInitializationModeTYPE,
-    terminate: fmi2TerminateTYPE,
-    get_real: fmi2GetRealTYPE,
-    get_integer: fmi2GetIntegerTYPE,
-    get_boolean: fmi2GetBooleanTYPE,
-    set_real: fmi2SetRealTYPE,
-    set_integer: fmi2SetIntegerTYPE,
-    set_boolean: fmi2SetBooleanTYPE,
-    do_step: fmi2DoStepTYPE,
-}
-
-impl Api {
-    fn linked() -> Api {
-        Api {
-            instantiate: dct_fmu::fmi2Instantiate,
-            free_instance: exports::fmi2FreeInstance,
-            setup_experiment: exports::fmi2SetupExperiment,
-            enter_initialization_mode: exports::fmi2EnterInitializationMode,
-            exit_initialization_mode: exports::fmi2ExitInitializationMode,
-            terminate: exports::fmi2Terminate,
-            get_real: exports::fmi2GetReal,
-            get_integer: exports::fmi2GetInteger,
-            get_boolean: exports::fmi2GetBoolean,
-            set_real: exports::fmi2SetReal,
-            set_integer: exports::fmi2SetInteger,
-            set_boolean: exports::fmi2SetBoolean,
-            do_step: exports::fmi2DoStep,
-        }
-    }
-
-    /// The entry points of a shared library; the library must outlive every use of the Api.
-    fn load(lib: &libloading::Library) -> Result<Api, String> {
-        unsafe fn sym<T: Copy>(lib: &libloading::Library, name: &str) -> Result<T, String> {
-            lib.get::<T>(name.as_bytes()).map(|s| *s).map_err(|e| format!("{name}: {e}"))
-        }
-        unsafe {
-            Ok(Api {
-                instantiate: sym(lib, "fmi2Instantiate")?,
-                free_instance: sym(lib, "fmi2FreeInstance")?,
-                setup_experiment: sym(lib, "fmi2SetupExperiment")?,
-                enter_initialization_mode: sym(lib, "fmi2EnterInitializationMode")?,
-                exit_initialization_mode: sym(lib, "fmi2ExitInitializationMode")?,
-                terminate: sym(lib, "fmi2Terminate")?,
-                get_real: sym(lib, "fmi2GetReal")?,
-                get_integer: sym(lib, "fmi2GetInteger")?,
-                get_boolean: sym(lib, "fmi2GetBoolean")?,
-                set_real: sym(lib, "fmi2SetReal")?,
-                set_integer: sym(lib, "fmi2SetInteger")?,
-                set_boolean: sym(lib, "fmi2SetBoolean")?,
-                do_step: sym(lib, "fmi2DoStep")?,
-            })
-        }
-    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -256,11 +193,10 @@ fn parse_plan(text: &str) -> Result<Plan, String> {
     Ok(plan)
 }
 
-/// One instantiated FMU with its input buffers.
-struct Instance {
+/// One instantiated FMU of the plan with its input buffers.
+struct Member<'f> {
     name: String,
-    api: Api,
-    c: fmi2Component,
+    instance: Instance<'f>,
     plan: InstancePlan,
     real_in: Vec<f64>,
     int_in: Vec<i32>,
@@ -280,39 +216,15 @@ fn check(status: fmi2Status, inst: &str, what: &str, t: f64) -> Result<(), Strin
     }
 }
 
-impl Instance {
-    fn new(api: Api, plan: &InstancePlan) -> Result<Instance, String> {
-        let name = CString::new(plan.name.as_str()).map_err(|e| e.to_string())?;
-        let guid = CString::new(plan.guid.as_str()).map_err(|e| e.to_string())?;
-        let resources = CString::new(plan.resources.as_str()).map_err(|e| e.to_string())?;
-        // No logger: a stable-Rust master cannot define the variadic callback; our FMUs accept
-        // NULL (they then log nothing). Nothing else differs from fmpy's call.
-        let callbacks = fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: null_mut(),
-        };
-        let c = unsafe {
-            (api.instantiate)(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                resources.as_ptr(),
-                &callbacks,
-                fmi2False,
-                fmi2False,
-            )
-        };
-        if c.is_null() {
-            return Err(format!("{}: fmi2Instantiate returned NULL", plan.name));
-        }
+impl<'f> Member<'f> {
+    fn new(functions: &'f Functions, plan: &InstancePlan) -> Result<Member<'f>, String> {
+        // No logger (as fmpy's default): nothing logged can allocate inside the measured calls.
+        let how = Instantiation::new(&plan.name, &plan.guid).resources(Some(&plan.resources)).logger(Logger::Null);
+        let instance = Instance::new(functions, &how).map_err(|_| format!("{}: fmi2Instantiate returned NULL", plan.name))?;
         let n = |k: Kind| plan.inputs[k as usize].vr.len();
-        Ok(Instance {
+        Ok(Member {
             name: plan.name.clone(),
-            api,
-            c,
+            instance,
             plan: plan.clone(),
             real_in: vec![0.0; n(Kind::Real)],
             int_in: vec![0; n(Kind::Integer)],
@@ -325,21 +237,10 @@ impl Instance {
     fn set_parameters(&mut self) -> Result<(), String> {
         for (k, vr, value) in &self.plan.params {
             let what = format!("setting parameter vr {vr} = {value}");
-            let status = unsafe {
-                match k {
-                    Kind::Real => {
-                        let v: f64 = value.parse().map_err(|_| what.clone())?;
-                        (self.api.set_real)(self.c, vr, 1, &v)
-                    }
-                    Kind::Integer => {
-                        let v: i32 = value.parse().map_err(|_| what.clone())?;
-                        (self.api.set_integer)(self.c, vr, 1, &v)
-                    }
-                    Kind::Boolean => {
-                        let v: i32 = value.parse().map_err(|_| what.clone())?;
-                        (self.api.set_boolean)(self.c, vr, 1, &v)
-                    }
-                }
+            let status = match k {
+                Kind::Real => self.instance.set_real(*vr, value.parse().map_err(|_| what.clone())?),
+                Kind::Integer => self.instance.set_integer(*vr, value.parse().map_err(|_| what.clone())?),
+                Kind::Boolean => self.instance.set_booleans(&[*vr], &[value.parse().map_err(|_| what.clone())?]),
             };
             check(status, &self.name, &what, 0.0)?;
         }
@@ -370,45 +271,26 @@ impl Instance {
                 }
             }
         };
-        unsafe {
-            if !r.vr.is_empty() && !unchanged(&mut self.last_set[0], &mut r.bus.iter().map(|&s| rbus[s].to_bits())) {
-                for (dst, &src) in self.real_in.iter_mut().zip(&r.bus) {
-                    *dst = rbus[src];
-                }
-                self.set_calls += 1;
-                check(
-                    (self.api.set_real)(self.c, r.vr.as_ptr(), r.vr.len(), self.real_in.as_ptr()),
-                    &self.name,
-                    "fmi2SetReal",
-                    t,
-                )?;
+        if !r.vr.is_empty() && !unchanged(&mut self.last_set[0], &mut r.bus.iter().map(|&s| rbus[s].to_bits())) {
+            for (dst, &src) in self.real_in.iter_mut().zip(&r.bus) {
+                *dst = rbus[src];
             }
-            if !i.vr.is_empty() && !unchanged(&mut self.last_set[1], &mut i.bus.iter().map(|&s| ibus[s] as u32 as u64))
-            {
-                for (dst, &src) in self.int_in.iter_mut().zip(&i.bus) {
-                    *dst = ibus[src];
-                }
-                self.set_calls += 1;
-                check(
-                    (self.api.set_integer)(self.c, i.vr.as_ptr(), i.vr.len(), self.int_in.as_ptr()),
-                    &self.name,
-                    "fmi2SetInteger",
-                    t,
-                )?;
+            self.set_calls += 1;
+            check(self.instance.set_reals(&r.vr, &self.real_in), &self.name, "fmi2SetReal", t)?;
+        }
+        if !i.vr.is_empty() && !unchanged(&mut self.last_set[1], &mut i.bus.iter().map(|&s| ibus[s] as u32 as u64)) {
+            for (dst, &src) in self.int_in.iter_mut().zip(&i.bus) {
+                *dst = ibus[src];
             }
-            if !b.vr.is_empty() && !unchanged(&mut self.last_set[2], &mut b.bus.iter().map(|&s| ibus[s] as u32 as u64))
-            {
-                for (dst, &src) in self.bool_in.iter_mut().zip(&b.bus) {
-                    *dst = (ibus[src] != 0) as i32;
-                }
-                self.set_calls += 1;
-                check(
-                    (self.api.set_boolean)(self.c, b.vr.as_ptr(), b.vr.len(), self.bool_in.as_ptr()),
-                    &self.name,
-                    "fmi2SetBoolean",
-                    t,
-                )?;
+            self.set_calls += 1;
+            check(self.instance.set_integers(&i.vr, &self.int_in), &self.name, "fmi2SetInteger", t)?;
+        }
+        if !b.vr.is_empty() && !unchanged(&mut self.last_set[2], &mut b.bus.iter().map(|&s| ibus[s] as u32 as u64)) {
+            for (dst, &src) in self.bool_in.iter_mut().zip(&b.bus) {
+                *dst = (ibus[src] != 0) as i32;
             }
+            self.set_calls += 1;
+            check(self.instance.set_booleans(&b.vr, &self.bool_in), &self.name, "fmi2SetBoolean", t)?;
         }
         Ok(())
     }
@@ -417,39 +299,19 @@ impl Instance {
     #[inline]
     fn get_outputs(&mut self, rbus: &mut [f64], ibus: &mut [i32], t: f64) -> Result<(), String> {
         let [r, i, b] = &self.plan.outputs;
-        unsafe {
-            if let Some(&at) = r.bus.first() {
-                check(
-                    (self.api.get_real)(self.c, r.vr.as_ptr(), r.vr.len(), rbus[at..].as_mut_ptr()),
-                    &self.name,
-                    "fmi2GetReal",
-                    t,
-                )?;
-            }
-            if let Some(&at) = i.bus.first() {
-                check(
-                    (self.api.get_integer)(self.c, i.vr.as_ptr(), i.vr.len(), ibus[at..].as_mut_ptr()),
-                    &self.name,
-                    "fmi2GetInteger",
-                    t,
-                )?;
-            }
-            if let Some(&at) = b.bus.first() {
-                check(
-                    (self.api.get_boolean)(self.c, b.vr.as_ptr(), b.vr.len(), ibus[at..].as_mut_ptr()),
-                    &self.name,
-                    "fmi2GetBoolean",
-                    t,
-                )?;
-            }
+        if let Some(&at) = r.bus.first() {
+            let n = r.vr.len();
+            check(self.instance.get_reals(&r.vr, &mut rbus[at..at + n]), &self.name, "fmi2GetReal", t)?;
+        }
+        if let Some(&at) = i.bus.first() {
+            let n = i.vr.len();
+            check(self.instance.get_integers(&i.vr, &mut ibus[at..at + n]), &self.name, "fmi2GetInteger", t)?;
+        }
+        if let Some(&at) = b.bus.first() {
+            let n = b.vr.len();
+            check(self.instance.get_booleans(&b.vr, &mut ibus[at..at + n]), &self.name, "fmi2GetBoolean", t)?;
         }
         Ok(())
-    }
-}
-
-impl Drop for Instance {
-    fn drop(&mut self) {
-        unsafe { (self.api.free_instance)(self.c) }
     }
 }
 
@@ -464,18 +326,18 @@ struct Outcome {
 }
 
 /// One run of the plan: runner.py's Runner.run, operation for operation.
-fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, String> {
+fn run(plan: &Plan, tables: &[&Functions], record_latency: bool) -> Result<Outcome, String> {
     let (t0, h) = (plan.start, plan.step);
     let n_steps = ((plan.stop - plan.start) / h).round() as usize;
     let mut insts = Vec::new();
-    for (p, api) in plan.instances.iter().zip(apis) {
-        insts.push(Instance::new(*api, p)?);
+    for (p, functions) in plan.instances.iter().zip(tables) {
+        insts.push(Member::new(functions, p)?);
     }
     let mut rbus = vec![0.0; plan.n_real];
     let mut ibus = vec![0i32; plan.n_int];
     for inst in &insts {
         check(
-            unsafe { (inst.api.setup_experiment)(inst.c, fmi2False, 0.0, t0, fmi2True, plan.stop) },
+            inst.instance.setup_experiment(None, t0, Some(plan.stop)),
             &inst.name,
             "fmi2SetupExperiment",
             t0,
@@ -485,7 +347,7 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
         inst.set_parameters()?;
     }
     for inst in &insts {
-        check(unsafe { (inst.api.enter_initialization_mode)(inst.c) }, &inst.name, "fmi2EnterInitializationMode", t0)?;
+        check(inst.instance.enter(), &inst.name, "fmi2EnterInitializationMode", t0)?;
     }
     for inst in &mut insts {
         inst.get_outputs(&mut rbus, &mut ibus, t0)?;
@@ -511,7 +373,7 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
         return Err("initialization did not converge in 10 passes".into());
     }
     for inst in &insts {
-        check(unsafe { (inst.api.exit_initialization_mode)(inst.c) }, &inst.name, "fmi2ExitInitializationMode", t0)?;
+        check(inst.instance.exit(), &inst.name, "fmi2ExitInitializationMode", t0)?;
     }
     for inst in &mut insts {
         inst.get_outputs(&mut rbus, &mut ibus, t0)?;
@@ -549,14 +411,14 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
             let status = if record_latency {
                 let cpu = thread_cpu_time();
                 let start = Instant::now();
-                let s = unsafe { (inst.api.do_step)(inst.c, t, h, fmi2True) };
+                let s = inst.instance.step(t, h);
                 let wall = start.elapsed().as_secs_f64();
                 let at = 2 * (k * step_allocations.len() + j);
                 latency[at] = wall;
                 latency[at + 1] = thread_cpu_time() - cpu;
                 s
             } else {
-                unsafe { (inst.api.do_step)(inst.c, t, h, fmi2True) }
+                inst.instance.step(t, h)
             };
             let allocated = allocations() - before;
             if allocated > 0 {
@@ -574,7 +436,7 @@ fn run(plan: &Plan, apis: &[Api], record_latency: bool) -> Result<Outcome, Strin
     }
     let wall = wall.elapsed().as_secs_f64();
     for inst in &insts {
-        check(unsafe { (inst.api.terminate)(inst.c) }, &inst.name, "fmi2Terminate", plan.stop)?;
+        check(inst.instance.terminate(), &inst.name, "fmi2Terminate", plan.stop)?;
     }
     let set_calls = insts.iter().map(|inst| inst.set_calls).collect();
     Ok(Outcome { wall, rows, latency, step_allocations, set_calls, allocating_steps })
@@ -614,21 +476,21 @@ fn main_inner() -> Result<(), String> {
     }
     let text = std::fs::read_to_string(plan_path).map_err(|e| format!("{plan_path}: {e}"))?;
     let plan = parse_plan(&text)?;
-    let mut libraries = Vec::new(); // kept alive until the end of main
-    let mut apis = Vec::new();
-    for inst in &plan.instances {
-        if linked {
-            apis.push(Api::linked());
-        } else {
-            let lib =
-                unsafe { libloading::Library::new(&inst.library) }.map_err(|e| format!("{}: {e}", inst.library))?;
-            apis.push(Api::load(&lib)?);
-            libraries.push(lib);
-        }
-    }
+    // The exports linked into this binary, or each instance's shared library, loaded once and
+    // kept until the end of main.
+    let libraries = if linked {
+        Vec::new()
+    } else {
+        plan.instances.iter().map(|inst| Library::load(Path::new(&inst.library))).collect::<Result<Vec<_>, _>>()?
+    };
+    let tables: Vec<&Functions> = if linked {
+        plan.instances.iter().map(|_| &dct_fmu::FUNCTIONS).collect()
+    } else {
+        libraries.iter().map(Library::functions).collect()
+    };
     let mut best: Option<Outcome> = None;
     for _ in 0..repeat {
-        let outcome = run(&plan, &apis, latency.is_some())?;
+        let outcome = run(&plan, &tables, latency.is_some())?;
         if best.as_ref().is_none_or(|b| outcome.wall < b.wall) {
             best = Some(outcome);
         }

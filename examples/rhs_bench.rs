@@ -35,9 +35,9 @@ fn ns_per_call(mut f: impl FnMut()) -> f64 {
 
 fn main() {
     let circuit = Circuit::new(Params::default()).expect("default hydraulics");
-    let rest = HInputs { current: 0.0, supply_pressure: 2.5e6 };
+    let rest = HInputs { solenoid_current: 0.0, supply_pressure: 2.5e6 };
     let (y_steady, mode_steady) = circuit.steady_state(&rest).expect("steady state");
-    let fill = HInputs { current: circuit.params.max_current, supply_pressure: 2.5e6 };
+    let fill = HInputs { solenoid_current: circuit.params.max_current, supply_pressure: 2.5e6 };
     let mut sim = Simulator::new(y_steady, mode_steady);
     sim.advance(&circuit, &fill, 0.0, 0.02, 1e-6, &mut |_, _| {}).expect("fast fill");
     println!("| model | state | call | ns per call |");
@@ -60,7 +60,7 @@ fn main() {
     let steady_inputs = Inputs::default();
     pt.initialize(&steady_inputs, 0.0);
     let x = *pt.state();
-    let handover = Inputs { throttle: 0.5, clamp_force: [4000.0, 6000.0], road_grade: 0.0 };
+    let handover = Inputs { throttle: 0.5, clutch1_clamp_force: 4000.0, clutch2_clamp_force: 6000.0, road_grade: 0.0 };
     let slipping = [ClutchMode::Slipping(SlipDir::Positive), ClutchMode::Slipping(SlipDir::Positive)];
     for (label, inputs, modes) in
         [("steady (clutch 1 locked)", steady_inputs, pt.modes()), ("shift (both slipping)", handover, slipping)]

@@ -30,14 +30,12 @@ pub mod fmi2;
 pub mod generated;
 pub mod hydraulics;
 pub mod powertrain;
-pub mod reference;
 pub mod solver;
 /// The test-only fourth model (tests/toy_model/): a model is its XML, its folder and one
 /// argument below.
 #[cfg(feature = "toy-model")]
 #[path = "../tests/toy_model/mod.rs"]
 pub mod toy_model;
-pub mod xml_tree;
 
 // The models of this binary: the model list and the one export that needs it (fmi2Instantiate).
 export_models!(

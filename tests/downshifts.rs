@@ -8,7 +8,7 @@
 
 mod controller_plant;
 
-use controller_plant::{plant_inputs, set_plant_outputs};
+use controller_plant::{clutch_torques, locked, plant_inputs, set_plant_outputs};
 use dct_fmu::controller::fmu::ShiftControllerFmu;
 use dct_fmu::controller::ShiftType;
 use dct_fmu::fmi2::description::Values;
@@ -138,10 +138,10 @@ fn figures(samples: &[Sample], t_request: f64, to_gear: i32) -> ShiftFigures {
     let after: Vec<&Sample> = samples.iter().filter(|s| s.t > t_request).collect();
     let done = after
         .iter()
-        .position(|s| s.plant.locked[on] && s.plant.clutch_torque[off] == 0.0 && s.gear == to_gear && s.phase == 0)
+        .position(|s| locked(&s.plant)[on] && clutch_torques(&s.plant)[off] == 0.0 && s.gear == to_gear && s.phase == 0)
         .expect("the shift completes");
     let t_done = after[done].t;
-    let lock = after.iter().position(|s| s.plant.locked[on]).unwrap();
+    let lock = after.iter().position(|s| locked(&s.plant)[on]).unwrap();
     let t_lock = after[lock].t;
     let flare = after[..=lock]
         .iter()
@@ -155,7 +155,7 @@ fn figures(samples: &[Sample], t_request: f64, to_gear: i32) -> ShiftFigures {
         .iter()
         .take_while(|s| s.t <= t_lock.max(t_done) + 0.3)
         .map(|s| {
-            let [a, b] = s.plant.clutch_torque;
+            let [a, b] = clutch_torques(&s.plant);
             if a * b < 0.0 {
                 a.abs().min(b.abs())
             } else {
@@ -203,7 +203,7 @@ fn coast_downshift_within_0_8_s() {
     assert!(samples.iter().any(|s| s.shift_type == ShiftType::CoastDownshift.item()));
     let before = &samples[(0.99 / H) as usize].plant;
     assert!(
-        before.engine_torque < 0.0 && before.clutch_torque[1] < 0.0,
+        before.engine_torque < 0.0 && before.clutch2_torque < 0.0,
         "the engine drags before the shift: {before:?}"
     );
     check_downshift("coast downshift", &figures(&samples, 1.0, 3));
@@ -219,7 +219,7 @@ fn a_coast_downshift_with_a_throttle_blip_brakes_less() {
         let mut l = Loop::with(4, 60.0 / 3.6, 0.0, |v| v.set_real(var::DOWNSHIFT_BLIP_FRACTION, blip));
         let samples = l.run(2.5, &|t| (0.0, if t >= 1.0 { 3 } else { 4 }));
         let inertia: Vec<&Sample> = samples.iter().filter(|s| s.phase == 3).collect();
-        let braking = inertia.iter().map(|s| -s.plant.clutch_torque[0]).fold(0.0, f64::max);
+        let braking = inertia.iter().map(|s| -s.plant.clutch1_torque).fold(0.0, f64::max);
         let throttle = inertia.iter().map(|s| s.plant.engine_torque).fold(f64::MIN, f64::max);
         (figures(&samples, 1.0, 3), braking, throttle)
     };

@@ -253,7 +253,7 @@ fn coil_lag_is_first_order() {
 #[test]
 fn jacobian_matches_central_differences() {
     let circuit = Circuit::new(Params::default()).unwrap();
-    let inputs0 = Inputs { current: 0.0, supply_pressure: 2.5e6 };
+    let inputs0 = Inputs { solenoid_current: 0.0, supply_pressure: 2.5e6 };
     let (y0, mode0) = circuit.steady_state(&inputs0).unwrap();
     let mut sim = Simulator::new(y0, mode0);
     let nominal = circuit.nominal();
@@ -261,10 +261,10 @@ fn jacobian_matches_central_differences() {
     let mut clamped = 0;
     let mut t = 0.0;
     for t_check in [0.002, 0.004, 0.012, 0.03, 0.06, 0.09, 0.15] {
-        let inputs = Inputs { current: fast_fill(t), supply_pressure: 2.5e6 };
+        let inputs = Inputs { solenoid_current: fast_fill(t), supply_pressure: 2.5e6 };
         sim.advance(&circuit, &inputs, t, t_check, 1e-8, &mut |_, _| {}).unwrap();
         t = t_check;
-        let inputs = Inputs { current: fast_fill(t), supply_pressure: 2.5e6 };
+        let inputs = Inputs { solenoid_current: fast_fill(t), supply_pressure: 2.5e6 };
         let (y, mode): (State, Mode) = (sim.y, sim.mode);
         let mut jac = SMatrix::<f64, N, N>::zeros();
         circuit.jacobian(&y, &inputs, &mode, &mut jac);
@@ -427,10 +427,10 @@ fn steady_state_exists_for_every_current_and_low_line_pressure() {
     let circuit = Circuit::new(Params::default()).unwrap();
     for supply in [2.5e6, 1.0e6, 0.0] {
         for k in 0..=20 {
-            let inputs = Inputs { current: 0.05 * k as f64, supply_pressure: supply };
+            let inputs = Inputs { solenoid_current: 0.05 * k as f64, supply_pressure: supply };
             let (y, mode) = circuit.steady_state(&inputs).unwrap_or_else(|e| panic!("{e}"));
             let r = circuit.residual(&y, &inputs, &mode);
-            assert!(r < 1e-6, "i = {}, P_L = {supply}: residual {r:e}", inputs.current);
+            assert!(r < 1e-6, "i = {}, P_L = {supply}: residual {r:e}", inputs.solenoid_current);
             // a pressure-reducing valve never exceeds its line pressure
             assert!(y[ix::PK] <= supply + 1.0);
         }
@@ -450,13 +450,13 @@ fn sparse_iteration_matrix_factorisation_covers_every_mode_and_matches_the_dense
     for coil_time_constant in [0.0, 2e-3] {
         let circuit = Circuit::new(Params { coil_time_constant, ..Params::default() }).unwrap();
         let nominal = circuit.nominal();
-        let inputs0 = Inputs { current: 0.0, supply_pressure: 2.5e6 };
+        let inputs0 = Inputs { solenoid_current: 0.0, supply_pressure: 2.5e6 };
         let (y0, mode0) = circuit.steady_state(&inputs0).unwrap();
         let mut sim = Simulator::new(y0, mode0);
         let mut t = 0.0;
         for step in 1..=40 {
             let t_next = step as f64 * 0.005;
-            let inputs = Inputs { current: fast_fill(t), supply_pressure: 2.5e6 };
+            let inputs = Inputs { solenoid_current: fast_fill(t), supply_pressure: 2.5e6 };
             sim.advance(&circuit, &inputs, t, t_next, 1e-6, &mut |_, _| {}).unwrap();
             t = t_next;
             let mut f = State::zeros();

@@ -10,6 +10,27 @@ use dct_fmu::powertrain::{
     ClutchEventKind, ClutchMode, EngineMap, Inputs, Outputs, Powertrain, PowertrainParams, StepReport,
 };
 
+/// The clutch torques [clutch 1, clutch 2].
+fn clutch_torques(o: &Outputs) -> [f64; 2] {
+    [o.clutch1_torque, o.clutch2_torque]
+}
+
+/// The friction energies [clutch 1, clutch 2].
+fn friction_energies(o: &Outputs) -> [f64; 2] {
+    [o.clutch1_friction_energy, o.clutch2_friction_energy]
+}
+
+/// Which clutch is locked [clutch 1, clutch 2].
+fn locked(o: &Outputs) -> [bool; 2] {
+    [o.clutch1_locked, o.clutch2_locked]
+}
+
+/// The torque estimates [clutch 1, clutch 2].
+fn torque_estimates(o: &Outputs) -> [f64; 2] {
+    [o.clutch1_torque_estimate, o.clutch2_torque_estimate]
+}
+
+
 fn powertrain() -> Powertrain {
     Powertrain::new(PowertrainParams::table1(), EngineMap::default_map()).unwrap()
 }
@@ -25,7 +46,7 @@ fn handover_inputs(t: f64) -> Inputs {
     let r = ((t - 0.1) / 0.05).clamp(0.0, 1.0);
     Inputs {
         throttle: 0.3,
-        clamp_force: [f_hold_1000() * (1.0 - r), r * p.force_for_kinetic_torque(300.0)],
+        clutch1_clamp_force: f_hold_1000() * (1.0 - r), clutch2_clamp_force: r * p.force_for_kinetic_torque(300.0),
         road_grade: 0.0,
     }
 }
@@ -75,7 +96,7 @@ fn handover(h: f64, tol: f64, t_end: f64) -> (f64, Outputs, Outputs, Powertrain)
 fn steady_start_has_no_transient() {
     let p = PowertrainParams::table1();
     let map = EngineMap::default_map();
-    let u = Inputs { throttle: 0.3, clamp_force: [f_hold_1000(), 0.0], road_grade: 0.0 };
+    let u = Inputs { throttle: 0.3, clutch1_clamp_force: f_hold_1000(), clutch2_clamp_force: 0.0, road_grade: 0.0 };
     let mut pt = powertrain();
     let mut max_dev: f64 = 0.0;
     let i_eq =
@@ -101,7 +122,7 @@ fn steady_start_has_no_transient() {
 #[test]
 fn weak_initial_clutch_starts_slipping() {
     let mut pt = powertrain();
-    let u = Inputs { throttle: 1.0, clamp_force: [1000.0, 0.0], road_grade: 0.0 };
+    let u = Inputs { throttle: 1.0, clutch1_clamp_force: 1000.0, clutch2_clamp_force: 0.0, road_grade: 0.0 };
     let msg = pt.initialize(&u, 0.0).expect("a warning");
     assert!(msg.contains("clutch 1") && msg.contains("starts slipping"), "{msg}");
     assert!(matches!(pt.modes()[0], ClutchMode::Slipping(_)));
@@ -117,9 +138,9 @@ fn handover_lock_time_is_independent_of_host_step_and_converges() {
         (t_coarse - t_fine).abs()
     );
     for end in [&end_coarse, &end_fine] {
-        assert!(end.locked[1] && !end.locked[0], "{end:?}");
+        assert!(end.clutch2_locked && !end.clutch1_locked, "{end:?}");
         assert_eq!(end.engaged_gear, 4);
-        assert_eq!(end.clutch_torque[0], 0.0);
+        assert_eq!(end.clutch1_torque, 0.0);
     }
     assert!(matches!(pt.modes()[0], ClutchMode::Slipping(_)));
     assert!(t_coarse > 0.2 && t_coarse < 1.0);
@@ -138,16 +159,16 @@ fn energy_balance_over_the_handover() {
     for tol in [1e-7, 1e-10] {
         let (_, o0, o, _) = handover(1e-4, tol, 1.0);
         let supplied = o.engine_work - o.road_load_work;
-        let dissipated = o.friction_energy[0] + o.friction_energy[1] + o.damper_energy;
+        let dissipated = o.clutch1_friction_energy + o.clutch2_friction_energy + o.damper_energy;
         let stored = o.kinetic_energy + o.spring_energy - o0.kinetic_energy - o0.spring_energy;
         let residual = supplied - dissipated - stored;
         let rel = residual.abs() / o.engine_work;
         println!(
             "energy (tol {tol:e}): engine {:.3} J, road {:.3} J, friction {:.3} + {:.3} J, dampers {:.4} J, \
              stored {:.3} J, residual {residual:.3e} J = {rel:.2e} of engine work",
-            o.engine_work, o.road_load_work, o.friction_energy[0], o.friction_energy[1], o.damper_energy, stored
+            o.engine_work, o.road_load_work, o.clutch1_friction_energy, o.clutch2_friction_energy, o.damper_energy, stored
         );
-        assert!(o.friction_energy[0] > 0.0 && o.friction_energy[1] > 1000.0);
+        assert!(o.clutch1_friction_energy > 0.0 && o.clutch2_friction_energy > 1000.0);
         assert!(rel < 1e-6, "{rel}");
     }
 }
@@ -165,20 +186,20 @@ fn friction_energy_never_decreases_and_a_locked_clutch_adds_nothing() {
     run(&mut pt, 1e-4, 1e-8, 1.0, handover_inputs, |t, _, o, _| {
         for k in 0..2 {
             assert!(
-                o.friction_energy[k] >= last[k],
+                friction_energies(&o)[k] >= last[k],
                 "t = {t}: clutch {} friction energy fell {} -> {}",
                 k + 1,
                 last[k],
-                o.friction_energy[k]
+                friction_energies(&o)[k]
             );
-            last[k] = o.friction_energy[k];
-            match (o.locked[k], locked_since[k]) {
+            last[k] = friction_energies(&o)[k];
+            match (locked(&o)[k], locked_since[k]) {
                 (true, None) => {
                     locked_since[k] = Some(t);
-                    energy_at_lock[k] = o.friction_energy[k];
+                    energy_at_lock[k] = friction_energies(&o)[k];
                 }
                 (true, Some(_)) => {
-                    assert_eq!(o.friction_energy[k], energy_at_lock[k], "t = {t}: clutch {} is locked", k + 1)
+                    assert_eq!(friction_energies(&o)[k], energy_at_lock[k], "t = {t}: clutch {} is locked", k + 1)
                 }
                 (false, _) => locked_since[k] = None,
             }
@@ -220,15 +241,15 @@ fn torque_estimate_equals_clutch_torque_in_every_mode() {
         let t_d = p.damper_stiffness * x[X_TWIST_D] + p.damper_damping * (o.engine_speed - o.drum_speed);
         for k in 0..2 {
             let j = 1 - k;
-            let t_cd = -p.drum_inertia * dw_d + t_d - o.clutch_torque[j];
-            let t_ct = (p.transmission_inertia * dw_t + o.output_shaft_torque - p.gear_ratio(j) * o.clutch_torque[j])
+            let t_cd = -p.drum_inertia * dw_d + t_d - clutch_torques(&o)[j];
+            let t_ct = (p.transmission_inertia * dw_t + o.output_shaft_torque - p.gear_ratio(j) * clutch_torques(&o)[j])
                 / p.gear_ratio(k);
             let est = 0.5 * (t_cd.abs() + t_ct.abs());
-            let err = (est - o.clutch_torque[k].abs()).abs();
+            let err = (est - clutch_torques(&o)[k].abs()).abs();
             worst[mode] = worst[mode].max(err);
-            assert!(err < 0.5, "t = {t}, clutch {}: FD estimate {est}, |T_C| {}", k + 1, o.clutch_torque[k].abs());
+            assert!(err < 0.5, "t = {t}, clutch {}: FD estimate {est}, |T_C| {}", k + 1, clutch_torques(&o)[k].abs());
             // The output (exact derivatives) agrees to round-off.
-            assert!((o.torque_estimate[k] - o.clutch_torque[k].abs()).abs() < 1e-8 * o.clutch_torque[k].abs().max(1.0));
+            assert!((torque_estimates(&o)[k] - clutch_torques(&o)[k].abs()).abs() < 1e-8 * clutch_torques(&o)[k].abs().max(1.0));
         }
         checked[mode] += 1;
     }
@@ -262,14 +283,14 @@ fn no_lock_chatter_after_lock() {
         let t = i as f64 * h;
         let mut u = handover_inputs(t);
         if locked_at.is_some() {
-            u.clamp_force[1] = f_hold_1000();
+            u.clutch2_clamp_force = f_hold_1000();
         }
         let rep = pt.step(&u, t, h, 1e-8).unwrap();
         let o = pt.outputs(&u);
         if locked_at.is_some() {
             events_after += rep.events.len();
-            assert!(o.locked[1], "clutch 2 unlocked at t = {t}");
-        } else if o.locked[1] {
+            assert!(o.clutch2_locked, "clutch 2 unlocked at t = {t}");
+        } else if o.clutch2_locked {
             locked_at = Some(t);
         }
     }

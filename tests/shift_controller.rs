@@ -160,7 +160,7 @@ fn closed_loop(h: f64, t_end: f64, configure: impl FnOnce(&mut Values)) -> Run {
         pp_after_lock,
         final_gear: v.integer(var::CURRENT_GEAR),
         final_phase: v.integer(var::SHIFT_PHASE),
-        final_locked: o.locked,
+        final_locked: [o.clutch1_locked, o.clutch2_locked],
         finite,
         balancing_samples,
         min_throttle_inertia,
@@ -175,13 +175,13 @@ fn dump_row(f: &mut impl std::io::Write, t1: f64, v: &Values, o: &PtOutputs) {
         "{t1:.5},{},{:.4},{:.3},{:.3},{:.3},{:.2},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3}",
         v.integer(var::SHIFT_PHASE),
         v.real(var::THROTTLE),
-        o.slip_speed[1],
+        o.clutch2_slip_speed,
         v.real(var::ENGINE_SPEED_REFERENCE) - o.engine_speed,
         o.engine_speed,
         v.real(var::ENGINE_TORQUE_DEMAND),
         o.engine_torque,
-        o.clutch_torque[0],
-        o.clutch_torque[1],
+        o.clutch1_torque,
+        o.clutch2_torque,
         o.wheel_acceleration,
         o.output_shaft_torque,
         v.real(var::TARGET_CLUTCH_TORQUE)
@@ -330,7 +330,7 @@ fn shift_by_requested_gear() {
     }
     assert!((v.real(var::SHIFT_COMMAND_TIME) - 0.5).abs() < 1e-9);
     assert_eq!(v.integer(var::CURRENT_GEAR), 4);
-    assert!(pt.outputs(&u).locked[1]);
+    assert!(pt.outputs(&u).clutch2_locked);
     assert!(
         log.events().iter().any(|e| e.starts_with("requested_gear: upshift 3->4 at t=0.500 s")),
         "{:?}",
@@ -538,8 +538,9 @@ fn current_map_inverts_the_hydraulic_steady_state() {
     for torque in [50.0, 150.0, 250.0, 300.0, 350.0, 500.0] {
         let pressure = p.pressure_for_torque(torque, p.kinetic_friction_coefficient);
         let current = p.current_for_pressure(pressure);
-        let (y, mode) = circuit.steady_state(&HydInputs { current, supply_pressure: 2.5e6 }).unwrap();
-        let o = circuit.outputs(&y, &HydInputs { current, supply_pressure: 2.5e6 }, &mode);
+        let inputs = HydInputs { solenoid_current: current, supply_pressure: 2.5e6 };
+        let (y, mode) = circuit.steady_state(&inputs).unwrap();
+        let o = circuit.outputs(&y, &inputs, &mode, &Default::default());
         let achieved = pt.kinetic_torque(o.clamp_force);
         println!(
             "map: {torque:.0} N.m -> {:.3} bar -> {current:.4} A -> {:.1} N -> {achieved:.1} N.m",

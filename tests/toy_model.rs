@@ -2,16 +2,13 @@
 //! model that no file outside its folder names, apart from its one `export_models!` argument.
 //! With the feature the conformance matrix, the bad-input catalogue, the lifetime test and the
 //! fuzzers cover it like every model (they iterate `generated::ALL`); this file checks its
-//! physics against the closed-form step response, then packages it with the packager and
-//! hands the FMU to fmpy (`validate_fmu`, `simulate_fmu`).
+//! physics against the closed-form step response (the packager's tests package it and hand the
+//! FMU to fmpy: crates/package/tests/toy_model.rs).
 //!
 //! scripts/test runs the Rust tests with `--features toy-model`.
 #![cfg(feature = "toy-model")]
 
 mod common;
-
-use std::path::Path;
-use std::process::Command;
 
 use common::*;
 use fmi2_ffi::fmi2Status::*;
@@ -38,47 +35,4 @@ fn toy_follows_the_closed_form_step_response() {
     }
     assert!(worst < 1e-12, "largest deviation from K(1 - exp(-t/tau)): {worst:e}");
     assert_eq!(f.get_boolean(f.var("settled").value_reference), (fmi2OK, 1), "settled after 8 s = 16 time constants");
-}
-
-#[test]
-fn toy_packages_and_passes_fmpy() {
-    let out = tempfile::tempdir().unwrap();
-    let packaged = Command::new(env!("CARGO_BIN_EXE_package")).args(["--out"]).arg(out.path()).arg("Toy").output();
-    let packaged = packaged.expect("run the packager");
-    assert!(packaged.status.success(), "packager: {}", String::from_utf8_lossy(&packaged.stderr));
-    let fmu = out.path().join("Toy.fmu");
-    let archive = std::fs::read(&fmu).unwrap();
-    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(archive)).unwrap();
-    let mut xml = String::new();
-    std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
-    assert_eq!(xml, std::fs::read_to_string(format!("{REPO}/tests/toy_model/Toy.xml")).unwrap());
-    assert!(zip.by_name("documentation/Toy_ref.csv").is_ok(), "reference results");
-
-    let python = Path::new(REPO).join(".venv/bin/python");
-    if !python.exists() {
-        assert!(
-            std::env::var_os("DCT_REQUIRE_CROSS_TOOLS").is_none(),
-            "{} is missing (scripts/venv.sh)",
-            python.display()
-        );
-        eprintln!("skipped the fmpy part: {} is missing (scripts/venv.sh makes it)", python.display());
-        return;
-    }
-    // fmpy's own checks of the model description, then a simulation against the closed form.
-    let script = r#"
-import sys, math
-from fmpy import simulate_fmu
-from fmpy.validation import validate_fmu
-problems = validate_fmu(sys.argv[1])
-assert not problems, problems
-result = simulate_fmu(sys.argv[1], stop_time=2.0, output_interval=0.01, start_values={"gain": 3.0},
-                      input=__import__("numpy").array([(0.0, 1.0)], dtype=[("time", float), ("input_signal", float)]))
-worst = max(abs(y - 3.0 * (1.0 - math.exp(-t / 0.5))) for t, y in zip(result["time"], result["output"]))
-assert worst < 1e-12, worst
-print("fmpy ok", len(result), worst)
-"#;
-    let run = Command::new(&python).args(["-c", script]).arg(&fmu).output().expect("run python");
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "fmpy: {stdout}{}", String::from_utf8_lossy(&run.stderr));
-    assert!(stdout.contains("fmpy ok"), "{stdout}");
 }

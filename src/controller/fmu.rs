@@ -4,13 +4,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::logic::{Controller, Inputs, Message, Outputs};
+use super::logic::{Controller, Inputs, Message};
 use super::params::ControllerParams;
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{
     InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
 };
-use crate::generated::shift_controller::{var, DESCRIPTION};
+use crate::generated::shift_controller::DESCRIPTION;
 use crate::powertrain::EngineMap;
 
 /// The ShiftController FMU.
@@ -31,61 +31,9 @@ impl ShiftControllerFmu {
 
 /// Parameters from `values`.
 pub fn read_params(values: &Values) -> Result<ControllerParams, String> {
-    let p = ControllerParams::from_values(values)?;
+    let p = ControllerParams::from_values(values);
     p.validate()?;
     Ok(p)
-}
-
-/// Inputs from `values`.
-pub fn read_inputs(values: &Values) -> Inputs {
-    Inputs {
-        accelerator_pedal: values.real(var::ACCELERATOR_PEDAL),
-        requested_gear: values.integer(var::REQUESTED_GEAR),
-        engine_speed: values.real(var::ENGINE_SPEED),
-        drum_speed: values.real(var::DRUM_SPEED),
-        transmission_speed: values.real(var::TRANSMISSION_SPEED),
-        clutch_pressure: [values.real(var::CLUTCH1_PRESSURE), values.real(var::CLUTCH2_PRESSURE)],
-        torque_estimate: [values.real(var::CLUTCH1_TORQUE_ESTIMATE), values.real(var::CLUTCH2_TORQUE_ESTIMATE)],
-        engine_torque: values.real(var::ENGINE_TORQUE),
-        locked: [values.boolean(var::CLUTCH1_LOCKED), values.boolean(var::CLUTCH2_LOCKED)],
-    }
-}
-
-/// Write every output into `values`.
-pub fn write_outputs(values: &mut Values, o: &Outputs) {
-    let reals = [
-        (var::CLUTCH1_SOLENOID_CURRENT, o.solenoid_current[0]),
-        (var::CLUTCH2_SOLENOID_CURRENT, o.solenoid_current[1]),
-        (var::CLUTCH1_FORCE_COMMAND, o.force_command[0]),
-        (var::CLUTCH2_FORCE_COMMAND, o.force_command[1]),
-        (var::THROTTLE, o.throttle),
-        (var::TARGET_CLUTCH_TORQUE, o.target_clutch_torque),
-        (var::CLUTCH1_PRESSURE_COMMAND, o.pressure_command[0]),
-        (var::CLUTCH2_PRESSURE_COMMAND, o.pressure_command[1]),
-        (var::CLUTCH1_TORQUE_COMMAND, o.torque_command[0]),
-        (var::CLUTCH2_TORQUE_COMMAND, o.torque_command[1]),
-        (var::REQUIRED_TORQUE, o.required_torque),
-        (var::SAMPLED_OFFGOING_TORQUE, o.sampled_offgoing_torque),
-        (var::ONCOMING_SLIP_SPEED, o.oncoming_slip_speed),
-        (var::ENGINE_SPEED_REFERENCE, o.engine_speed_reference),
-        (var::ENGINE_TORQUE_DEMAND, o.engine_torque_demand),
-        (var::SHIFT_COMMAND_TIME, o.shift_command_time),
-        (var::TORQUE_PHASE_START_TIME, o.torque_phase_start_time),
-        (var::INERTIA_PHASE_START_TIME, o.inertia_phase_start_time),
-        (var::LOCKUP_START_TIME, o.lockup_start_time),
-        (var::SHIFT_DURATION, o.shift_duration),
-    ];
-    for (v, x) in reals {
-        values.set_real(v, x);
-    }
-    values.set_integer(var::SHIFT_PHASE, o.phase as i32);
-    values.set_integer(var::CURRENT_GEAR, o.current_gear);
-    values.set_integer(var::SHIFT_COUNT, o.shift_count);
-    values.set_integer(var::WARNING_COUNT, o.warning_count);
-    values.set_integer(var::SHIFT_TYPE, o.shift_type.item());
-    values.set_integer(var::TARGET_GEAR, o.target_gear);
-    values.set_integer(var::QUEUED_GEAR, o.queued_gear);
-    values.set_boolean(var::TORQUE_BALANCING_ACTIVE, o.torque_balancing_active);
 }
 
 /// The controller's messages into the FMU's log, formatted only when they will be delivered
@@ -117,14 +65,10 @@ impl Model for ShiftControllerFmu {
 
     fn initialize(&mut self, values: &mut Values, start_time: f64, _log: &mut dyn ModelLog) -> ModelResult {
         let params = read_params(values).map_err(ModelError::Error)?;
-        values.set_real(var::CLUTCH_EFFECTIVE_RADIUS, params.effective_radius());
-        values.set_real(var::KISS_POINT_PRESSURE, params.kiss_point_pressure());
-        values.set_real(var::KISS_POINT_CURRENT, params.current_for_pressure(params.kiss_point_pressure()));
-        values.set_real(var::IDEAL_LOCK_FORCE, params.ideal_lock_force());
-        values.set_real(var::TORQUE_PER_PRESSURE, params.torque_per_pressure());
+        params.calculated().write_to(values);
         let mut c = Controller::new(params, EngineMap::default_map()).map_err(ModelError::Error)?;
-        c.initial_outputs(&read_inputs(values));
-        write_outputs(values, c.outputs());
+        c.initial_outputs(&Inputs::from_values(values));
+        c.outputs().write_to(values);
         self.controller = Some(c);
         self.start_time = start_time;
         self.next_sample = 0;
@@ -159,13 +103,11 @@ impl Model for ShiftControllerFmu {
         log: &mut dyn ModelLog,
     ) -> ModelResult {
         let c = self.controller.as_mut().ok_or_else(|| ModelError::Error("do_step before initialization".into()))?;
-        if !(step.is_finite() && step > 0.0) {
-            return Err(ModelError::Discard(format!("communication step {step} s must be finite and > 0")));
-        }
+        // The FMI layer refuses a step that is not finite and > 0 before it gets here.
         let ts = c.params().sample_period;
         let eps = 1e-6 * ts;
         let end = time + step;
-        let inputs = read_inputs(values);
+        let inputs = Inputs::from_values(values);
         let mut sink = forward(log);
         // Every sample in [time, time + step): the inputs are those set for this step (held by
         // the master over it); a sample at time + step belongs to the next step.
@@ -177,7 +119,7 @@ impl Model for ShiftControllerFmu {
             c.sample(ts_k, &inputs, &mut sink);
             self.next_sample += 1;
         }
-        write_outputs(values, c.outputs());
+        c.outputs().write_to(values);
         Ok(())
     }
 }

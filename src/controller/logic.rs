@@ -42,64 +42,24 @@ impl Phase {
     }
 }
 
-/// Inputs of one sample (SI units).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Inputs {
-    pub accelerator_pedal: f64,
-    pub requested_gear: i32,
-    pub engine_speed: f64,
-    pub drum_speed: f64,
-    pub transmission_speed: f64,
-    pub clutch_pressure: [f64; 2],
-    pub torque_estimate: [f64; 2],
-    pub engine_torque: f64,
-    pub locked: [bool; 2],
-}
+/// The inputs of one sample (modelDescription/ShiftController.xml, SI units).
+pub use crate::generated::shift_controller::Inputs;
+/// The held outputs (every output and diagnostic of modelDescription/ShiftController.xml).
+pub use crate::generated::shift_controller::Outputs;
 
-impl Default for Inputs {
-    fn default() -> Self {
-        Inputs {
-            accelerator_pedal: 0.3,
-            requested_gear: 3,
-            engine_speed: 0.0,
-            drum_speed: 0.0,
-            transmission_speed: 0.0,
-            clutch_pressure: [0.0; 2],
-            torque_estimate: [0.0; 2],
-            engine_torque: 0.0,
-            locked: [false; 2],
-        }
+impl Inputs {
+    /// The pressure of clutch `k` (0 or 1), Pa.
+    pub fn clutch_pressure(&self, k: usize) -> f64 {
+        [self.clutch1_pressure, self.clutch2_pressure][k]
     }
-}
-
-/// Held outputs (every output and diagnostic of the FMU).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Outputs {
-    pub solenoid_current: [f64; 2],
-    pub force_command: [f64; 2],
-    pub throttle: f64,
-    pub phase: Phase,
-    pub current_gear: i32,
-    pub target_clutch_torque: f64,
-    pub pressure_command: [f64; 2],
-    pub torque_command: [f64; 2],
-    pub required_torque: f64,
-    pub sampled_offgoing_torque: f64,
-    pub oncoming_slip_speed: f64,
-    pub engine_speed_reference: f64,
-    pub engine_torque_demand: f64,
-    pub shift_command_time: f64,
-    pub torque_phase_start_time: f64,
-    pub inertia_phase_start_time: f64,
-    pub lockup_start_time: f64,
-    pub shift_duration: f64,
-    pub torque_balancing_active: bool,
-    pub shift_count: i32,
-    pub warning_count: i32,
-    pub shift_type: ShiftType,
-    pub target_gear: i32,
-    /// 0 for none.
-    pub queued_gear: i32,
+    /// The torque estimate of clutch `k` (0 or 1), N·m.
+    pub fn torque_estimate(&self, k: usize) -> f64 {
+        [self.clutch1_torque_estimate, self.clutch2_torque_estimate][k]
+    }
+    /// Is clutch `k` (0 or 1) locked?
+    pub fn locked(&self, k: usize) -> bool {
+        [self.clutch1_locked, self.clutch2_locked][k]
+    }
 }
 
 /// What a sample reports besides its outputs, formatted by the receiver only if it delivers it
@@ -255,14 +215,18 @@ impl Controller {
             last_good: Inputs { requested_gear: gear, ..Inputs::default() },
             warned: Warned::default(),
             out: Outputs {
-                solenoid_current: [0.0; 2],
-                force_command: [0.0; 2],
+                clutch1_solenoid_current: 0.0,
+                clutch2_solenoid_current: 0.0,
+                clutch1_force_command: 0.0,
+                clutch2_force_command: 0.0,
                 throttle: 0.0,
-                phase: Phase::Steady,
+                shift_phase: Phase::Steady as i32,
                 current_gear: gear,
                 target_clutch_torque: 0.0,
-                pressure_command: [0.0; 2],
-                torque_command: [0.0; 2],
+                clutch1_pressure_command: 0.0,
+                clutch2_pressure_command: 0.0,
+                clutch1_torque_command: 0.0,
+                clutch2_torque_command: 0.0,
                 required_torque: 0.0,
                 sampled_offgoing_torque: 0.0,
                 oncoming_slip_speed: 0.0,

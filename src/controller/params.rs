@@ -8,8 +8,20 @@ pub use crate::generated::shift_controller::enums::{
 };
 /// Every calibration, SI units, named as in the XML.
 pub use crate::generated::shift_controller::Parameters as ControllerParams;
+use crate::generated::shift_controller::CalculatedParameters;
 
 impl ControllerParams {
+    /// The calculated parameters of the XML, from these parameters.
+    pub fn calculated(&self) -> CalculatedParameters {
+        CalculatedParameters {
+            clutch_effective_radius: self.effective_radius(),
+            kiss_point_pressure: self.kiss_point_pressure(),
+            kiss_point_current: self.current_for_pressure(self.kiss_point_pressure()),
+            ideal_lock_force: self.ideal_lock_force(),
+            torque_per_pressure: self.torque_per_pressure(),
+        }
+    }
+
     /// Gear ratio γ_k of clutch `k` (0: 3rd, clutch 1; 1: 4th, clutch 2), final drive included.
     pub fn gear_ratio(&self, k: usize) -> f64 {
         [self.clutch1_gear_ratio, self.clutch2_gear_ratio][k]

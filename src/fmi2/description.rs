@@ -225,4 +225,7 @@ impl Values {
     pub fn string(&self, v: StringVar) -> &str {
         &self.string[v.0]
     }
+    pub fn set_string(&mut self, v: StringVar, x: &str) {
+        x.clone_into(&mut self.string[v.0]);
+    }
 }

@@ -94,14 +94,11 @@ impl Default for Mode {
     }
 }
 
-/// Inputs, constant over a communication step.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Inputs {
-    /// Solenoid current command (A), clamped to [0, max_current].
-    pub current: f64,
-    /// Line pressure P_L (Pa gauge).
-    pub supply_pressure: f64,
-}
+/// The inputs (modelDescription/ClutchHydraulics.xml), constant over a communication step: the
+/// solenoid current command (A, clamped to [0, max_current]) and the line pressure P_L (Pa gauge).
+pub use crate::generated::clutch_hydraulics::Inputs;
+/// Every output of modelDescription/ClutchHydraulics.xml ([`Circuit::outputs`]).
+pub use crate::generated::clutch_hydraulics::Outputs;
 
 /// Parameters with their derived constants.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -116,28 +113,6 @@ pub struct Circuit {
     k_f: f64,
     k_o: f64,
     k_l: f64,
-}
-
-/// Every derived quantity the outputs report.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Outputs {
-    pub supply_gallery_pressure: f64,
-    pub control_pressure: f64,
-    pub exhaust_gallery_pressure: f64,
-    pub feedback1_pressure: f64,
-    pub feedback2_pressure: f64,
-    pub outlet_pressure: f64,
-    pub clutch_pressure: f64,
-    pub spool_position: f64,
-    pub spool_velocity: f64,
-    pub piston_position: f64,
-    pub piston_velocity: f64,
-    pub coil_current: f64,
-    pub solenoid_force: f64,
-    pub clamp_force: f64,
-    pub flow_to_clutch: f64,
-    pub supply_flow: f64,
-    pub clutch_inflow_volume: f64,
 }
 
 impl Circuit {
@@ -161,7 +136,7 @@ impl Circuit {
     /// Clamp an input to its physical range.
     pub fn clamp_inputs(&self, inputs: Inputs) -> Inputs {
         Inputs {
-            current: inputs.current.clamp(0.0, self.params.max_current),
+            solenoid_current: inputs.solenoid_current.clamp(0.0, self.params.max_current),
             supply_pressure: inputs.supply_pressure.max(0.0),
         }
     }
@@ -172,7 +147,7 @@ impl Circuit {
         if self.params.coil_time_constant > 0.0 {
             y[I]
         } else {
-            inputs.current
+            inputs.solenoid_current
         }
     }
 
@@ -252,7 +227,7 @@ impl Circuit {
             f[XP] = 0.0;
             f[VP] = 0.0;
         }
-        f[I] = if p.coil_time_constant > 0.0 { (inputs.current - y[I]) / p.coil_time_constant } else { 0.0 };
+        f[I] = if p.coil_time_constant > 0.0 { (inputs.solenoid_current - y[I]) / p.coil_time_constant } else { 0.0 };
         f[VIN] = q_l;
     }
 
@@ -369,7 +344,7 @@ impl Circuit {
             mode.piston = PistonMode::Free;
         }
         if p.coil_time_constant <= 0.0 {
-            y[I] = inputs.current;
+            y[I] = inputs.solenoid_current;
         }
         self.project(y);
     }
@@ -396,30 +371,43 @@ impl Circuit {
         n
     }
 
-    pub fn outputs(&self, y: &State, inputs: &Inputs, mode: &Mode) -> Outputs {
+    pub fn outputs(&self, y: &State, inputs: &Inputs, mode: &Mode, stats: &SolverStats) -> Outputs {
         let p = &self.params;
         let ptr = p.laminar_transition_pressure;
         let po = self.clamp_p(y[PO]);
         let pk = self.clamp_p(y[PK]);
         let i = self.current(y, inputs);
+        let count = |n: u64| i32::try_from(n).unwrap_or(i32::MAX);
         Outputs {
-            supply_gallery_pressure: self.clamp_p(y[PS]),
+            clutch_pressure: pk,
             control_pressure: self.clamp_p(y[PC]),
+            piston_position: y[XP],
+            spool_position: y[X],
+            clamp_force: self.pack_force(y, mode),
+            flow_to_clutch: orifice_flow(self.k_l, po - pk, ptr).0,
+            supply_gallery_pressure: self.clamp_p(y[PS]),
             exhaust_gallery_pressure: self.clamp_p(y[PE]),
             feedback1_pressure: self.clamp_p(y[PF1]),
             feedback2_pressure: self.clamp_p(y[PF2]),
             outlet_pressure: po,
-            clutch_pressure: pk,
-            spool_position: y[X],
             spool_velocity: y[V],
-            piston_position: y[XP],
             piston_velocity: y[VP],
             coil_current: i,
             solenoid_force: p.solenoid_force_gain * i,
-            clamp_force: self.pack_force(y, mode),
-            flow_to_clutch: orifice_flow(self.k_l, po - pk, ptr).0,
             supply_flow: orifice_flow(self.k_in, inputs.supply_pressure - self.clamp_p(y[PS]), ptr).0,
             clutch_inflow_volume: y[VIN],
+            piston_contact: mode.contact,
+            piston_at_stop: mode.piston == PistonMode::AtStop,
+            spool_at_stop: match mode.spool {
+                SpoolMode::Free => 0,
+                SpoolMode::AtSupplyStop => 1,
+                SpoolMode::AtExhaustStop => -1,
+            },
+            solver_steps: count(stats.steps),
+            solver_rejected_steps: count(stats.rejected_steps),
+            solver_rhs_evaluations: count(stats.rhs_evaluations),
+            solver_jacobian_evaluations: count(stats.jacobian_evaluations),
+            solver_events: count(stats.events),
         }
     }
 

@@ -8,8 +8,20 @@ use super::orifice::circle_area;
 pub use crate::generated::clutch_hydraulics::enums::InitialState;
 /// Every parameter of the circuit, SI units, named as in the XML.
 pub use crate::generated::clutch_hydraulics::Parameters as Params;
+use crate::generated::clutch_hydraulics::CalculatedParameters;
 
 impl Params {
+    /// The calculated parameters of the XML, from these parameters.
+    pub fn calculated(&self) -> CalculatedParameters {
+        CalculatedParameters {
+            closing_feedback_area: self.closing_feedback_area(),
+            opening_feedback_area: self.opening_feedback_area(),
+            kiss_point_pressure: self.kiss_point_pressure(),
+            kiss_point_current: self.current_for_pressure(self.kiss_point_pressure()),
+            pressure_per_current: self.pressure_per_current(),
+        }
+    }
+
     /// A₁ = π D_s²/4, the closing-end feedback area.
     pub fn closing_feedback_area(&self) -> f64 {
         circle_area(self.spool_diameter)

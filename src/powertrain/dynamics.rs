@@ -62,20 +62,14 @@ pub enum ClutchMode {
     Locked,
 }
 
-/// Inputs held constant over a step.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Inputs {
-    /// Throttle 0..1.
-    pub throttle: f64,
-    /// Clamp forces F_A1, F_A2 (N), negative values count as 0.
-    pub clamp_force: [f64; 2],
-    /// Road grade φ (rad), positive uphill.
-    pub road_grade: f64,
-}
+/// The inputs of modelDescription/Powertrain.xml: throttle 0..1, the clamp forces F_A1, F_A2 (N,
+/// negative values count as 0) and the road grade φ (rad, positive uphill).
+pub use crate::generated::powertrain::Inputs;
 
-impl Default for Inputs {
-    fn default() -> Self {
-        Inputs { throttle: 0.3, clamp_force: [10135.0, 0.0], road_grade: 0.0 }
+impl Inputs {
+    /// The clamp forces [F_A1, F_A2] (N).
+    pub fn clamp_forces(&self) -> [f64; 2] {
+        [self.clutch1_clamp_force, self.clutch2_clamp_force]
     }
 }
 
@@ -124,7 +118,7 @@ pub struct Forcing {
 
 impl Forcing {
     pub fn new(p: &PowertrainParams, map: &EngineMap, u: &Inputs) -> Self {
-        let [f1, f2] = u.clamp_force;
+        let [f1, f2] = u.clamp_forces();
         Forcing {
             kinetic: [p.kinetic_torque(f1), p.kinetic_torque(f2)],
             capacity: [p.static_capacity(f1), p.static_capacity(f2)],
@@ -301,7 +295,7 @@ mod tests {
         // the same accelerations (and ω̇_D = γ₁ ω̇_T).
         let p = PowertrainParams::table1();
         let map = EngineMap::default_map();
-        let u = Inputs { throttle: 0.4, clamp_force: [9000.0, 2000.0], road_grade: 0.02 };
+        let u = Inputs { throttle: 0.4, clutch1_clamp_force: 9000.0, clutch2_clamp_force: 2000.0, road_grade: 0.02 };
         let mut x = [0.0; N_STATES];
         x[X_TWIST_D] = 3e-3;
         x[X_TWIST_T] = 0.04;

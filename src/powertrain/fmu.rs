@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::{EngineMap, Inputs, Outputs, Powertrain, PowertrainParams, StepReport};
+use super::{EngineMap, Inputs, Powertrain, PowertrainParams, StepReport};
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{
     InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
 };
 use crate::fmi2::uri;
-use crate::generated::powertrain::{var, DESCRIPTION};
+use crate::generated::powertrain::DESCRIPTION;
 
 /// The Powertrain FMU.
 #[derive(Debug, Serialize, Deserialize)]
@@ -35,60 +35,10 @@ impl PowertrainFmu {
 
 /// Parameters from `values` (the preset decides I_T and K_T unless it is `custom`).
 pub fn read_params(values: &Values) -> Result<PowertrainParams, String> {
-    let mut p = PowertrainParams::from_values(values)?;
+    let mut p = PowertrainParams::from_values(values);
     p.apply_preset();
     p.validate()?;
     Ok(p)
-}
-
-/// Inputs from `values`.
-pub fn read_inputs(values: &Values) -> Inputs {
-    Inputs {
-        throttle: values.real(var::THROTTLE),
-        clamp_force: [values.real(var::CLUTCH1_CLAMP_FORCE), values.real(var::CLUTCH2_CLAMP_FORCE)],
-        road_grade: values.real(var::ROAD_GRADE),
-    }
-}
-
-/// Write every output into `values`.
-pub fn write_outputs(values: &mut Values, o: &Outputs) {
-    let reals = [
-        (var::ENGINE_SPEED, o.engine_speed),
-        (var::DRUM_SPEED, o.drum_speed),
-        (var::TRANSMISSION_SPEED, o.transmission_speed),
-        (var::WHEEL_SPEED, o.wheel_speed),
-        (var::VEHICLE_SPEED, o.vehicle_speed),
-        (var::VEHICLE_ACCELERATION, o.vehicle_acceleration),
-        (var::WHEEL_ACCELERATION, o.wheel_acceleration),
-        (var::CLUTCH1_SLIP_SPEED, o.slip_speed[0]),
-        (var::CLUTCH2_SLIP_SPEED, o.slip_speed[1]),
-        (var::CLUTCH1_TORQUE, o.clutch_torque[0]),
-        (var::CLUTCH2_TORQUE, o.clutch_torque[1]),
-        (var::CLUTCH1_TORQUE_ESTIMATE, o.torque_estimate[0]),
-        (var::CLUTCH2_TORQUE_ESTIMATE, o.torque_estimate[1]),
-        (var::ENGINE_TORQUE, o.engine_torque),
-        (var::OUTPUT_SHAFT_TORQUE, o.output_shaft_torque),
-        (var::CLUTCH1_FRICTION_ENERGY, o.friction_energy[0]),
-        (var::CLUTCH2_FRICTION_ENERGY, o.friction_energy[1]),
-        (var::ENGINE_WORK, o.engine_work),
-        (var::ROAD_LOAD_WORK, o.road_load_work),
-        (var::DAMPER_ENERGY, o.damper_energy),
-        (var::KINETIC_ENERGY, o.kinetic_energy),
-        (var::SPRING_ENERGY, o.spring_energy),
-        (var::ROAD_LOAD_TORQUE, o.road_load_torque),
-        (var::CLUTCH1_CAPACITY, o.capacity[0]),
-        (var::CLUTCH2_CAPACITY, o.capacity[1]),
-    ];
-    for (v, x) in reals {
-        values.set_real(v, x);
-    }
-    values.set_boolean(var::CLUTCH1_LOCKED, o.locked[0]);
-    values.set_boolean(var::CLUTCH2_LOCKED, o.locked[1]);
-    let count = |n: u64| i32::try_from(n).unwrap_or(i32::MAX);
-    values.set_integer(var::ENGAGED_GEAR, o.engaged_gear);
-    values.set_integer(var::CLUTCH_EVENTS, count(o.clutch_events));
-    values.set_integer(var::SOLVER_STEPS, count(o.solver.accepted_steps));
-    values.set_integer(var::SOLVER_RHS_EVALUATIONS, count(o.solver.rhs_evaluations));
 }
 
 /// The engine map named by the `engine_map_file` parameter: empty → `resource_dir/engine_map.csv`
@@ -135,23 +85,20 @@ impl Model for PowertrainFmu {
     fn initialize(&mut self, values: &mut Values, start_time: f64, log: &mut dyn ModelLog) -> ModelResult {
         let params = read_params(values).map_err(ModelError::Error)?;
         let map = load_engine_map(&params.engine_map_file, self.resource_dir.as_deref()).map_err(ModelError::Error)?;
-        values.set_real(var::CLUTCH_EFFECTIVE_RADIUS, params.r_eff());
-        values.set_real(var::EFFECTIVE_TRANSMISSION_INERTIA, params.transmission_inertia);
-        values.set_real(var::EFFECTIVE_DRIVESHAFT_STIFFNESS, params.driveshaft_stiffness);
+        params.calculated().write_to(values);
         let mut pt = Powertrain::new(params, map).map_err(ModelError::Error)?;
-        let u = read_inputs(values);
+        let u = Inputs::from_values(values);
         if let Some(warning) = pt.initialize(&u, start_time) {
             log.log(LogCategory::Warning, &warning);
         }
-        write_outputs(values, &pt.outputs(&u));
+        pt.outputs(&u).write_to(values);
         self.powertrain = Some(pt);
         Ok(())
     }
 
     fn update_outputs(&mut self, values: &mut Values) {
         if let Some(pt) = &self.powertrain {
-            let o = pt.outputs(&read_inputs(values));
-            write_outputs(values, &o);
+            pt.outputs(&Inputs::from_values(values)).write_to(values);
         }
     }
 
@@ -171,7 +118,7 @@ impl Model for PowertrainFmu {
         let pt = powertrain
             .as_mut()
             .ok_or_else(|| ModelError::Error("do_step before the powertrain was initialized".into()))?;
-        let held = pt.hold(&read_inputs(values));
+        let held = pt.hold(&Inputs::from_values(values));
         pt.step_held(&held, time, step, settings.tolerance, report).map_err(ModelError::Discard)?;
         if log.enabled(LogCategory::Events) {
             for event in &report.events {
@@ -180,7 +127,7 @@ impl Model for PowertrainFmu {
         }
         // Consumed: empty, the FMI layer's rollback copy of it (capacity 0) need not grow.
         report.events.clear();
-        write_outputs(values, &pt.outputs_held(&held));
+        pt.outputs_held(&held).write_to(values);
         Ok(())
     }
 }
@@ -188,6 +135,7 @@ impl Model for PowertrainFmu {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::generated::powertrain::var;
     use crate::powertrain::ParameterPreset;
 
     struct Collect(Vec<(LogCategory, String)>);

@@ -6,6 +6,7 @@
 pub use crate::generated::powertrain::enums::ParameterPreset;
 /// Every parameter of the powertrain, SI units, named as in the XML.
 pub use crate::generated::powertrain::Parameters as PowertrainParams;
+use crate::generated::powertrain::CalculatedParameters;
 
 impl ParameterPreset {
     /// (transmission_inertia I_T, driveshaft_stiffness K_T) of the preset, `None` for `Custom`.
@@ -19,6 +20,16 @@ impl ParameterPreset {
 }
 
 impl PowertrainParams {
+    /// The calculated parameters of the XML (after [`PowertrainParams::apply_preset`]: the
+    /// effective inertia and stiffness are the preset's).
+    pub fn calculated(&self) -> CalculatedParameters {
+        CalculatedParameters {
+            clutch_effective_radius: self.r_eff(),
+            effective_transmission_inertia: self.transmission_inertia,
+            effective_driveshaft_stiffness: self.driveshaft_stiffness,
+        }
+    }
+
     /// W2011 Table 1 and the docs/MODEL.md §1.8 defaults (the XML's start values).
     pub fn table1() -> Self {
         Self::default().with_preset(ParameterPreset::Table1)

@@ -66,35 +66,8 @@ pub struct StepReport {
 }
 crate::clone_reuse::clone_reusing_buffers!(StepReport { events });
 
-/// Every output of the Powertrain FMU (docs/INTERFACES.md), SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outputs {
-    pub engine_speed: f64,
-    pub drum_speed: f64,
-    pub transmission_speed: f64,
-    pub wheel_speed: f64,
-    pub vehicle_speed: f64,
-    pub vehicle_acceleration: f64,
-    pub wheel_acceleration: f64,
-    pub slip_speed: [f64; 2],
-    pub clutch_torque: [f64; 2],
-    pub torque_estimate: [f64; 2],
-    pub engine_torque: f64,
-    pub output_shaft_torque: f64,
-    pub friction_energy: [f64; 2],
-    pub engine_work: f64,
-    pub road_load_work: f64,
-    pub damper_energy: f64,
-    pub kinetic_energy: f64,
-    pub spring_energy: f64,
-    pub road_load_torque: f64,
-    pub capacity: [f64; 2],
-    pub locked: [bool; 2],
-    /// 3 or 4 while that gear's clutch is locked, 0 while both slip.
-    pub engaged_gear: i32,
-    pub clutch_events: u64,
-    pub solver: SolverStats,
-}
+/// Every output of modelDescription/Powertrain.xml, SI units ([`Powertrain::outputs`]).
+pub use crate::generated::powertrain::Outputs;
 
 /// The powertrain model. `Clone + Serialize + Deserialize` hold everything needed to continue
 /// bit-identically (state, modes, integrator step size and controller memory, counters). The
@@ -138,7 +111,7 @@ impl Sys<'_> {
         for (k, gk) in g.iter_mut().enumerate() {
             *gk = match self.modes[k] {
                 ClutchMode::Locked => e.capacity[k] - e.t_c[k].abs(),
-                ClutchMode::Slipping(dir) if self.u.clamp_force[k] > 0.0 => dir.sign() * e.slip[k],
+                ClutchMode::Slipping(dir) if self.u.clamp_forces()[k] > 0.0 => dir.sign() * e.slip[k],
                 ClutchMode::Slipping(_) => 1.0,
             };
         }
@@ -224,7 +197,7 @@ impl Powertrain {
         let t_e = self.map.torque(u.throttle, w_d);
         let t_v = road_load(p, w_v, u.road_grade);
         let slip_j = w_d - gj * w_v;
-        let t_cj = SlipDir::of(slip_j).sign() * p.kinetic_torque(u.clamp_force[j]);
+        let t_cj = SlipDir::of(slip_j).sign() * p.kinetic_torque(u.clamp_forces()[j]);
         // Rigid-body acceleration of the wheel with clutch k locked and clutch j slipping.
         let alpha = (gk * t_e - t_v - (gk - gj) * t_cj)
             / ((p.engine_inertia + p.drum_inertia) * gk * gk + p.transmission_inertia + p.vehicle_inertia);
@@ -253,7 +226,7 @@ impl Powertrain {
                 p.initial_gear,
                 e.t_c[k],
                 e.capacity[k],
-                u.clamp_force[k]
+                u.clamp_forces()[k]
             ));
         }
         None
@@ -365,6 +338,8 @@ impl Powertrain {
         let e = resolve(p, &self.map, forcing, self.time, &mut xr, &mut modes_r, None, Some(e0), &mut |_| {})
             .unwrap_or_else(|| evaluate_with(p, &self.map, forcing, modes_r, &xr));
         let locked = [self.modes[0] == ClutchMode::Locked, self.modes[1] == ClutchMode::Locked];
+        let count = |n: u64| i32::try_from(n).unwrap_or(i32::MAX);
+        let solver = self.solver.stats();
         Outputs {
             engine_speed: x[X_W_E],
             drum_speed: x[X_W_D],
@@ -373,27 +348,35 @@ impl Powertrain {
             vehicle_speed: x[X_W_V] * p.wheel_radius,
             vehicle_acceleration: e0.dx[X_W_V] * p.wheel_radius,
             wheel_acceleration: e0.dx[X_W_V],
-            slip_speed: e0.slip,
-            clutch_torque: e.t_c,
-            torque_estimate: [torque_estimate(p, &e, 0), torque_estimate(p, &e, 1)],
+            clutch1_slip_speed: e0.slip[0],
+            clutch2_slip_speed: e0.slip[1],
+            clutch1_torque: e.t_c[0],
+            clutch2_torque: e.t_c[1],
+            clutch1_torque_estimate: torque_estimate(p, &e, 0),
+            clutch2_torque_estimate: torque_estimate(p, &e, 1),
             engine_torque: e0.t_e,
             output_shaft_torque: e0.t_s,
-            friction_energy: [x[X_FRICTION[0]], x[X_FRICTION[1]]],
+            clutch1_friction_energy: x[X_FRICTION[0]],
+            clutch2_friction_energy: x[X_FRICTION[1]],
             engine_work: x[X_ENGINE_WORK],
             road_load_work: x[X_ROAD_WORK],
             damper_energy: x[X_DAMPER],
             kinetic_energy: kinetic_energy(p, x),
             spring_energy: spring_energy(p, x),
             road_load_torque: e0.t_v,
-            capacity: e0.capacity,
-            locked,
+            clutch1_capacity: e0.capacity[0],
+            clutch2_capacity: e0.capacity[1],
+            clutch1_locked: locked[0],
+            clutch2_locked: locked[1],
+            // 3 or 4 while that gear's clutch is locked, 0 while both slip.
             engaged_gear: match locked {
                 [true, _] => 3,
                 [_, true] => 4,
                 _ => 0,
             },
-            clutch_events: self.clutch_events,
-            solver: self.solver.stats(),
+            clutch_events: count(self.clutch_events),
+            solver_steps: count(solver.accepted_steps),
+            solver_rhs_evaluations: count(solver.rhs_evaluations),
         }
     }
 }

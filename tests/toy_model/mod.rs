@@ -1,7 +1,7 @@
 //! The test-only Toy model (cargo feature `toy-model`): a first-order lag
 //! y' = (K u − y)/τ over modelDescription-style `tests/toy_model/Toy.xml`. It uses only what any
-//! model uses: its generated module (`generated::toy`: handles, enumeration types, `Parameters`)
-//! and the `Model` trait; src/lib.rs names it once, in `export_models!`.
+//! model uses: its generated module (`generated::toy`: enumeration types, `Parameters`,
+//! `Inputs`, `Outputs`) and the `Model` trait; src/lib.rs names it once, in `export_models!`.
 //!
 //! A step holds the input, so the exact solution over [t, t + h] is
 //! y(t + h) = K u + (y(t) − K u) e^(−h/τ): the tests compare with it to the last bits.
@@ -12,7 +12,7 @@ use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{
     InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, Signal, StepSettings,
 };
-use crate::generated::toy::{enums::StartMode, var, Parameters, DESCRIPTION};
+use crate::generated::toy::{enums::StartMode, Inputs, Outputs, Parameters, DESCRIPTION};
 
 /// The Toy FMU: its parameters and its one state.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -29,10 +29,10 @@ pub fn lag_step(output: f64, input: f64, gain: f64, time_constant: f64, step: f6
 }
 
 impl ToyFmu {
-    fn write_outputs(&self, values: &mut Values, tolerance: f64) {
-        let steady = values.real(var::GAIN) * values.real(var::INPUT_SIGNAL);
-        values.set_real(var::OUTPUT, self.output);
-        values.set_boolean(var::SETTLED, (steady - self.output).abs() <= tolerance);
+    /// The outputs for the input and the (tunable) gain of `values`.
+    fn outputs(&self, values: &Values, tolerance: f64) -> Outputs {
+        let steady = Parameters::from_values(values).gain * Inputs::from_values(values).input_signal;
+        Outputs { output: self.output, settled: (steady - self.output).abs() <= tolerance }
     }
 }
 
@@ -54,7 +54,7 @@ impl Model for ToyFmu {
     }
 
     fn initialize(&mut self, values: &mut Values, _start_time: f64, _log: &mut dyn ModelLog) -> ModelResult {
-        let parameters = Parameters::from_values(values).map_err(ModelError::Error)?;
+        let parameters = Parameters::from_values(values);
         parameters.check_bounds().map_err(ModelError::Error)?;
         // What the XML cannot express: a band as wide as the step response's amplitude would
         // call the output settled before it moves.
@@ -66,9 +66,9 @@ impl Model for ToyFmu {
         }
         self.output = match parameters.start_mode {
             StartMode::Given => parameters.initial_output,
-            StartMode::Steady => values.real(var::GAIN) * values.real(var::INPUT_SIGNAL),
+            StartMode::Steady => parameters.gain * Inputs::from_values(values).input_signal,
         };
-        self.write_outputs(values, parameters.settle_tolerance);
+        self.outputs(values, parameters.settle_tolerance).write_to(values);
         self.parameters = Some(parameters);
         Ok(())
     }
@@ -98,15 +98,14 @@ impl Model for ToyFmu {
         let Some(parameters) = &self.parameters else {
             return Err(ModelError::Error("do_step before initialization".to_owned()));
         };
-        if !(step.is_finite() && step > 0.0) {
-            return Err(ModelError::Discard(format!("communication step {step} s must be finite and > 0")));
-        }
-        let (tolerance, was_settled) = (parameters.settle_tolerance, values.boolean(var::SETTLED));
+        let (tolerance, was_settled) = (parameters.settle_tolerance, Outputs::from_values(values).settled);
         // gain is tunable: the value of this step, not the one at initialization.
-        let gain = values.real(var::GAIN);
-        self.output = lag_step(self.output, values.real(var::INPUT_SIGNAL), gain, parameters.time_constant, step);
-        self.write_outputs(values, tolerance);
-        if values.boolean(var::SETTLED) != was_settled && log.enabled(LogCategory::Events) {
+        let gain = Parameters::from_values(values).gain;
+        let input = Inputs::from_values(values).input_signal;
+        self.output = lag_step(self.output, input, gain, parameters.time_constant, step);
+        let outputs = self.outputs(values, tolerance);
+        outputs.write_to(values);
+        if outputs.settled != was_settled && log.enabled(LogCategory::Events) {
             log.log(LogCategory::Events, &format!("t = {} s: settled = {}", time + step, !was_settled));
         }
         Ok(())

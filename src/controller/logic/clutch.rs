@@ -20,10 +20,26 @@ impl Controller {
             Some(i) => (i.clamp(0.0, p.max_current), self.pressure_for_current(i).max(0.0)),
             None => (p.current_for_pressure(c.pressure), c.pressure.max(0.0)),
         };
-        self.out.pressure_command[k] = pressure;
-        self.out.solenoid_current[k] = current;
-        self.out.force_command[k] = p.force_for_pressure(pressure);
-        self.out.torque_command[k] = c.torque;
+        let force = p.force_for_pressure(pressure);
+        let o = &mut self.out;
+        let [pressure_command, solenoid_current, force_command, torque_command] = match k {
+            0 => [
+                &mut o.clutch1_pressure_command,
+                &mut o.clutch1_solenoid_current,
+                &mut o.clutch1_force_command,
+                &mut o.clutch1_torque_command,
+            ],
+            _ => [
+                &mut o.clutch2_pressure_command,
+                &mut o.clutch2_solenoid_current,
+                &mut o.clutch2_force_command,
+                &mut o.clutch2_torque_command,
+            ],
+        };
+        *pressure_command = pressure;
+        *solenoid_current = current;
+        *force_command = force;
+        *torque_command = c.torque;
     }
 
     /// `params.pressure_for_current(current)`, with the full current's value cached (bit for bit
@@ -80,7 +96,7 @@ impl Controller {
         self.out.engine_speed_reference = u.engine_speed;
         self.out.engine_torque_demand = self.map.torque(u.accelerator_pedal, u.engine_speed);
         self.out.torque_balancing_active = false;
-        self.out.phase = self.phase;
+        self.out.shift_phase = self.phase as i32;
         self.out.current_gear = self.gear;
     }
 }

@@ -39,7 +39,7 @@ impl Controller {
     pub(super) fn start_downshift(&mut self, t: f64, u: &Inputs, reason: &str, log: &mut dyn FnMut(Message<'_>)) {
         let p = self.params.clone();
         let off = Self::clutch_of(self.gear);
-        let estimate = self.engaged_torque.unwrap_or(u.torque_estimate[off]);
+        let estimate = self.engaged_torque.unwrap_or(u.torque_estimate(off));
         let t_avg_off = if estimate.is_finite() {
             estimate
         } else if u.engine_torque.is_finite() {
@@ -102,7 +102,7 @@ impl Controller {
                     let target = if power_on { 0.0 } else { -p.lockup_slip_threshold };
                     // Coast: the plant's lock of the on-coming clutch is synchronism too (the vehicle
                     // decelerates harder than predicted once that clutch brakes it).
-                    let synchronised = smooth >= target || (!power_on && u.locked[s.on]);
+                    let synchronised = smooth >= target || (!power_on && u.locked(s.on));
                     if !(synchronised || timeout) {
                         break;
                     }
@@ -116,8 +116,8 @@ impl Controller {
                     }
                 }
                 Phase::TorquePhase if power_on => {
-                    let holds = u.locked[s.on] || slip.abs() < p.lockup_slip_threshold;
-                    let released = u.torque_estimate[s.off] <= p.offgoing_release_torque;
+                    let holds = u.locked(s.on) || slip.abs() < p.lockup_slip_threshold;
+                    let released = u.torque_estimate(s.off) <= p.offgoing_release_torque;
                     let done = since >= p.downshift_torque_phase_time - eps && holds && released;
                     if !(done || timeout) {
                         break;
@@ -130,7 +130,7 @@ impl Controller {
                 Phase::TorquePhase => {
                     // Coast: the off-going clutch has handed its torque over (the estimate is a
                     // magnitude), or the ramps are done.
-                    let carried = u.torque_estimate[s.off];
+                    let carried = u.torque_estimate(s.off);
                     if !((since > eps && carried <= p.offgoing_release_torque) || since >= p.torque_phase_time - eps) {
                         break;
                     }
@@ -203,7 +203,7 @@ impl Controller {
                 let torque = self.offgoing_speed_control(u, since, ts);
                 // While it still sticks, the torque is its static capacity (μ_S): it breaks away
                 // when the command falls below what it carries, and slips on with the same torque.
-                let off = if u.locked[s.off] {
+                let off = if u.locked(s.off) {
                     let pressure = p.pressure_for_torque(torque, p.static_friction_coefficient);
                     let floor = p.kiss_point_pressure() + p.kiss_point_margin;
                     ClutchCommand { pressure: pressure.max(floor), current: None, torque }
@@ -222,10 +222,10 @@ impl Controller {
                 // that the two hold the engine at synchronism; once the on-coming clutch has locked
                 // (it then carries whatever is left) it ramps off in the rest of
                 // downshift_torque_phase_time.
-                let rest = if u.locked[s.on] {
+                let rest = if u.locked(s.on) {
                     (1.0 - r) * s.handover
                 } else {
-                    (s.handover - u.torque_estimate[s.on]).max(0.0)
+                    (s.handover - u.torque_estimate(s.on)).max(0.0)
                 };
                 let off = if rest <= p.offgoing_release_torque { Self::open() } else { self.kinetic(rest) };
                 self.apply(s.off, off);

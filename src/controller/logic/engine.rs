@@ -88,7 +88,7 @@ impl Controller {
         let error = reference - u.engine_speed;
         // Clutch torque the engine works against: the on-coming clutch's torque estimate (W2011
         // Eqs. 11-13, from the plant), which holds whatever the hydraulic tolerances.
-        let clutch_torque = u.torque_estimate[s.on];
+        let clutch_torque = u.torque_estimate(s.on);
         let feed_forward = clutch_torque + p.input_inertia() * (p.gear_ratio(s.on) * alpha_t - rate);
         let unclamped = feed_forward + p.speed_controller_gain * error + p.speed_controller_integral_gain * s.integral;
         let throttle = throttle_for_torque(map, unclamped, u.engine_speed);

@@ -44,7 +44,7 @@ impl Controller {
             Phase::InertiaPhase => self.inertia_phase_commands(p, u, s, slip, since, ts),
         };
         self.out.throttle = throttle.clamp(0.0, 1.0);
-        self.out.phase = self.phase;
+        self.out.shift_phase = self.phase as i32;
         self.out.current_gear = self.gear;
     }
 
@@ -158,7 +158,7 @@ impl Controller {
             return s.oncoming_command;
         }
         let ramp_rate = s.ramp_end / p.torque_phase_time;
-        let carried = if u.locked[s.off] { u.torque_estimate[s.off].max(0.0) } else { 0.0 };
+        let carried = if u.locked(s.off) { u.torque_estimate(s.off).max(0.0) } else { 0.0 };
         let rate =
             if p.handover_tracking_time > 0.0 { ramp_rate.min(carried / p.handover_tracking_time) } else { ramp_rate };
         s.oncoming_command = (s.oncoming_command + rate * ts).min(s.ramp_end);

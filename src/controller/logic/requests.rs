@@ -23,16 +23,13 @@ impl Controller {
             engine_speed: fix("engine_speed", u.engine_speed, g.engine_speed),
             drum_speed: fix("drum_speed", u.drum_speed, g.drum_speed),
             transmission_speed: fix("transmission_speed", u.transmission_speed, g.transmission_speed),
-            clutch_pressure: [
-                fix("clutch1_pressure", u.clutch_pressure[0], g.clutch_pressure[0]),
-                fix("clutch2_pressure", u.clutch_pressure[1], g.clutch_pressure[1]),
-            ],
-            torque_estimate: [
-                fix("clutch1_torque_estimate", u.torque_estimate[0], g.torque_estimate[0]),
-                fix("clutch2_torque_estimate", u.torque_estimate[1], g.torque_estimate[1]),
-            ],
+            clutch1_pressure: fix("clutch1_pressure", u.clutch1_pressure, g.clutch1_pressure),
+            clutch2_pressure: fix("clutch2_pressure", u.clutch2_pressure, g.clutch2_pressure),
+            clutch1_torque_estimate: fix("clutch1_torque_estimate", u.clutch1_torque_estimate, g.clutch1_torque_estimate),
+            clutch2_torque_estimate: fix("clutch2_torque_estimate", u.clutch2_torque_estimate, g.clutch2_torque_estimate),
             engine_torque: fix("engine_torque", u.engine_torque, g.engine_torque),
-            locked: u.locked,
+            clutch1_locked: u.clutch1_locked,
+            clutch2_locked: u.clutch2_locked,
         };
         if !bad.is_empty() && may_warn && !self.warned.non_finite {
             self.warned.non_finite = true;
@@ -52,7 +49,7 @@ impl Controller {
     /// the first sample in the gear; a non-finite estimate leaves it unchanged).
     pub(super) fn filter_engaged_torque(&mut self, u: &Inputs) {
         let p = &self.params;
-        let x = u.torque_estimate[Self::clutch_of(self.gear)];
+        let x = u.torque_estimate(Self::clutch_of(self.gear));
         if !x.is_finite() {
             return;
         }
@@ -73,7 +70,7 @@ impl Controller {
         let off = Self::clutch_of(self.gear);
         let on = 1 - off;
         let ratio = p.gear_ratio(off) / p.gear_ratio(on);
-        let estimate = self.engaged_torque.unwrap_or(u.torque_estimate[off]);
+        let estimate = self.engaged_torque.unwrap_or(u.torque_estimate(off));
         let t_avg_off = if estimate.is_finite() && estimate > 1.0 {
             estimate
         } else if u.engine_torque.is_finite() && u.engine_torque > 1.0 {

@@ -26,7 +26,7 @@ impl Controller {
                 }
                 Phase::TorquePhase if handed_over => self.start_inertia_phase(p, t, u, &s, slip, log),
                 Phase::InertiaPhase => {
-                    let synchronised = u.locked[s.on] || slip.abs() < p.lockup_slip_threshold || slip <= 0.0;
+                    let synchronised = u.locked(s.on) || slip.abs() < p.lockup_slip_threshold || slip <= 0.0;
                     let timeout = since > p.max_inertia_phase_time + eps;
                     if !(synchronised || timeout) {
                         break;
@@ -84,7 +84,7 @@ impl Controller {
     fn handed_over(&self, since: f64, u: &Inputs, eps: f64) -> bool {
         let p = &self.params;
         let s = self.shift.as_ref().unwrap();
-        let carried = u.torque_estimate[s.off];
+        let carried = u.torque_estimate(s.off);
         (since > eps && carried <= p.offgoing_release_torque) || since >= p.torque_phase_time - eps
     }
 }

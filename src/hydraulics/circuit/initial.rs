@@ -22,7 +22,7 @@ impl Circuit {
         let p = &self.params;
         let inputs = self.clamp_inputs(*inputs);
         // Guess: control pressure from the near-null valve balance, clutch at that pressure.
-        let pc = ((p.solenoid_force_gain * inputs.current - p.spool_spring_preload) / p.feedback_area_difference)
+        let pc = ((p.solenoid_force_gain * inputs.solenoid_current - p.spool_spring_preload) / p.feedback_area_difference)
             .clamp(0.0, inputs.supply_pressure);
         let mut y = State::zeros();
         y[PS] = inputs.supply_pressure;
@@ -39,7 +39,7 @@ impl Circuit {
                 + (force - p.return_spring_stiffness * p.contact_travel)
                     / (p.return_spring_stiffness + p.plate_pack_stiffness)
         };
-        y[I] = inputs.current;
+        y[I] = inputs.solenoid_current;
         let mut mode = Mode {
             spool: SpoolMode::Free,
             piston: if y[XP] > 0.0 { PistonMode::Free } else { PistonMode::AtStop },
@@ -73,7 +73,7 @@ impl Circuit {
         }
         Err(format!(
             "no steady state found for solenoid_current = {} A, supply_pressure = {} Pa ({best_error})",
-            inputs.current, inputs.supply_pressure
+            inputs.solenoid_current, inputs.supply_pressure
         ))
     }
 

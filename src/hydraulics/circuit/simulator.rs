@@ -192,7 +192,7 @@ impl Simulator {
     ) -> Result<(), String> {
         let inputs = circuit.clamp_inputs(*inputs);
         if circuit.params.coil_time_constant <= 0.0 {
-            self.y[I] = inputs.current;
+            self.y[I] = inputs.solenoid_current;
         }
         let mut settings = Settings::new(rtol);
         settings.h_max = (t_end - t).max(1e-2);

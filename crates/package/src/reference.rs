@@ -13,17 +13,12 @@
 //! stops, the piston touches the plates), the ShiftController an upshift request with steady
 //! plant signals (it runs through its shift phases).
 
-use std::ffi::CString;
 use std::fmt::Write as _;
-use std::ptr::{null, null_mut};
 
-use crate::fmi2::description::{Causality, ModelDescription, VarType, Variability};
-use crate::fmi2::exports::*;
-use fmi2_ffi::fmi2Status::*;
-use fmi2_ffi::*;
-use crate::fmi2::model::Scenario;
-pub use crate::fmi2::model::Signal;
-use crate::fmi2Instantiate;
+use dct_fmu::fmi2::description::{Causality, ModelDescription, VarType, Variability, Variable};
+use dct_fmu::fmi2::model::{Scenario, Signal};
+use fmi2_ffi::fmi2Status::{self, *};
+use fmi2_host::{Instance, Instantiation};
 
 /// Experiment settings of the `_ref.opt` file.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,108 +31,72 @@ pub struct Options {
 
 /// The three files.
 pub struct Reference {
-    pub options: Options,
     pub ref_csv: String,
     /// None for a model without inputs.
     pub in_csv: Option<String>,
     pub opt: String,
 }
 
-/// A running instance without a logger (the reference run must not fail; a failing call is
-/// reported by its status).
+/// A running instance of the library's own exports (the reference run must not fail; a failing
+/// call is reported with its status and what the FMU logged).
 struct Run {
-    c: fmi2Component,
+    fmu: Instance<'static>,
     md: &'static ModelDescription,
 }
 
-impl Drop for Run {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
-}
-
-fn check(status: fmi2Status, what: &str) -> Result<(), String> {
-    if status <= fmi2Warning {
-        Ok(())
-    } else {
-        Err(format!("{what} returned {}", status.name()))
-    }
-}
-
 impl Run {
+    /// Instantiated, the experiment set up with `tolerance`, in initialization mode.
     fn new(md: &'static ModelDescription, resource_uri: Option<&str>, tolerance: f64) -> Result<Run, String> {
-        let callbacks = fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: null_mut(),
-        };
-        let name = CString::new("reference").unwrap();
-        let guid = CString::new(md.guid).unwrap();
-        let uri = resource_uri.map(|u| CString::new(u).unwrap());
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                uri.as_ref().map_or(null(), |u| u.as_ptr()),
-                &callbacks,
-                0,
-                0,
-            )
-        };
-        if c.is_null() {
-            return Err(format!("{}: fmi2Instantiate failed", md.model_name));
-        }
-        let run = Run { c, md };
-        check(unsafe { fmi2SetupExperiment(c, fmi2True, tolerance, 0.0, fmi2False, 0.0) }, "fmi2SetupExperiment")?;
-        check(unsafe { fmi2EnterInitializationMode(c) }, "fmi2EnterInitializationMode")?;
+        let how = Instantiation::new("reference", md.guid).resources(resource_uri);
+        let fmu = Instance::new(&dct_fmu::FUNCTIONS, &how)
+            .map_err(|records| format!("{}: fmi2Instantiate failed: {records:?}", md.model_name))?;
+        let run = Run { fmu, md };
+        run.check(run.fmu.setup_experiment(Some(tolerance), 0.0, None), "fmi2SetupExperiment")?;
+        run.check(run.fmu.enter(), "fmi2EnterInitializationMode")?;
         Ok(run)
     }
 
-    fn var(&self, name: &str) -> Result<&'static crate::fmi2::description::Variable, String> {
+    fn check(&self, status: fmi2Status, what: &str) -> Result<(), String> {
+        if status <= fmi2Warning {
+            Ok(())
+        } else {
+            Err(format!("{what} returned {}: {:?}", status.name(), self.fmu.errors()))
+        }
+    }
+
+    fn var(&self, name: &str) -> Result<&'static Variable, String> {
         self.md.by_name(name).ok_or_else(|| format!("{} has no variable {name}", self.md.model_name))
     }
 
     fn get(&self, name: &str) -> Result<f64, String> {
         let v = self.var(name)?;
         let vr = v.value_reference;
-        let value = unsafe {
-            match v.var_type {
-                VarType::Real => {
-                    let mut x = 0.0;
-                    check(fmi2GetReal(self.c, &vr, 1, &mut x), name)?;
-                    x
-                }
-                VarType::Integer => {
-                    let mut x = 0;
-                    check(fmi2GetInteger(self.c, &vr, 1, &mut x), name)?;
-                    f64::from(x)
-                }
-                VarType::Boolean => {
-                    let mut x = 0;
-                    check(fmi2GetBoolean(self.c, &vr, 1, &mut x), name)?;
-                    f64::from(x != 0)
-                }
-                VarType::String => return Err(format!("{name} is a String")),
+        let (status, value) = match v.var_type {
+            VarType::Real => self.fmu.get_real(vr),
+            VarType::Integer => {
+                let (status, x) = self.fmu.get_integer(vr);
+                (status, f64::from(x))
             }
+            VarType::Boolean => {
+                let (status, x) = self.fmu.get_boolean(vr);
+                (status, f64::from(x != 0))
+            }
+            VarType::String => return Err(format!("{name} is a String")),
         };
+        self.check(status, name)?;
         Ok(value)
     }
 
     fn set(&self, name: &str, x: f64) -> Result<(), String> {
         let v = self.var(name)?;
         let vr = v.value_reference;
-        let status = unsafe {
-            match v.var_type {
-                VarType::Real => fmi2SetReal(self.c, &vr, 1, &x),
-                VarType::Integer => fmi2SetInteger(self.c, &vr, 1, &(x as i32)),
-                VarType::Boolean => fmi2SetBoolean(self.c, &vr, 1, &((x != 0.0) as i32)),
-                VarType::String => return Err(format!("{name} is a String")),
-            }
+        let status = match v.var_type {
+            VarType::Real => self.fmu.set_real(vr, x),
+            VarType::Integer => self.fmu.set_integer(vr, x as i32),
+            VarType::Boolean => self.fmu.set_boolean(vr, x != 0.0),
+            VarType::String => return Err(format!("{name} is a String")),
         };
-        check(status, name)
+        self.check(status, name)
     }
 }
 
@@ -173,7 +132,7 @@ fn is_close(a: f64, b: f64) -> bool {
 /// input signals, from the model's own parameters read in initialization mode of a probe
 /// instance.
 pub fn scenario(md: &'static ModelDescription, resource_uri: Option<&str>) -> Result<(Options, Vec<Signal>), String> {
-    let entry = crate::fmi2::registry::find(crate::MODELS, md.guid)
+    let entry = dct_fmu::fmi2::registry::find(dct_fmu::MODELS, md.guid)
         .ok_or_else(|| format!("{} is not a model of this library", md.model_name))?;
     let rel_tol = 1e-6;
     let probe = Run::new(md, resource_uri, rel_tol)?;
@@ -237,20 +196,20 @@ pub fn generate(md: &'static ModelDescription, resource_uri: Option<&str>) -> Re
         Ok(())
     };
     apply(options.start_time)?;
-    check(unsafe { fmi2ExitInitializationMode(run.c) }, "fmi2ExitInitializationMode")?;
+    run.check(run.fmu.exit(), "fmi2ExitInitializationMode")?;
     record(&mut csv, options.start_time)?;
     let n = ((options.stop_time - options.start_time) / options.step_size).round() as usize;
     let mut t = options.start_time;
     for k in 0..n {
         apply(t)?;
         let next = options.start_time + (k + 1) as f64 * options.step_size;
-        check(unsafe { fmi2DoStep(run.c, t, next - t, fmi2True) }, &format!("fmi2DoStep at t = {t}"))?;
+        run.check(run.fmu.step(t, next - t), &format!("fmi2DoStep at t = {t}"))?;
         t = next;
         record(&mut csv, t)?;
     }
     let in_csv = input_file(&signals, &times);
     let opt = options_file(&options);
-    Ok(Reference { options, ref_csv: csv, in_csv, opt })
+    Ok(Reference { ref_csv: csv, in_csv, opt })
 }
 
 /// The input file (`_in.csv`): every signal at every breakpoint time; None without inputs.

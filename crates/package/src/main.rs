@@ -15,12 +15,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::SystemTime;
 
-use dct_fmu::xml_tree::{self, Element};
+use dct_codegen::xml_tree::{self, Element};
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, System, ZipWriter};
 
-/// The repository this binary was built from.
-const REPO: &str = env!("CARGO_MANIFEST_DIR");
+/// The repository (workspace root) this binary was built from.
+const REPO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
 
 const USAGE: &str = "\
 usage: cargo run --release --bin package [-- [--out DIR] [--binaries BIN] [MODEL ...]]
@@ -237,7 +237,7 @@ fn find_library() -> Result<PathBuf, String> {
     let features: &[&str] = if cfg!(feature = "toy-model") { &["--features", "toy-model"] } else { &[] };
     let status = std::process::Command::new(&cargo)
         .current_dir(REPO)
-        .args(["build", "--quiet", "--lib", "--profile", profile])
+        .args(["build", "--quiet", "-p", "dct-fmu", "--lib", "--profile", profile])
         .args(features)
         .status();
     match status {
@@ -385,7 +385,7 @@ fn package(model: &Model, binaries: &[Binary], out: &Path) -> Result<String, Str
         dct_fmu::generated::ALL.iter().copied().find(|d| d.model_identifier == id.as_str()).expect("checked above");
     let resource_dir = Path::new(REPO).join("resources").join(id);
     let resource_uri = resource_dir.is_dir().then(|| format!("file://{}", resource_dir.display()));
-    let reference = dct_fmu::reference::generate(description, resource_uri.as_deref())
+    let reference = reference::generate(description, resource_uri.as_deref())
         .map_err(|e| format!("{id}: reference results: {e}"))?;
     // FMI cross-check layout (modelica/fmi-cross-check), inside the FMU's documentation folder.
     let mut reference_files = vec![
@@ -468,6 +468,7 @@ fn main() -> ExitCode {
 }
 
 mod documentation;
+mod reference;
 
 #[cfg(test)]
 mod tests {

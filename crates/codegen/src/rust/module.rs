@@ -1,12 +1,12 @@
 //! The Rust module of one model: its `ModelDescription`, typed handles (`var::THROTTLE`), value
-//! references (`vr::THROTTLE`), enumeration items, and its parameters (`parameters.rs`).
+//! references (`vr::THROTTLE`), enumeration types and items (`enums.rs`), and its variables as
+//! structs (`fields.rs`).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::interface::{log_categories, parse_f64, Interface, Var};
-use super::parameters;
-use super::xml_tree::Element;
+use super::{enums, fields};
+use crate::interface::{Interface, Var};
 
 pub fn snake_case(identifier: &str) -> String {
     let mut out = String::new();
@@ -135,15 +135,13 @@ fn enum_constants(interface: &Interface) -> String {
 }
 
 /// The `ModelDescription` literal.
-fn description(interface: &Interface, root: &Element, counts: &BTreeMap<&str, usize>) -> String {
-    let co_simulation = root.child("CoSimulation").unwrap();
-    let flag = |key: &str| co_simulation.attr(key).map(|v| v == "true").unwrap_or(false);
-    let experiment = root.child("DefaultExperiment");
-    let experiment_value = |key: &str, default: f64| {
-        let value = experiment.and_then(|e| e.attr(key)).map(|v| parse_f64("DefaultExperiment", key, v));
-        real_literal(value.unwrap_or(default))
+fn description(interface: &Interface, counts: &BTreeMap<&str, usize>) -> String {
+    let flag = |key: &str| interface.flag(key);
+    let experiment = interface.default_experiment;
+    let experiment_value = |value: fn(&crate::Experiment) -> f64, default: f64| {
+        real_literal(experiment.as_ref().map_or(default, value))
     };
-    let categories: Vec<String> = log_categories(root).iter().map(|s| format!("{s:?}")).collect();
+    let categories: Vec<String> = interface.log_categories.iter().map(|c| format!("{:?}", c.name)).collect();
     let count = |t: &str| counts.get(t).copied().unwrap_or(0);
     format!(
         r#"ModelDescription {{
@@ -169,20 +167,20 @@ fn description(interface: &Interface, root: &Element, counts: &BTreeMap<&str, us
         n_boolean: {n_boolean},
         n_string: {n_string},
     }}"#,
-        model_name = root.attr("modelName").unwrap_or(&interface.model_identifier),
+        model_name = interface.model_name,
         vcs = flag("canHandleVariableCommunicationStepSize"),
         cii = flag("canInterpolateInputs"),
-        mod_ = co_simulation.attr("maxOutputDerivativeOrder").unwrap_or("0"),
+        mod_ = interface.capability("maxOutputDerivativeOrder").unwrap_or("0"),
         cra = flag("canRunAsynchronuously"),
         once = flag("canBeInstantiatedOnlyOncePerProcess"),
         nomem = flag("canNotUseMemoryManagementFunctions"),
         gs = flag("canGetAndSetFMUstate"),
         ser = flag("canSerializeFMUstate"),
         dd = flag("providesDirectionalDerivative"),
-        t0 = experiment_value("startTime", 0.0),
-        t1 = experiment_value("stopTime", 1.0),
-        tol = experiment_value("tolerance", 1e-6),
-        h = experiment_value("stepSize", 1e-3),
+        t0 = experiment_value(|e| e.start_time, 0.0),
+        t1 = experiment_value(|e| e.stop_time, 1.0),
+        tol = experiment_value(|e| e.tolerance, 1e-6),
+        h = experiment_value(|e| e.step_size, 1e-3),
         categories = categories.join(", "),
         n_real = count("Real"),
         n_integer = count("Integer"),
@@ -192,7 +190,7 @@ fn description(interface: &Interface, root: &Element, counts: &BTreeMap<&str, us
 }
 
 /// The module `generated::<model>` of one model.
-pub fn generate(interface: &Interface, root: &Element) -> String {
+pub fn generate(interface: &Interface) -> String {
     let model_identifier = &interface.model_identifier;
     let tables = tables(&interface.vars);
     format!(
@@ -221,17 +219,17 @@ pub mod {module} {{
     /// The enumeration types, and their items as integers (one module per type).
     pub mod enums {{
 {enum_types}{enum_constants}    }}
-{parameters}}}
+{structs}}}
 "#,
         module = snake_case(model_identifier),
         guid = interface.guid,
         n = interface.vars.len(),
         variables = tables.variables,
-        description = description(interface, root, &tables.counts),
+        description = description(interface, &tables.counts),
         handles = tables.handles,
         references = tables.references,
-        enum_types = parameters::enum_types(interface),
+        enum_types = enums::enum_types(interface),
         enum_constants = enum_constants(interface),
-        parameters = parameters::parameters(interface),
+        structs = fields::GROUPS.iter().map(|group| fields::generate(interface, group)).collect::<String>(),
     )
 }

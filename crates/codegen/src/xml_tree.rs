@@ -1,8 +1,5 @@
-//! A minimal element tree over quick-xml, shared by `build.rs` (code generation from the
-//! modelDescription) and the packager (documentation pages). It keeps element names,
-//! attributes in document order and children; text and comments are not needed.
-//!
-//! Included into build.rs with `#[path]`, so it depends on nothing but quick-xml and std.
+//! A minimal element tree over quick-xml: element names, attributes in document order and
+//! children (text and comments are not needed to read a modelDescription or an SSD).
 
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::{Reader, XmlVersion};

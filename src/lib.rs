@@ -6,6 +6,8 @@
 //! * [`MODELS`]: the models this library serves, looked up by GUID at fmi2Instantiate
 //!   (`export_models!` below; adding a model is its XML, its folder and one name there).
 //! * [`generated`]: interface constants generated from `modelDescription/*.xml` by `build.rs`.
+//! * [`engine_map`]: the engine torque map (throttle × speed), of the powertrain's engine and of
+//!   the controller's engine torque model.
 //! * [`powertrain`]: the powertrain physics (plain Rust) and its FMU binding.
 //! * [`hydraulics`]: the clutch hydraulic circuit (VFS spool valve + piston) and its FMU binding.
 //! * [`controller`]: the shift controller (plain Rust) and its FMU binding.
@@ -26,6 +28,7 @@ extern crate self as dct_fmu;
 pub mod checks;
 mod clone_reuse;
 pub mod controller;
+pub mod engine_map;
 pub mod fmi2;
 pub mod generated;
 pub mod hydraulics;

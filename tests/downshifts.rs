@@ -14,7 +14,8 @@ use dct_fmu::controller::ShiftType;
 use dct_fmu::fmi2::description::Values;
 use dct_fmu::fmi2::model::{InstanceContext, LogCategory, Model, ModelLog, StepSettings};
 use dct_fmu::generated::shift_controller::{enums, var};
-use dct_fmu::powertrain::{EngineMap, Inputs as PtInputs, Outputs as PtOutputs, Powertrain, PowertrainParams};
+use dct_fmu::engine_map::EngineMap;
+use dct_fmu::powertrain::{Inputs as PtInputs, Outputs as PtOutputs, Powertrain, PowertrainParams};
 
 const SETTINGS: StepSettings = StepSettings { tolerance: 1e-7 };
 /// Communication step of the loop (s).

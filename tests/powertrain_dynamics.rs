@@ -6,9 +6,8 @@
 //! master does. Run with `--nocapture` to see the measured figures.
 
 use dct_fmu::powertrain::dynamics::{road_load, X_TWIST_D, X_W_D, X_W_T};
-use dct_fmu::powertrain::{
-    ClutchEventKind, ClutchMode, EngineMap, Inputs, Outputs, Powertrain, PowertrainParams, StepReport,
-};
+use dct_fmu::engine_map::EngineMap;
+use dct_fmu::powertrain::{ClutchEventKind, ClutchMode, Inputs, Outputs, Powertrain, PowertrainParams, StepReport};
 
 /// The clutch torques [clutch 1, clutch 2].
 fn clutch_torques(o: &Outputs) -> [f64; 2] {

@@ -17,7 +17,8 @@ use dct_fmu::fmi2::model::{InstanceContext, LogCategory, Model, ModelLog, StepSe
 use dct_fmu::generated::shift_controller::{enums, var};
 use dct_fmu::hydraulics::circuit::{Circuit, Inputs as HydInputs};
 use dct_fmu::hydraulics::params::Params as HydParams;
-use dct_fmu::powertrain::{ClutchEventKind, EngineMap, Outputs as PtOutputs, Powertrain, PowertrainParams};
+use dct_fmu::engine_map::EngineMap;
+use dct_fmu::powertrain::{ClutchEventKind, Outputs as PtOutputs, Powertrain, PowertrainParams};
 
 #[derive(Debug, Default)]
 struct Collect(Vec<(LogCategory, String)>);

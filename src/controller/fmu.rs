@@ -11,7 +11,7 @@ use crate::fmi2::model::{
     InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
 };
 use crate::generated::shift_controller::DESCRIPTION;
-use crate::powertrain::EngineMap;
+use crate::engine_map::EngineMap;
 
 /// The ShiftController FMU.
 #[derive(Debug, Serialize, Deserialize)]

@@ -7,7 +7,7 @@ use crate::clone_reuse::{CapacityVec, Shared};
 use serde::{Deserialize, Serialize};
 
 use super::params::{ControllerParams, ShiftType};
-use crate::powertrain::EngineMap;
+use crate::engine_map::EngineMap;
 
 mod clutch;
 mod downshift;

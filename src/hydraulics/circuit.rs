@@ -21,7 +21,8 @@ use serde::{Deserialize, Serialize};
 use super::orifice::{circle_area, edge_area, flow_coefficient, orifice_flow, root_law};
 use super::params::{InitialState, Params};
 use crate::clone_reuse::clone_reusing_buffers;
-use crate::solver::stiff::{self, Kept, Outcome, Settings, SolverStats, StiffSystem};
+use crate::solver::stiff::{self, Kept, Settings, StiffSystem};
+use crate::solver::{Outcome, SolverStats};
 
 /// Length of the state vector.
 pub const N: usize = 13;
@@ -231,31 +232,32 @@ impl Circuit {
         f[VIN] = q_l;
     }
 
-    /// Event functions in `mode` (an event occurs when one rises above 0):
-    /// 0 spool at/into +x_max, 1 spool at/into −x_max, 2 piston at/off its stop, 3 plate contact.
+    /// Event functions in `mode`, non-negative while the mode holds (an event occurs when one
+    /// falls below 0): 0 spool at/into +x_max, 1 spool at/into −x_max, 2 piston at/off its stop,
+    /// 3 plate contact.
     pub fn events(&self, y: &State, inputs: &Inputs, mode: &Mode, g: &mut SVector<f64, NE>) {
         let p = &self.params;
         let xm = p.spool_travel;
         match mode.spool {
             SpoolMode::Free => {
-                g[0] = (y[X] - xm) / xm;
-                g[1] = (-xm - y[X]) / xm;
+                g[0] = (xm - y[X]) / xm;
+                g[1] = (y[X] + xm) / xm;
             }
             SpoolMode::AtSupplyStop => {
-                g[0] = -self.spool_force(y, inputs);
-                g[1] = -1.0;
+                g[0] = self.spool_force(y, inputs);
+                g[1] = 1.0;
             }
             SpoolMode::AtExhaustStop => {
-                g[0] = -1.0;
-                g[1] = self.spool_force(y, inputs);
+                g[0] = 1.0;
+                g[1] = -self.spool_force(y, inputs);
             }
         }
         g[2] = match mode.piston {
-            PistonMode::Free => -y[XP] / p.contact_travel,
-            PistonMode::AtStop => self.piston_force(y, mode),
+            PistonMode::Free => y[XP] / p.contact_travel,
+            PistonMode::AtStop => -self.piston_force(y, mode),
         };
         let d = (y[XP] - p.contact_travel) / p.contact_travel;
-        g[3] = if mode.contact { -d } else { d };
+        g[3] = if mode.contact { d } else { -d };
     }
 
     /// Apply event `index` (located by the solver) to the state and mode; returns what happened

@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::engine_map::{EngineMap, ThrottleCell};
+use crate::engine_map::{EngineMap, ThrottleCell};
 use super::params::PowertrainParams;
 
 /// θ_E − θ_D (rad).

@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::{EngineMap, Inputs, Powertrain, PowertrainParams, StepReport};
+use super::{Inputs, Powertrain, PowertrainParams, StepReport};
+use crate::engine_map::EngineMap;
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{
     InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,

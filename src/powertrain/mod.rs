@@ -1,7 +1,6 @@
 //! The DCT powertrain of W2011 §2.1–2.3 (docs/MODEL.md §1), in plain Rust.
 //!
 //! * [`params`]: parameters, presets, validation.
-//! * [`engine_map`]: the throttle × speed torque map and its CSV parser.
 //! * [`dynamics`]: road load, clutch friction, the open and locked equations of motion.
 //! * [`system`]: the [`Powertrain`] hybrid model: stick–slip state machine, steady start,
 //!   stepping with located events, outputs.
@@ -9,7 +8,6 @@
 //! * [`fmu`]: the FMI binding (the only file here that knows about FMI).
 
 pub mod dynamics;
-pub mod engine_map;
 pub mod fmu;
 pub mod modes;
 pub mod params;
@@ -17,6 +15,5 @@ pub mod scenario;
 pub mod system;
 
 pub use dynamics::{ClutchMode, Inputs, SlipDir};
-pub use engine_map::EngineMap;
 pub use params::{ParameterPreset, PowertrainParams};
 pub use system::{ClutchEvent, ClutchEventKind, Outputs, Powertrain, StepReport};

@@ -6,7 +6,7 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use super::dynamics::*;
-use super::engine_map::EngineMap;
+use crate::engine_map::EngineMap;
 use super::params::PowertrainParams;
 use crate::clone_reuse::Shared;
 use crate::solver::dopri5::Workspace;
@@ -375,7 +375,7 @@ impl Powertrain {
                 _ => 0,
             },
             clutch_events: count(self.clutch_events),
-            solver_steps: count(solver.accepted_steps),
+            solver_steps: count(solver.steps),
             solver_rhs_evaluations: count(solver.rhs_evaluations),
         }
     }

@@ -20,7 +20,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::OdeSystem;
+use super::{OdeSystem, Outcome, SolverStats};
 
 // Butcher tableau of DOPRI5.
 const C2: f64 = 1.0 / 5.0;
@@ -68,31 +68,12 @@ const BETA: f64 = 0.04;
 const FAC_MIN: f64 = 0.2; // hnew >= 0.2 h
 const FAC_MAX: f64 = 10.0; // hnew <= 10 h
 
-/// Counters since construction (they are part of the serialized state).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct SolverStats {
-    pub accepted_steps: u64,
-    pub rejected_steps: u64,
-    pub rhs_evaluations: u64,
-    pub event_evaluations: u64,
-}
-
 /// The information a [`Dopri5`] carries between calls (for rolling back a failed call).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Checkpoint {
     h: f64,
     err_old: f64,
     stats: SolverStats,
-}
-
-/// How [`Dopri5::integrate`] ended.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Outcome {
-    /// The end time was reached.
-    Reached,
-    /// Event function `index` crossed zero; the integrator stopped at time `t` (the first
-    /// instant found with g < 0, within ~1e-12 s of the crossing).
-    Event { index: usize, t: f64 },
 }
 
 /// The DOPRI5 integrator: its settings and what it carries from call to call. The work
@@ -329,7 +310,7 @@ impl Dopri5 {
                     h_new = h_new.min(h);
                 }
                 self.err_old = err.max(1e-4);
-                self.stats.accepted_steps += 1;
+                self.stats.steps += 1;
                 last_rejected = false;
                 // A step shortened to hit t_end says little about the step size: keep the
                 // proposal unless the new one is larger.
@@ -368,7 +349,7 @@ impl Dopri5 {
                     // `x` still holds the step's start value; rcont[0] is a copy of it.
                     work.dense(t_old, h, te, x);
                     *t = te;
-                    return Ok(Outcome::Event { index, t: te });
+                    return Ok(Outcome::Event { index, time: te });
                 }
                 *x = work.y1;
                 work.k.swap(0, 6); // FSAL: f(t + h, y1) is the next step's k1.
@@ -518,7 +499,7 @@ mod tests {
         let mut work = Workspace::<2, 2>::default();
         let out = s.integrate(&sys, &mut t, &mut x, 3.0, &mut work).unwrap();
         match out {
-            Outcome::Event { index, t: te } => {
+            Outcome::Event { index, time: te } => {
                 assert_eq!(index, 0);
                 assert!((te - std::f64::consts::FRAC_PI_2).abs() < 1e-9, "te = {te}");
                 assert_eq!(te, t);
@@ -530,7 +511,7 @@ mod tests {
         let out = s.integrate(&sys, &mut t, &mut x, 3.0, &mut work).unwrap();
         assert_eq!(out, Outcome::Reached);
         let st = s.stats();
-        assert!(st.accepted_steps > 10 && st.rhs_evaluations > 7 * st.accepted_steps / 2);
+        assert!(st.steps > 10 && st.rhs_evaluations > 7 * st.steps / 2);
     }
 
     /// A start the caller evaluated (`set_start`) gives the same integration, bit for bit, and is

@@ -50,8 +50,9 @@
 //! y, inputs and mode, kept in the FMU state) was measured to save only ≈ 70 of ≈ 9 200
 //! instructions per steady hydraulics step and was not kept.
 //!
-//! Events: the system returns event functions g_k(y) whose *rise above 0* is an event (the
-//! system makes them mode dependent, e.g. x − x_max while free, the pulling force while stuck).
+//! Events: the system returns event functions g_k(y), non-negative while the mode is valid,
+//! whose *fall below 0* is an event (the convention of both integrators, `solver::OdeSystem`; the
+//! system makes them mode dependent, e.g. x_max − x while free, the pressing force while stuck).
 //! After each accepted step every g_k is checked; the earliest root on the Hermite interpolant is
 //! located by the Illinois method and the integration stops there, returning the state just past
 //! the root, so that the caller can switch modes and call again. Only sign changes between step
@@ -59,7 +60,6 @@
 //! error control keeps steps short where the solution moves fast).
 
 use nalgebra::{SMatrix, SVector};
-use serde::{Deserialize, Serialize};
 
 pub use super::lu::{Factor, Lu, Structure};
 
@@ -69,6 +69,7 @@ mod tableau;
 #[cfg(test)]
 mod tests;
 
+use super::{Outcome, SolverStats};
 use stepper::{Problem, Reuse, Stepper};
 use tableau::GAMMA;
 
@@ -78,7 +79,9 @@ pub trait StiffSystem<const N: usize, const M: usize> {
     fn rhs(&self, y: &SVector<f64, N>, f: &mut SVector<f64, N>);
     /// ∂f/∂y (an approximation is allowed: ROS34PW2 is a W-method).
     fn jacobian(&self, y: &SVector<f64, N>, jac: &mut SMatrix<f64, N, N>);
-    /// Event functions: an event occurs when g_k rises above 0.
+    /// Event functions, non-negative while the mode is valid: an event is a crossing below 0
+    /// (the convention of [`OdeSystem`](super::OdeSystem); one already below 0 at the start of
+    /// [`integrate`] is reported at once).
     fn events(&self, y: &SVector<f64, N>, g: &mut SVector<f64, M>);
     /// Nominal magnitude of every state: absolute tolerance = rtol · nominal.
     fn nominal(&self) -> SVector<f64, N>;
@@ -89,17 +92,6 @@ pub trait StiffSystem<const N: usize, const M: usize> {
     fn structure(&self) -> Option<&'static Structure<N>> {
         None
     }
-}
-
-/// Counters since the start of a simulation (they are part of the FMU state).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct SolverStats {
-    pub steps: u64,
-    pub rejected_steps: u64,
-    pub rhs_evaluations: u64,
-    pub jacobian_evaluations: u64,
-    pub lu_decompositions: u64,
-    pub events: u64,
 }
 
 /// The Jacobian and the factorised iteration matrix carried from one [`integrate`] call to the
@@ -225,15 +217,6 @@ impl Settings {
     }
 }
 
-/// How an [`integrate`] call ended.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Outcome {
-    /// `t_end` reached; the state is at `t_end`.
-    Reached,
-    /// Event `index` occurred; the state and time are just past its root.
-    Event { index: usize, time: f64 },
-}
-
 /// Why an [`integrate`] call failed.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SolverError {
@@ -296,8 +279,8 @@ where
     stats.rhs_evaluations += 1;
     let mut g0 = SVector::<f64, M>::zeros();
     system.events(y, &mut g0);
-    // An event function already above zero at the start: report it at once.
-    if let Some(index) = (0..M).find(|&k| g0[k] > 0.0) {
+    // An event function already below zero at the start: report it at once.
+    if let Some(index) = (0..M).find(|&k| g0[k] < 0.0) {
         return Ok(Outcome::Event { index, time: *t });
     }
     if *h <= 0.0 || !h.is_finite() {

@@ -4,7 +4,7 @@
 use super::super::params::Strategy;
 use super::Controller;
 use super::Inputs;
-use crate::powertrain::EngineMap;
+use crate::engine_map::EngineMap;
 
 /// Largest throttle (0..1) whose map torque at `omega` does not exceed `torque` (bisection;
 /// the map is non-decreasing in throttle).

@@ -4,7 +4,8 @@
 use nalgebra::SVector;
 
 use super::tableau::{A_U, C_U, ERR_U, M_U};
-use super::{Factor, SolverStats, StiffSystem, Structure};
+use super::{Factor, StiffSystem, Structure};
+use crate::solver::SolverStats;
 
 /// Cubic Hermite interpolation on [0, 1] (θ), given end values and h·derivatives.
 #[inline]
@@ -108,8 +109,8 @@ pub(super) fn advance_and_error<const N: usize>(
     (sum / N as f64).sqrt()
 }
 
-/// Locate the root of event `idx` on the Hermite interpolant between θ = 0 (g0 ≤ 0) and
-/// θ = 1 (g1 > 0). Returns θ on the positive side of the root (Illinois method; the bracket
+/// Locate the root of event `idx` on the Hermite interpolant between θ = 0 (g0 ≥ 0) and
+/// θ = 1 (g1 < 0). Returns θ on the negative side of the root (Illinois method; the bracket
 /// is narrowed until its width is below 1e-13 of the step or 1e-15 s).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn locate<S, const N: usize, const M: usize>(

@@ -6,7 +6,8 @@ use nalgebra::{SMatrix, SVector};
 use super::step::{advance_and_error, hermite, locate, stages};
 use super::tableau::GAMMA;
 use super::HAND_OVER_ERROR;
-use super::{serves, Factor, Origin, Outcome, Settings, SolverError, SolverStats, StiffSystem, Structure};
+use super::{serves, Factor, Origin, Settings, SolverError, StiffSystem, Structure};
+use crate::solver::{Outcome, SolverStats};
 
 /// The Jacobian (evaluated at `jac_y`) and the factorised iteration matrix with the step it was
 /// made for: kept while the step and the Jacobian are kept (a W-method keeps its order with an
@@ -260,12 +261,12 @@ where
         (keep, h_next)
     }
 
-    /// Earliest event on the accepted step whose function rose above zero: (index, θ).
+    /// Earliest event on the accepted step whose function fell below zero: (index, θ).
     #[inline]
     fn earliest_event(&self, y: &SVector<f64, N>, hs: f64) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64)> = None;
         for idx in 0..M {
-            if self.g0[idx] <= 0.0 && self.g1[idx] > 0.0 {
+            if self.g0[idx] >= 0.0 && self.g1[idx] < 0.0 {
                 let theta =
                     locate(self.problem.system, idx, hs, y, &self.f0, &self.y1, &self.f1, self.g0[idx], self.g1[idx]);
                 if best.is_none_or(|(_, b)| theta < b) {

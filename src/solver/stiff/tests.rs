@@ -12,7 +12,7 @@ impl StiffSystem<1, 1> for Linear {
         j[(0, 0)] = self.lambda;
     }
     fn events(&self, _y: &SVector<f64, 1>, g: &mut SVector<f64, 1>) {
-        g[0] = -1.0;
+        g[0] = 1.0;
     }
     fn nominal(&self) -> SVector<f64, 1> {
         SVector::from([1.0])
@@ -30,7 +30,7 @@ impl StiffSystem<2, 1> for Oscillator {
         *j = SMatrix::<f64, 2, 2>::new(0.0, 1.0, -1.0, 0.0);
     }
     fn events(&self, y: &SVector<f64, 2>, g: &mut SVector<f64, 1>) {
-        g[0] = -y[0];
+        g[0] = y[0];
     }
     fn nominal(&self) -> SVector<f64, 2> {
         SVector::from([1.0, 1.0])
@@ -50,7 +50,7 @@ fn fixed_step_error(h: f64, exact_jacobian: bool) -> f64 {
             j[(0, 0)] = if self.0 { -2.0 * y[0] } else { -0.7 };
         }
         fn events(&self, _y: &SVector<f64, 1>, g: &mut SVector<f64, 1>) {
-            g[0] = -1.0;
+            g[0] = 1.0;
         }
         fn nominal(&self) -> SVector<f64, 1> {
             SVector::from([1.0])
@@ -91,7 +91,7 @@ impl StiffSystem<2, 1> for Slaved {
         *j = SMatrix::<f64, 2, 2>::new(-1.0 - 0.2 * y[0], 0.0, 2e4 * y[0], -1e4);
     }
     fn events(&self, _y: &SVector<f64, 2>, g: &mut SVector<f64, 1>) {
-        g[0] = -1.0;
+        g[0] = 1.0;
     }
     fn nominal(&self) -> SVector<f64, 2> {
         SVector::from([1.0, 1.0])
@@ -195,7 +195,7 @@ fn a_non_finite_stage_is_rejected_not_accepted() {
             j[(0, 0)] = -1.0;
         }
         fn events(&self, _y: &SVector<f64, 1>, g: &mut SVector<f64, 1>) {
-            g[0] = -1.0;
+            g[0] = 1.0;
         }
         fn nominal(&self) -> SVector<f64, 1> {
             SVector::from([1.0])

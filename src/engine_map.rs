@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 /// The default map (an estimate, docs/MODEL.md §1.7), also shipped as the FMU resource
 /// `resources/engine_map.csv`.
-pub const DEFAULT_MAP_CSV: &str = include_str!("../../resources/Powertrain/engine_map.csv");
+pub const DEFAULT_MAP_CSV: &str = include_str!("../resources/Powertrain/engine_map.csv");
 
 const RPM_TO_RAD_PER_S: f64 = std::f64::consts::PI / 30.0;
 

@@ -24,7 +24,7 @@ from fmpy.fmi2 import (
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "fmus"
 sys.path.insert(0, str(ROOT / "python"))
-from dct.fmilog import ALLOCATE, FREE, Callbacks  # noqa: E402  (the process-wide logger fmpy's proxy needs)
+from dct.cosim.fmilog import ALLOCATE, FREE, Callbacks  # noqa: E402  (the process-wide logger fmpy's proxy needs)
 
 STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 

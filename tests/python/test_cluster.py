@@ -23,9 +23,12 @@ import pytest
 from conftest import REPO, clean_env
 
 sys.path.insert(0, str(REPO / "python"))
+sys.path.insert(0, str(REPO / "benches"))
 
-from dct import sweep as sw
-from dct.proc_cluster import ProcessCluster
+from dct.sweep.design import design_grid
+from dct.sweep.sweep import Sweep
+from dct.sweep.task import close_runners
+from proc_cluster import ProcessCluster
 from test_sweep import model_part
 
 SHORT = {"controller.shift_start_time": 0.1}
@@ -51,11 +54,11 @@ def _hidden(cmd, hide):
 
 @pytest.fixture(scope="module")
 def serial_rows(tmp_path_factory):
-    s = sw.Sweep("balanced", sw.design_grid(AXES), tmp_path_factory.mktemp("serial"), fixed=SHORT, stop_time=STOP)
+    s = Sweep("balanced", design_grid(AXES), tmp_path_factory.mktemp("serial"), fixed=SHORT, stop_time=STOP)
     try:
         return s.run(None, progress=False)
     finally:
-        sw.close_runners()
+        close_runners()
 
 
 def test_sweep_on_workers_without_shared_files_equals_serial_and_survives_a_killed_worker(
@@ -70,7 +73,7 @@ def test_sweep_on_workers_without_shared_files_equals_serial_and_survives_a_kill
         import dask
 
         import dct
-        from dct import fmustore
+        from dct.sweep import fmustore
 
         return dict(
             dct=dct.__file__,
@@ -91,9 +94,7 @@ def test_sweep_on_workers_without_shared_files_equals_serial_and_survives_a_kill
     )
     with cluster, Client(cluster.address, timeout=60) as client:
         client.wait_for_workers(2, timeout=60)
-        sweep = sw.Sweep(
-            "balanced", sw.design_grid(AXES), tmp_path / "out", fixed=SHORT, stop_time=STOP, fmu_dir=client_fmus
-        )
+        sweep = Sweep("balanced", design_grid(AXES), tmp_path / "out", fixed=SHORT, stop_time=STOP, fmu_dir=client_fmus)
         shutil.rmtree(client_fmus)  # read once by the client: from here on nobody can open it
         result = {}
         runner = threading.Thread(target=lambda: result.update(rows=sweep.run(client, progress=False)))
@@ -114,7 +115,7 @@ def test_sweep_on_workers_without_shared_files_equals_serial_and_survives_a_kill
         assert set(view["store"]) == {sha for _, sha in sweep.shipment.fmus.files}, view
         assert all(Path(p).is_relative_to(Path(view["cwd"])) for p in view["store"].values()), view
         assert view["home"] == view["cwd"], view
-        assert view["profiler"] is False, "the workers run with dct.sweep.WORKER_CONFIG"
+        assert view["profiler"] is False, "the workers run with dct.sweep.execution.WORKER_CONFIG"
         if hide:
             assert not view["checkout"], view
     rows = result["rows"]

@@ -15,16 +15,15 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
 
-from dct import check_controller as cc  # noqa: E402
-from dct.runner import Runner, simulate_case  # noqa: E402
-from dct.system import (  # noqa: E402
+from dct.check_controller import checks as cc  # noqa: E402
+from dct.cosim.runner import Runner, simulate_case  # noqa: E402
+from dct.system.contract import (  # noqa: E402
     CONTROLLER_CONTRACT,
     CONTROLLER_CONTRACT_PARAMETERS,
     CONTROLLER_MODEL_DESCRIPTION,
-    FMU_DIR,
-    SYSTEMS,
     controller_contract,
 )
+from dct.system.definition import FMU_DIR, SYSTEMS  # noqa: E402
 
 OURS = FMU_DIR / "ShiftController.fmu"
 EXTERNAL_SRC = REPO / "tests" / "external_controller" / "controller.py"
@@ -88,7 +87,7 @@ def test_contract_names_exist_in_our_model_description():
 def test_contract_covers_the_connections(actuation):
     """Every controller variable the system connects is required for that actuation (the drive:
     the hydraulic system plus the driver block's pedal and requested gear)."""
-    from dct.drive import DRIVE_SYSTEM
+    from dct.simulate.drive import DRIVE_SYSTEM
 
     system = DRIVE_SYSTEM if actuation == "drive" else next(s for s in SYSTEMS.values() if s.actuation == actuation)
     need = set(controller_contract(system.actuation))

@@ -1,4 +1,4 @@
-"""The drive (`python -m dct simulate drive`, dct/drive.py): ~30 s from 40 km/h in 3rd with the
+"""The drive (`python -m dct simulate drive`, dct/simulate/drive.py): ~30 s from 40 km/h in 3rd with the
 hydraulic system and the real ShiftController FMU, the shift schedule in the master's driver
 block. It must hold upshifts, a kickdown and a coast downshift; each downshift completes within
 0.8 s of its request; the Powertrain's energy balance closes over the whole drive; the CLI writes
@@ -14,10 +14,10 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
 
 from dct import cli  # noqa: E402
-from dct.drive import STOP_TIME  # noqa: E402
-from dct.metrics import every_shift  # noqa: E402
-from dct.recording import Result  # noqa: E402
-from dct.system import FMU_DIR  # noqa: E402
+from dct.analysis.metrics import every_shift  # noqa: E402
+from dct.cosim.recording import Result  # noqa: E402
+from dct.simulate.drive import STOP_TIME  # noqa: E402
+from dct.system.definition import FMU_DIR  # noqa: E402
 
 UPSHIFT, POWER_ON_DOWNSHIFT, COAST_DOWNSHIFT = 1, 2, 3  # ShiftController.xml, type ShiftType
 

@@ -1,4 +1,4 @@
-"""W2011's findings over distributions (dct/findings.py, `python -m dct study findings`): a smaller
+"""W2011's findings over distributions (dct/studies/findings.py, `python -m dct study findings`): a smaller
 version of the shipped study (12 Monte Carlo samples per case instead of 40) run on a Dask
 LocalCluster of two worker processes, every finding asserted; and the study's design.
 
@@ -17,8 +17,8 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
 
-from dct import findings  # noqa: E402
-from dct import sweep as sw  # noqa: E402
+from dct.studies import findings  # noqa: E402
+from dct.sweep.design import ParameterSpace  # noqa: E402
 
 SAMPLES = 12
 
@@ -65,7 +65,7 @@ def test_the_report_and_the_box_plots_are_written(study, tmp_path):
 
 
 def test_design_common_points_and_tolerances():
-    space = sw.ParameterSpace("hydraulic")
+    space = ParameterSpace("hydraulic")
     nominal = findings.nominal_values(space)
     points = findings.design(200, 7, nominal)
     assert points == findings.design(200, 7, nominal), "a seed gives the same points"

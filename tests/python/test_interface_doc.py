@@ -21,7 +21,7 @@ import sys
 import xml.etree.ElementTree as ET
 
 from conftest import MODELS, REPO
-from dct import system as dct_system
+from dct.system import definition as dct_system
 
 DOC = REPO / "docs" / "INTERFACES.md"
 TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")

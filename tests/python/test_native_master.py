@@ -1,8 +1,8 @@
-"""The native master (examples/native_master.rs, driven by dct.native) against the fmpy runner,
+"""The native master (examples/native_master.rs, driven by benches/native_master.py) against the fmpy runner,
 and the allocation count of fmi2DoStep.
 
 * Both masters make the same FMI calls with the same values in the same order (Gauss-Seidel,
-  runner.py), so the recorded outputs must be bit-identical, whether the master dlopens the
+  dct/cosim/runner.py), so the recorded outputs must be bit-identical, whether the master dlopens the
   packaged FMU binaries or links the same code; in the plain scheme and in the runner's default
   (controller at its sample period, unchanged inputs not set: the same fmi2Set* counts).
 * Linked, the master's counting global allocator sees every heap allocation of the FMUs: none in
@@ -22,9 +22,10 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
+sys.path.insert(0, str(REPO / "benches"))
 
-from dct.native import MASTER, simulate_native  # noqa: E402
-from dct.runner import Runner, simulate_case  # noqa: E402
+from dct.cosim.runner import Runner, simulate_case  # noqa: E402
+from native_master import MASTER, simulate_native  # noqa: E402
 
 # The shift early, so that a short window holds a steady phase and the whole eventful part.
 SHIFT_AT = 0.05

@@ -12,7 +12,7 @@ import sys
 PYTHON = pathlib.Path(__file__).resolve().parents[2] / "python"
 sys.path.insert(0, str(PYTHON))
 
-from dct.runner import Runner  # noqa: E402
+from dct.cosim.runner import Runner  # noqa: E402
 
 
 def _folders(runner):
@@ -39,7 +39,8 @@ def test_an_unclosed_runner_is_cleaned_up_when_collected():
 
 def test_an_unclosed_runner_is_cleaned_up_at_exit(tmp_path):
     code = (
-        "from dct.runner import Runner\nr = Runner('hydraulic')\nprint('\\n'.join(m._tmp for m in r.models.values()))\n"
+        "from dct.cosim.runner import Runner\nr = Runner('hydraulic')\n"
+        "print('\\n'.join(m._tmp for m in r.models.values()))\n"
     )
     env = dict(os.environ, PYTHONPATH=str(PYTHON))
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
@@ -59,7 +60,7 @@ def test_extract_dir_keeps_the_fmus_for_the_caller(tmp_path):
 
 
 def test_finished_instances_are_not_kept_alive_by_the_logger():
-    from dct.runner import FmuInstance
+    from dct.cosim.instances import FmuInstance
 
     with Runner("hydraulic") as r:
         for _ in range(3):

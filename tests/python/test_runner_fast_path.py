@@ -1,4 +1,4 @@
-"""The runner's fast path (runner.py docstring, "Multi-rate" and "Skipped sets") against the plain
+"""The runner's fast path (dct/cosim/rates.py, and dct/cosim/runner.py's docstring, "Skipped sets") against the plain
 Gauss-Seidel scheme (every instance stepped, every input set, every step).
 
 * Multi-rate: the ShiftController stepped once per sample period (or every 5th or 2nd step:
@@ -14,6 +14,7 @@ Gauss-Seidel scheme (every instance stepped, every input set, every step).
 
 import ctypes
 import dataclasses
+import functools
 import sys
 from pathlib import Path
 
@@ -23,10 +24,12 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
 
-from dct import runner as runner_module  # noqa: E402
-from dct.runner import Runner, SimulationError, parse_rates, simulate_case  # noqa: E402
-from dct.standin import StandInController  # noqa: E402
-from dct.system import FMU_DIR  # noqa: E402
+from dct.cosim import runner as runner_module  # noqa: E402
+from dct.cosim.instances import SimulationError  # noqa: E402
+from dct.cosim.rates import parse_rates, step_rates  # noqa: E402
+from dct.cosim.runner import Runner, simulate_case  # noqa: E402
+from dct.cosim.standin import StandInController  # noqa: E402
+from dct.system.definition import FMU_DIR  # noqa: E402
 
 # The shift early (as test_native_master.py): the window holds a steady phase, the fill, torque
 # and inertia phases and the lock-up. 0.6005 s: 6005 steps, so a controller at rate 10 ends with
@@ -41,6 +44,12 @@ N_STEPS = 6005
 def runner():
     with Runner("hydraulic") as r:
         yield r
+
+
+def rates_of(runner, *args):
+    """The rates `runner` runs with: rates.step_rates(parameters, step, n_steps[, rates]) for its
+    system and FMUs."""
+    return step_rates(runner.system, runner.instance_models, runner.external, *args)
 
 
 def _run(runner, **kw):
@@ -110,8 +119,7 @@ def test_a_rate_that_does_not_divide_the_sample_period_differs(runner, plain, mo
         _run(runner, rates={"controller": 3})
     with pytest.raises(ValueError, match="do not divide its sample_period"):
         _run(runner, rates={"controller": 20})
-    original = Runner.step_rates
-    monkeypatch.setattr(Runner, "step_rates", lambda self, *a: {**original(self, *a), "controller": 3})
+    monkeypatch.setattr(runner_module, "step_rates", lambda *a: {**step_rates(*a), "controller": 3})
     forced = _run(runner)
     assert forced.info["rates"]["controller"] == 3
     assert _first_difference(plain, forced) is not None, "a misaligned controller rate must change the results"
@@ -159,7 +167,7 @@ def test_bad_rates_are_refused(runner, rates, message):
 def test_rates_follow_the_sample_period(runner):
     """The default takes the case's sample_period; one that is not a whole number of steps
     leaves the controller at every step."""
-    sr = runner.step_rates
+    sr = functools.partial(rates_of, runner)
     assert sr({"controller.sample_period": 2e-3}, 1e-4, 100)["controller"] == 20
     assert sr({"controller.sample_period": 2.5e-4}, 1e-4, 100)["controller"] == 1
     assert sr({}, 1e-3, 100)["controller"] == 1
@@ -173,9 +181,9 @@ def test_an_external_controller_takes_every_step_unless_asked(plain):
     FMU samples, so by default it is stepped every step; asked, its rate is checked against its
     sample_period and the results are the same."""
     with Runner("hydraulic", controller=FMU_DIR / "ShiftController.fmu") as ext:
-        assert ext.step_rates({}, 1e-4, 100)["controller"] == 1
+        assert rates_of(ext, {}, 1e-4, 100)["controller"] == 1
         with pytest.raises(ValueError, match="do not divide"):
-            ext.step_rates({}, 1e-4, 100, {"controller": 4})
+            rates_of(ext, {}, 1e-4, 100, {"controller": 4})
         res = _run(ext, rates={"controller": 10})
     assert res.info["rates"]["controller"] == 10
     assert _first_difference(plain, res) is None
@@ -213,7 +221,7 @@ def test_a_python_stand_in_controller_runs_in_the_loop_at_every_step():
     still skip unchanged sets, with the same results as the plain scheme."""
     stand_in = {"controller": StandInController(t_shift=0.01)}
     with Runner("hydraulic", components=stand_in) as r:
-        assert r.step_rates({}, 1e-4, 100)["controller"] == 1
+        assert rates_of(r, {}, 1e-4, 100)["controller"] == 1
         fast = simulate_case("hydraulic", stop_time=0.05, runner=r, components=stand_in)
         plain = simulate_case(
             "hydraulic", stop_time=0.05, runner=r, components=stand_in, rates={}, skip_unchanged=False

@@ -1,4 +1,4 @@
-"""The generated step loop (python/dct/steploop.py) on its own, with Python functions in place of
+"""The generated step loop (python/dct/cosim/steploop.py) on its own, with Python functions in place of
 the FMI calls: what it hands to each fmi2Set*, when it leaves a set out, and what it records,
 against a reference computed here step by step from the writers' values.
 
@@ -23,7 +23,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
 
-from dct.steploop import InputGroup, Stepped, check_period, common_names, compile_loop, size_arg  # noqa: E402
+from dct.cosim.steploop import InputGroup, Stepped, check_period, common_names, compile_loop, size_arg  # noqa: E402
 
 
 def _events(order_rates, k_end):

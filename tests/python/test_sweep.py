@@ -1,4 +1,4 @@
-"""Sweeps (python/dct/sweep.py): instance reuse after fmi2Reset equals fresh instances bit for bit;
+"""Sweeps (python/dct/sweep/): instance reuse after fmi2Reset equals fresh instances bit for bit;
 a sweep on a 2-worker Dask LocalCluster gives exactly the serial results; a re-run computes
 nothing; failed points are recorded and leave the other points intact; keys are stable.
 
@@ -19,9 +19,14 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
 
-from dct import sweep as sw  # noqa: E402
-from dct.runner import ReusingRunner, Runner, simulate_case  # noqa: E402
-from dct.system import FMU_DIR  # noqa: E402
+from dct.cosim.runner import ReusingRunner, Runner, simulate_case  # noqa: E402
+from dct.sweep.design import ParameterSpace, design_grid, design_list, design_monte_carlo, parse_axis  # noqa: E402
+from dct.sweep.execution import dask_client  # noqa: E402
+from dct.sweep.plot import _is_grid, varying  # noqa: E402
+from dct.sweep.sweep import Sweep  # noqa: E402
+from dct.sweep.table import TIMING_COLUMNS  # noqa: E402
+from dct.sweep.task import cache_info, close_runners, run_task  # noqa: E402
+from dct.system.definition import FMU_DIR  # noqa: E402
 
 SHORT = {"controller.shift_start_time": 0.1}
 STOP = 0.95
@@ -39,14 +44,14 @@ def _built():
 
 def model_part(row):
     """A row without what measures time or place; floats compared through their exact repr."""
-    m = {k: v for k, v in row["metrics"].items() if k not in sw.TIMING_COLUMNS}
+    m = {k: v for k, v in row["metrics"].items() if k not in TIMING_COLUMNS}
     return json.dumps(
         dict(key=row["key"], status=row["status"], error=row["error"], point=row["point"], metrics=m), sort_keys=True
     )
 
 
 def new_sweep(out, axes=AXES):
-    return sw.Sweep("balanced", sw.design_grid(axes), out, fixed=SHORT, stop_time=STOP)
+    return Sweep("balanced", design_grid(axes), out, fixed=SHORT, stop_time=STOP)
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +61,7 @@ def serial(tmp_path_factory):
     try:
         rows = s.run(None, progress=False)
     finally:
-        sw.close_runners()
+        close_runners()
     return out, s, rows
 
 
@@ -103,9 +108,9 @@ def test_dask_localcluster_matches_serial_bit_for_bit(serial, tmp_path):
     _, _s_serial, rows_serial = serial
     assert len(rows_serial) == 8
     d = new_sweep(tmp_path)
-    with sw.dask_client(workers=2) as client:
+    with dask_client(workers=2) as client:
         rows = d.run(client, progress=False)
-        loaded = client.run(sw.cache_info)
+        loaded = client.run(cache_info)
     assert d.computed == 8
     assert [model_part(r) for r in rows] == [model_part(r) for r in rows_serial]
     assert len({r["worker"] for r in rows}) == 2, "both workers ran points"
@@ -119,7 +124,7 @@ def _table(path):
     import csv
 
     with open(path, newline="") as f:
-        return [{k: v for k, v in row.items() if k not in sw.TIMING_COLUMNS} for row in csv.DictReader(f)]
+        return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in csv.DictReader(f)]
 
 
 def test_failed_points_are_recorded_and_do_not_sink_the_sweep(serial):
@@ -134,15 +139,15 @@ def test_failed_points_are_recorded_and_do_not_sink_the_sweep(serial):
         assert math.isfinite(r["metrics"]["shift_duration"]) and r["metrics"]["end_gear"] == 4
     # a point after a failure equals the same point run alone on fresh instances
     after = next(r for r in rows if r["point"] == {GAIN: 1.1, "controller.strategy": "speed"})
-    from dct.metrics import shift_metrics
+    from dct.analysis.metrics import shift_metrics
 
     with Runner("hydraulic") as runner:
         res = simulate_case(
             "balanced", {**SHORT, GAIN: 1.1, "controller.strategy": "speed"}, stop_time=STOP, runner=runner
         )
-    m = {k: v for k, v in shift_metrics(res).items() if k not in sw.TIMING_COLUMNS}
+    m = {k: v for k, v in shift_metrics(res).items() if k not in TIMING_COLUMNS}
     assert json.dumps(m, sort_keys=True) == json.dumps(
-        {k: v for k, v in after["metrics"].items() if k not in sw.TIMING_COLUMNS}, sort_keys=True
+        {k: v for k, v in after["metrics"].items() if k not in TIMING_COLUMNS}, sort_keys=True
     )
 
 
@@ -161,7 +166,7 @@ def test_rerun_computes_nothing_and_extension_computes_only_new_points(serial):
     try:
         rows_more = more.run(None, progress=False)
     finally:
-        sw.close_runners()
+        close_runners()
     assert more.computed == 2 and len(rows_more) == 10
     assert (
         new_sweep(out, {GAIN: [0.9, 1.0, 10.5, 1.1, 0.95], "controller.strategy": ["speed", "speed_torque"]}).pending()
@@ -171,13 +176,13 @@ def test_rerun_computes_nothing_and_extension_computes_only_new_points(serial):
     try:
         retry.run(None, progress=False, retry_failed=True)
     finally:
-        sw.close_runners()
+        close_runners()
     assert retry.computed == 2  # only the two failed points
 
 
 def test_keys_are_stable_under_how_a_value_is_written(tmp_path):
     def key(point, **kw):
-        return sw.Sweep("balanced", [point], tmp_path, stop_time=STOP, **kw).tasks[0].key
+        return Sweep("balanced", [point], tmp_path, stop_time=STOP, **kw).tasks[0].key
 
     linspace_095 = float(np.linspace(0.9, 1.1, 5)[1])
     assert linspace_095 != 0.95  # 0.9500000000000001
@@ -196,19 +201,19 @@ def test_keys_are_stable_under_how_a_value_is_written(tmp_path):
 
 
 def test_designs():
-    g = sw.design_grid({"a.x": [1, 2], "b.y+c.y": [3, 4, 5]})
+    g = design_grid({"a.x": [1, 2], "b.y+c.y": [3, 4, 5]})
     assert len(g) == 6 and g[1] == {"a.x": 1, "b.y": 4, "c.y": 4}
-    assert sw.design_list({"a.x": [1, 2], "b.y": [3, 4]}) == [{"a.x": 1, "b.y": 3}, {"a.x": 2, "b.y": 4}]
-    mc = sw.design_monte_carlo({"a.x": ("uniform", 0.9, 1.1), "b.y": ("normal", 10.0, 1.0)}, 200, seed=7)
-    assert mc == sw.design_monte_carlo({"a.x": ("uniform", 0.9, 1.1), "b.y": ("normal", 10.0, 1.0)}, 200, seed=7)
-    assert mc != sw.design_monte_carlo({"a.x": ("uniform", 0.9, 1.1), "b.y": ("normal", 10.0, 1.0)}, 200, seed=8)
+    assert design_list({"a.x": [1, 2], "b.y": [3, 4]}) == [{"a.x": 1, "b.y": 3}, {"a.x": 2, "b.y": 4}]
+    mc = design_monte_carlo({"a.x": ("uniform", 0.9, 1.1), "b.y": ("normal", 10.0, 1.0)}, 200, seed=7)
+    assert mc == design_monte_carlo({"a.x": ("uniform", 0.9, 1.1), "b.y": ("normal", 10.0, 1.0)}, 200, seed=7)
+    assert mc != design_monte_carlo({"a.x": ("uniform", 0.9, 1.1), "b.y": ("normal", 10.0, 1.0)}, 200, seed=8)
     x = np.array([p["a.x"] for p in mc])
     y = np.array([p["b.y"] for p in mc])
     assert x.min() >= 0.9 and x.max() < 1.1 and abs(x.mean() - 1.0) < 0.01  # 3 sigma of the mean: 0.0049
     assert abs(y.mean() - 10.0) < 0.25 and abs(y.std() - 1.0) < 0.15
-    assert sw.parse_axis("0.9:1.1:3") == [0.9, 1.0, 1.1]
-    assert sw.parse_axis("speed,speed_torque") == ["speed", "speed_torque"]
-    assert sw.parse_axis("normal:1:0.1") == ("normal", 1.0, 0.1)
+    assert parse_axis("0.9:1.1:3") == [0.9, 1.0, 1.1]
+    assert parse_axis("speed,speed_torque") == ["speed", "speed_torque"]
+    assert parse_axis("normal:1:0.1") == ("normal", 1.0, 0.1)
 
 
 def test_command_line_writes_table_and_heat_map(tmp_path):
@@ -253,16 +258,16 @@ def test_a_task_runs_only_on_the_fmus_it_names(serial):
     error instead of results from whatever FMUs it has; corrupted bytes are never installed."""
     import dataclasses
 
-    from dct.fmustore import FmuSet, FmuShipment
+    from dct.sweep.fmustore import FmuSet, FmuShipment
 
     task = serial[1].tasks[0]
     stale = FmuSet(tuple((m, "0" * 64) for m, _ in task.fmus.files))
     try:
-        row = sw.run_task(dataclasses.replace(task, fmus=stale))
+        row = run_task(dataclasses.replace(task, fmus=stale))
     finally:
-        sw.close_runners()
+        close_runners()
     assert row["status"] == "error" and "the client did not ship it" in row["error"]
-    assert task.fmus.digest == sw.ParameterSpace("hydraulic").fmu_digest()
+    assert task.fmus.digest == ParameterSpace("hydraulic").fmu_digest()
     good = serial[1].shipment
     sha = next(iter(good.blobs))
     with pytest.raises(ValueError, match="do not match their SHA-256"):
@@ -315,7 +320,7 @@ def test_points_the_cluster_lost_run_again(tmp_path):
     try:
         rows = s.run(None, progress=False)
     finally:
-        sw.close_runners()
+        close_runners()
     assert s.computed == 1 and [r["status"] for r in rows] == ["ok", "error"]
 
 
@@ -323,11 +328,11 @@ def test_plot_kind_follows_the_design():
     def rows(points):
         return [dict(point=p, status="ok", metrics={}) for p in points]
 
-    grid = rows(sw.design_grid({"a.x": [1, 2, 3], "b.y": [4, 5]}))
-    assert sw.varying(grid, ["a.x", "b.y"]) == ["a.x", "b.y"] and sw._is_grid(grid, ["a.x", "b.y"])
-    linked = rows(sw.design_grid({"a.x+b.x": [1, 2, 3]}))
-    assert sw.varying(linked, ["a.x", "b.x"]) == ["a.x"]  # one curve, not a diagonal heat map
+    grid = rows(design_grid({"a.x": [1, 2, 3], "b.y": [4, 5]}))
+    assert varying(grid, ["a.x", "b.y"]) == ["a.x", "b.y"] and _is_grid(grid, ["a.x", "b.y"])
+    linked = rows(design_grid({"a.x+b.x": [1, 2, 3]}))
+    assert varying(linked, ["a.x", "b.x"]) == ["a.x"]  # one curve, not a diagonal heat map
     partial = rows([{"a.x": 1, "b.y": 4}, {"a.x": 2}])  # a list design leaving b.y at its case value
-    assert not sw._is_grid(partial, ["a.x", "b.y"])
-    mc = rows(sw.design_monte_carlo({"a.x": ("uniform", 0, 1), "b.y": ("uniform", 0, 1)}, 4, seed=0))
-    assert not sw._is_grid(mc, ["a.x", "b.y"])
+    assert not _is_grid(partial, ["a.x", "b.y"])
+    mc = rows(design_monte_carlo({"a.x": ("uniform", 0, 1), "b.y": ("uniform", 0, 1)}, 4, seed=0))
+    assert not _is_grid(mc, ["a.x", "b.y"])

@@ -1,11 +1,12 @@
 """A sweep worker runs for days: its memory must not grow with the number of runs. A fresh
-interpreter runs short points through the worker's code path (dct.memory_bench.serial_series:
-run_task on reused instances) and its RSS after a warm-up and at the end must differ by less than
-a bound that a per-run leak of a few kB would break (the generated step loop's text kept in
-linecache once per run left ≈ 37 kB per run). The 2 000-run figure is the benchmark's
-(`python -m dct.memory_bench`, docs/SWEEPS.md)."""
+interpreter runs short points through the worker's code path (serial_series of
+benches/memory_bench.py: run_task on reused instances) and its RSS after a warm-up and at the end
+must differ by less than a bound that a per-run leak of a few kB would break (as the generated
+step loop's text did when it was kept in linecache once per run). The 2 000-run series is the
+benchmark's (`.venv/bin/python benches/memory_bench.py`, docs/SWEEPS.md)."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -17,7 +18,7 @@ BOUND = 1_000_000  # bytes over RUNS runs: 5 kB per run
 
 def test_worker_memory_does_not_grow_with_runs():
     code = (
-        "import json; from dct.memory_bench import serial_series; "
+        "import json; from memory_bench import serial_series; "
         f"print(json.dumps(serial_series({RUNS}, 0.05, {WARMUP}, {RUNS // 4})))"
     )
     r = subprocess.run(
@@ -26,7 +27,7 @@ def test_worker_memory_does_not_grow_with_runs():
         text=True,
         check=False,
         cwd=REPO,
-        env={"PYTHONPATH": str(REPO / "python"), "PATH": "/usr/bin:/bin"},
+        env={"PYTHONPATH": f"{REPO / 'python'}{os.pathsep}{REPO / 'benches'}", "PATH": "/usr/bin:/bin"},
     )
     assert r.returncode == 0, r.stderr
     series = json.loads(r.stdout.splitlines()[-1])

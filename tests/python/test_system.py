@@ -19,10 +19,10 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
 
-from dct.metrics import shift_metrics  # noqa: E402
-from dct.runner import Runner, simulate_case  # noqa: E402
-from dct.ssp import load_ssp  # noqa: E402
-from dct.system import CASES, FMU_DIR, SYSTEMS  # noqa: E402
+from dct.analysis.metrics import shift_metrics  # noqa: E402
+from dct.cosim.runner import Runner, simulate_case  # noqa: E402
+from dct.ssp.reader import load_ssp  # noqa: E402
+from dct.system.definition import CASES, FMU_DIR, SYSTEMS  # noqa: E402
 
 HYDRAULIC_CASES = [c for c, case in CASES.items() if case.system == "hydraulic"]
 # The upshift cases of W2011 (from 3rd); the downshift cases start in 4th (docs/MODEL.md §3, "Downshifts").
@@ -92,7 +92,7 @@ def test_ssp_under_fmpy(system):
 @pytest.mark.parametrize("system", list(SYSTEMS))
 def test_ssp_under_runner(system):
     """The runner reads the SSP (its components, connections and default parameter set) and the
-    connections are exactly the ones of system.py; a short run starts steady in 3rd."""
+    connections are exactly the ones of dct/system/definition.py; a short run starts steady in 3rd."""
     sysdef, fmu_dir, params = load_ssp(SYSTEMS[system].ssp_path)
     try:
         assert sysdef.instances == SYSTEMS[system].instances
@@ -183,7 +183,7 @@ def test_fmu_defaults_are_the_hydraulic_case():
 
     from fmpy.ssp.ssd import read_ssd, read_ssv
 
-    from dct.system import COMMON, case_parameters
+    from dct.system.definition import COMMON, case_parameters
 
     path = str(SYSTEMS["hydraulic"].ssp_path)
     full = read_ssv(path, resource=read_ssd(path).system.parameterBindings[0].source)

@@ -20,13 +20,13 @@
 use std::time::Instant;
 
 use dct_fmu::fmi2::description::Values;
-use fmi2_ffi::fmi2Status::fmi2OK;
-use fmi2_host::{Instance, Instantiation, Logger};
 use dct_fmu::fmi2::model::{InstanceContext, LogCategory, Model, ModelLog, StepSettings};
 use dct_fmu::generated::clutch_hydraulics::{var, vr, DESCRIPTION};
 use dct_fmu::hydraulics::circuit::{ix, State, NE};
 use dct_fmu::hydraulics::fmu::ClutchHydraulicsFmu;
 use dct_fmu::hydraulics::{Circuit, Inputs, Params};
+use fmi2_ffi::fmi2Status::fmi2OK;
+use fmi2_host::{Instance, Instantiation, Logger};
 use nalgebra::SVector;
 
 const T_FILL: f64 = 0.025;

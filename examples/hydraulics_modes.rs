@@ -51,7 +51,7 @@ fn worst_step(
 
 fn main() {
     let p = Params::default();
-    let circuit = Circuit::new(p.clone()).unwrap();
+    let circuit = Circuit::new(p).unwrap();
     let exhausted = Inputs { solenoid_current: 0.0, supply_pressure: 25e5 };
     let (y, mode) = circuit.steady_state(&exhausted).unwrap();
     let fill = Inputs { solenoid_current: p.max_current, ..exhausted };
@@ -82,8 +82,8 @@ fn main() {
             print_modes(&circuit, &sim.y, &fill, &sim.mode, "stroke (piston free, no contact)");
             // Which mass oscillates: the same state with the piston mass, then the spool mass, doubled.
             for (label, tweak) in [
-                ("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p.clone() }),
-                ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p.clone() }),
+                ("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p }),
+                ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p }),
             ] {
                 print_modes(&Circuit::new(tweak).unwrap(), &sim.y, &fill, &sim.mode, label);
             }
@@ -92,8 +92,8 @@ fn main() {
         if !printed_contact && sim.mode.contact {
             print_modes(&circuit, &sim.y, &fill, &sim.mode, "plate contact");
             for (label, tweak) in [
-                ("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p.clone() }),
-                ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p.clone() }),
+                ("piston mass × 2", Params { piston_mass: 2.0 * p.piston_mass, ..p }),
+                ("spool mass × 2", Params { spool_mass: 2.0 * p.spool_mass, ..p }),
             ] {
                 print_modes(&Circuit::new(tweak).unwrap(), &sim.y, &fill, &sim.mode, label);
             }

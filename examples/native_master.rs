@@ -220,7 +220,8 @@ impl<'f> Member<'f> {
     fn new(functions: &'f Functions, plan: &InstancePlan) -> Result<Member<'f>, String> {
         // No logger (as fmpy's default): nothing logged can allocate inside the measured calls.
         let how = Instantiation::new(&plan.name, &plan.guid).resources(Some(&plan.resources)).logger(Logger::Null);
-        let instance = Instance::new(functions, &how).map_err(|_| format!("{}: fmi2Instantiate returned NULL", plan.name))?;
+        let instance =
+            Instance::new(functions, &how).map_err(|_| format!("{}: fmi2Instantiate returned NULL", plan.name))?;
         let n = |k: Kind| plan.inputs[k as usize].vr.len();
         Ok(Member {
             name: plan.name.clone(),
@@ -336,12 +337,7 @@ fn run(plan: &Plan, tables: &[&Functions], record_latency: bool) -> Result<Outco
     let mut rbus = vec![0.0; plan.n_real];
     let mut ibus = vec![0i32; plan.n_int];
     for inst in &insts {
-        check(
-            inst.instance.setup_experiment(None, t0, Some(plan.stop)),
-            &inst.name,
-            "fmi2SetupExperiment",
-            t0,
-        )?;
+        check(inst.instance.setup_experiment(None, t0, Some(plan.stop)), &inst.name, "fmi2SetupExperiment", t0)?;
     }
     for inst in &mut insts {
         inst.set_parameters()?;

@@ -12,10 +12,10 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+use dct_fmu::engine_map::EngineMap;
 use dct_fmu::hydraulics::circuit::State;
 use dct_fmu::hydraulics::{Circuit, Inputs as HInputs, Params, Simulator};
 use dct_fmu::powertrain::dynamics::evaluate;
-use dct_fmu::engine_map::EngineMap;
 use dct_fmu::powertrain::{ClutchMode, Inputs, Powertrain, PowertrainParams, SlipDir};
 use nalgebra::SMatrix;
 

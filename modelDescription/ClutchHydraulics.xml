@@ -50,7 +50,7 @@
   </UnitDefinitions>
 
   <TypeDefinitions>
-    <SimpleType name="InitialState" description="How the circuit starts (docs/MODEL.md §2, issue: steady start)">
+    <SimpleType name="InitialState" description="How the circuit starts (docs/MODEL.md §2)">
       <Enumeration>
         <Item name="steady" value="1" description="Steady state of the inputs at initialization: no start-up transient"/>
         <Item name="empty" value="2" description="At rest with no oil pressure: every pressure 0 (gauge), piston on its stop, spool on its exhaust stop x = -spool_travel"/>

@@ -10,7 +10,7 @@
   fmiVersion="2.0"
   modelName="ShiftController"
   guid="{6c7b7ee6-b6cd-2baa-9316-cd6b26177f6e}"
-  description="3-4 clutch-to-clutch upshift controller of Walker, Zhang, Tamba (2011) Fig. 8: preparation, torque phase, inertia phase with engine speed control (optionally torque balancing), lock-up; hydraulic (solenoid currents) or ideal (clamp forces) actuation"
+  description="Clutch-to-clutch shift controller of Walker, Zhang, Tamba (2011) Fig. 8 for 3rd and 4th gear: the 3-4 power-on upshift (preparation, torque phase, inertia phase with engine speed control, optionally torque balancing, lock-up) and the 4-3 power-on (kickdown) and coast downshifts; hydraulic (solenoid currents) or ideal (clamp forces) actuation"
   author="dct-fmu"
   version="0.1.0"
   generationTool="dct-fmu"

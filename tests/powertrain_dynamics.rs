@@ -5,8 +5,8 @@
 //! Inputs are sampled at the start of each host step and held (zero-order hold), as an FMI
 //! master does. Run with `--nocapture` to see the measured figures.
 
-use dct_fmu::powertrain::dynamics::{road_load, X_TWIST_D, X_W_D, X_W_T};
 use dct_fmu::engine_map::EngineMap;
+use dct_fmu::powertrain::dynamics::{road_load, X_TWIST_D, X_W_D, X_W_T};
 use dct_fmu::powertrain::{ClutchEventKind, ClutchMode, Inputs, Outputs, Powertrain, PowertrainParams, StepReport};
 
 /// The clutch torques [clutch 1, clutch 2].
@@ -29,7 +29,6 @@ fn torque_estimates(o: &Outputs) -> [f64; 2] {
     [o.clutch1_torque_estimate, o.clutch2_torque_estimate]
 }
 
-
 fn powertrain() -> Powertrain {
     Powertrain::new(PowertrainParams::table1(), EngineMap::default_map()).unwrap()
 }
@@ -45,7 +44,8 @@ fn handover_inputs(t: f64) -> Inputs {
     let r = ((t - 0.1) / 0.05).clamp(0.0, 1.0);
     Inputs {
         throttle: 0.3,
-        clutch1_clamp_force: f_hold_1000() * (1.0 - r), clutch2_clamp_force: r * p.force_for_kinetic_torque(300.0),
+        clutch1_clamp_force: f_hold_1000() * (1.0 - r),
+        clutch2_clamp_force: r * p.force_for_kinetic_torque(300.0),
         road_grade: 0.0,
     }
 }
@@ -165,7 +165,12 @@ fn energy_balance_over_the_handover() {
         println!(
             "energy (tol {tol:e}): engine {:.3} J, road {:.3} J, friction {:.3} + {:.3} J, dampers {:.4} J, \
              stored {:.3} J, residual {residual:.3e} J = {rel:.2e} of engine work",
-            o.engine_work, o.road_load_work, o.clutch1_friction_energy, o.clutch2_friction_energy, o.damper_energy, stored
+            o.engine_work,
+            o.road_load_work,
+            o.clutch1_friction_energy,
+            o.clutch2_friction_energy,
+            o.damper_energy,
+            stored
         );
         assert!(o.clutch1_friction_energy > 0.0 && o.clutch2_friction_energy > 1000.0);
         assert!(rel < 1e-6, "{rel}");
@@ -185,20 +190,20 @@ fn friction_energy_never_decreases_and_a_locked_clutch_adds_nothing() {
     run(&mut pt, 1e-4, 1e-8, 1.0, handover_inputs, |t, _, o, _| {
         for k in 0..2 {
             assert!(
-                friction_energies(&o)[k] >= last[k],
+                friction_energies(o)[k] >= last[k],
                 "t = {t}: clutch {} friction energy fell {} -> {}",
                 k + 1,
                 last[k],
-                friction_energies(&o)[k]
+                friction_energies(o)[k]
             );
-            last[k] = friction_energies(&o)[k];
-            match (locked(&o)[k], locked_since[k]) {
+            last[k] = friction_energies(o)[k];
+            match (locked(o)[k], locked_since[k]) {
                 (true, None) => {
                     locked_since[k] = Some(t);
-                    energy_at_lock[k] = friction_energies(&o)[k];
+                    energy_at_lock[k] = friction_energies(o)[k];
                 }
                 (true, Some(_)) => {
-                    assert_eq!(friction_energies(&o)[k], energy_at_lock[k], "t = {t}: clutch {} is locked", k + 1)
+                    assert_eq!(friction_energies(o)[k], energy_at_lock[k], "t = {t}: clutch {} is locked", k + 1)
                 }
                 (false, _) => locked_since[k] = None,
             }
@@ -240,15 +245,18 @@ fn torque_estimate_equals_clutch_torque_in_every_mode() {
         let t_d = p.damper_stiffness * x[X_TWIST_D] + p.damper_damping * (o.engine_speed - o.drum_speed);
         for k in 0..2 {
             let j = 1 - k;
-            let t_cd = -p.drum_inertia * dw_d + t_d - clutch_torques(&o)[j];
-            let t_ct = (p.transmission_inertia * dw_t + o.output_shaft_torque - p.gear_ratio(j) * clutch_torques(&o)[j])
+            let t_cd = -p.drum_inertia * dw_d + t_d - clutch_torques(o)[j];
+            let t_ct = (p.transmission_inertia * dw_t + o.output_shaft_torque - p.gear_ratio(j) * clutch_torques(o)[j])
                 / p.gear_ratio(k);
             let est = 0.5 * (t_cd.abs() + t_ct.abs());
-            let err = (est - clutch_torques(&o)[k].abs()).abs();
+            let err = (est - clutch_torques(o)[k].abs()).abs();
             worst[mode] = worst[mode].max(err);
-            assert!(err < 0.5, "t = {t}, clutch {}: FD estimate {est}, |T_C| {}", k + 1, clutch_torques(&o)[k].abs());
+            assert!(err < 0.5, "t = {t}, clutch {}: FD estimate {est}, |T_C| {}", k + 1, clutch_torques(o)[k].abs());
             // The output (exact derivatives) agrees to round-off.
-            assert!((torque_estimates(&o)[k] - clutch_torques(&o)[k].abs()).abs() < 1e-8 * clutch_torques(&o)[k].abs().max(1.0));
+            assert!(
+                (torque_estimates(o)[k] - clutch_torques(o)[k].abs()).abs()
+                    < 1e-8 * clutch_torques(o)[k].abs().max(1.0)
+            );
         }
         checked[mode] += 1;
     }

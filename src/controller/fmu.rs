@@ -6,12 +6,12 @@ use serde::{Deserialize, Serialize};
 
 use super::logic::{Controller, Inputs, Message};
 use super::params::ControllerParams;
+use crate::engine_map::EngineMap;
 use crate::fmi2::description::{ModelDescription, Values};
 use crate::fmi2::model::{
     InstanceContext, LogCategory, Model, ModelError, ModelLog, ModelResult, Scenario, StepSettings,
 };
 use crate::generated::shift_controller::DESCRIPTION;
-use crate::engine_map::EngineMap;
 
 /// The ShiftController FMU.
 #[derive(Debug, Serialize, Deserialize)]

@@ -383,7 +383,7 @@ impl Controller {
 
     /// One sample at time `t` with inputs `inputs`.
     pub fn sample(&mut self, t: f64, inputs: &Inputs, log: &mut dyn FnMut(Message<'_>)) {
-        let p = self.params.clone();
+        let p = self.params;
         let eps = 1e-6 * p.sample_period;
         let u = self.sanitize(inputs, log, true);
         if self.samples == 0

@@ -6,9 +6,9 @@
 pub use crate::generated::shift_controller::enums::{
     Actuation, ShiftType, Strategy, TargetTorqueMode, TorquePhaseMode,
 };
+use crate::generated::shift_controller::CalculatedParameters;
 /// Every calibration, SI units, named as in the XML.
 pub use crate::generated::shift_controller::Parameters as ControllerParams;
-use crate::generated::shift_controller::CalculatedParameters;
 
 impl ControllerParams {
     /// The calculated parameters of the XML, from these parameters.

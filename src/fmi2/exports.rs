@@ -20,7 +20,6 @@
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use fmi2_ffi::*;
 use super::instance::FmuInstance;
 use super::logger::Logger;
 use super::model::InstanceContext;
@@ -28,6 +27,7 @@ use super::phase::Function;
 use super::registry::{self, ModelEntry};
 use super::state::StateBox;
 use super::uri::resource_dir_from_uri;
+use fmi2_ffi::*;
 
 const COMPONENT_MAGIC: u64 = 0x4443_5446_4d55_4332; // "2CUMFTCD"
 

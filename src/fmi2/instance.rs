@@ -32,12 +32,12 @@
 use std::ffi::{c_char, CStr, CString};
 
 use super::description::{Causality, ModelDescription, SetPhase, Values, VarType, Variability, Variable};
-use fmi2_ffi::{self, fmi2Status};
 use super::logger::{c_string, Logger, LOG_CALLS};
 use super::model::{InstanceContext, Model, ModelError, StepSettings};
 use super::phase::{Function, Phase};
 use super::state::{self, Experiment, Snapshot, StateBox};
 use crate::checks;
+use fmi2_ffi::{self, fmi2Status};
 
 use fmi2Status::{fmi2Discard as DISCARD, fmi2Error as ERROR, fmi2OK as OK};
 

@@ -11,8 +11,8 @@
 
 use std::ffi::{c_void, CString};
 
-use fmi2_ffi::{fmi2CallbackLogger, fmi2Status};
 use super::model::{LogCategory, ModelLog};
+use fmi2_ffi::{fmi2CallbackLogger, fmi2Status};
 
 pub const LOG_STATUS_ERROR: &str = "logStatusError";
 pub const LOG_STATUS_WARNING: &str = "logStatusWarning";

@@ -86,7 +86,7 @@ impl Model for ClutchHydraulicsFmu {
     /// constants); the state, the step-size hint and the last inputs are finite.
     fn check_state(&self, _time: f64) -> Result<(), String> {
         if let Some(circuit) = &self.circuit {
-            if Circuit::new(circuit.params.clone())? != **circuit {
+            if Circuit::new(circuit.params)? != **circuit {
                 return Err("the circuit's derived constants do not match its parameters".to_owned());
             }
         }

@@ -6,9 +6,9 @@
 use super::orifice::circle_area;
 
 pub use crate::generated::clutch_hydraulics::enums::InitialState;
+use crate::generated::clutch_hydraulics::CalculatedParameters;
 /// Every parameter of the circuit, SI units, named as in the XML.
 pub use crate::generated::clutch_hydraulics::Parameters as Params;
-use crate::generated::clutch_hydraulics::CalculatedParameters;
 
 impl Params {
     /// The calculated parameters of the XML, from these parameters.

@@ -7,8 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::engine_map::{EngineMap, ThrottleCell};
 use super::params::PowertrainParams;
+use crate::engine_map::{EngineMap, ThrottleCell};
 
 /// θ_E − θ_D (rad).
 pub const X_TWIST_D: usize = 0;

@@ -4,9 +4,9 @@
 //! checks the XML cannot express.
 
 pub use crate::generated::powertrain::enums::ParameterPreset;
+use crate::generated::powertrain::CalculatedParameters;
 /// Every parameter of the powertrain, SI units, named as in the XML.
 pub use crate::generated::powertrain::Parameters as PowertrainParams;
-use crate::generated::powertrain::CalculatedParameters;
 
 impl ParameterPreset {
     /// (transmission_inertia I_T, driveshaft_stiffness K_T) of the preset, `None` for `Custom`.

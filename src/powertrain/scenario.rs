@@ -1,5 +1,5 @@
 //! The Powertrain's reference scenario (`Model::reference_scenario`: the FMU's reference
-//! results, src/reference.rs).
+//! results, crates/package/src/reference.rs).
 
 use crate::fmi2::model::{Scenario, Signal};
 

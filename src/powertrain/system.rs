@@ -6,9 +6,9 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use super::dynamics::*;
-use crate::engine_map::EngineMap;
 use super::params::PowertrainParams;
 use crate::clone_reuse::Shared;
+use crate::engine_map::EngineMap;
 use crate::solver::dopri5::Workspace;
 use crate::solver::{Dopri5, OdeSystem, Outcome, SolverStats};
 

@@ -4,6 +4,7 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 import zipfile
+from html.parser import HTMLParser
 
 from fmpy import platform, read_model_description, supported_platforms
 from fmpy.validation import validate_fmu
@@ -66,48 +67,72 @@ def test_resources_are_verbatim(repo, model, fmu_path):
             assert z.read(f"resources/{name}") == (repo / "resources" / model / name).read_bytes(), name
 
 
-def test_documentation(repo, model, fmu_path):
+class PageIndex(HTMLParser):
+    """The ids, headings and text of an HTML page."""
+
+    def __init__(self):
+        super().__init__()
+        self.ids, self.headings, self.text, self._heading = set(), [], [], None
+
+    def handle_starttag(self, tag, attrs):
+        attributes = dict(attrs)
+        if "id" in attributes:
+            self.ids.add(attributes["id"])
+        if tag in ("h1", "h2", "h3", "h4"):
+            self._heading = []
+
+    def handle_endtag(self, tag):
+        if tag in ("h1", "h2", "h3", "h4") and self._heading is not None:
+            self.headings.append("".join(self._heading).strip())
+            self._heading = None
+
+    def handle_data(self, data):
+        self.text.append(data)
+        if self._heading is not None:
+            self._heading.append(data)
+
+
+def page_of(fmu_path):
     with zipfile.ZipFile(fmu_path) as z:
-        html = z.read("documentation/index.html").decode("utf-8")
+        page = PageIndex()
+        page.feed(z.read("documentation/index.html").decode("utf-8"))
         root = ET.fromstring(z.read("modelDescription.xml"))
-    # Well-formed (the page is XHTML-compatible): proves the escaping and the fragment's markup.
-    ET.fromstring(html)
-    assert root.get("guid") in html
-    assert f"<h1>{root.get('modelName')}</h1>" in html
+    return page, root
+
+
+def test_documentation_lists_the_interface(model, fmu_path):
+    page, root = page_of(fmu_path)
+    text = " ".join(page.text)
+    assert root.get("guid") in text
+    assert root.get("modelName") in page.headings
+    assert root.get("description") in text
     for sv in root.iter("ScalarVariable"):
-        assert f'id="var-{sv.get("name")}"' in html, sv.get("name")
-    for section in (
-        "Inputs",
-        "Outputs",
-        "Parameters",
-        "Calculated parameters",
+        assert f"var-{sv.get('name')}" in page.ids, sv.get("name")
+    for heading in (
+        "Overview",
         "Capability flags",
         "Default experiment",
-        "Direct feedthrough",
+        "Interface",
+        "Direct feedthrough of the outputs",
     ):
-        assert section in html
-    fragment = repo / "docs" / "fmu" / f"{model}.html"
-    assert fragment.is_file(), f"docs/fmu/{model}.html (the hand-written model summary) is missing"
-    assert fragment.read_text(encoding="utf-8").strip() in html
+        assert heading in page.headings, heading
 
 
-def test_powertrain_documentation_states_sources(powertrain_fmu):
-    with zipfile.ZipFile(powertrain_fmu) as z:
-        html = z.read("documentation/index.html").decode("utf-8")
-    for phrase in (
-        "W2011 Table 1",
-        "W2011 §4",
-        "<i>est.</i>",
-        "Estimates are estimates",
-        "table2-fit",
-        "not data from the paper",
-        "Eqs. 1–4",
-        "Eqs. 5–7",
-        "Eq. 10",
-        "Eqs. 11–13",
-        "Eqs. 14–15",
-    ):
-        assert phrase in html, phrase
+def model_section(repo, model):
+    """The headings of the section of docs/MODEL.md marked for `model` (the page carries it)."""
+    text = (repo / "docs" / "MODEL.md").read_text(encoding="utf-8")
+    marker = f"<!-- fmu: {model} -->"
+    assert marker in text, f"docs/MODEL.md has no section marked {marker}"
+    section = text.split(marker, 1)[1].lstrip().split("\n## ", 1)[0]
+    return [line.lstrip("#").strip() for line in section.splitlines() if line.startswith("### ")]
+
+
+def test_documentation_carries_the_model_specification(repo, model, fmu_path):
+    page, _ = page_of(fmu_path)
+    headings = model_section(repo, model)
+    assert headings, "the section has subsections"
+    for heading in headings:
+        assert heading.replace("`", "").replace("*", "") in page.headings, heading
 
 
 def test_packaging_is_deterministic(model, fmu_path, package, tmp_path):

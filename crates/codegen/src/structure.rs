@@ -8,7 +8,12 @@ use crate::Structure;
 
 fn indices(text: &str, vars: &[Var], what: &str) -> ReadResult<Vec<usize>> {
     text.split_whitespace()
-        .map(|d| d.parse::<usize>().ok().filter(|i| (1..=vars.len()).contains(i)).ok_or_else(|| format!("{what}: bad index {d}")))
+        .map(|d| {
+            d.parse::<usize>()
+                .ok()
+                .filter(|i| (1..=vars.len()).contains(i))
+                .ok_or_else(|| format!("{what}: bad index {d}"))
+        })
         .collect()
 }
 

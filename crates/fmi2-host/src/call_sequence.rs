@@ -87,7 +87,6 @@ pub fn standard_table(name: &str) -> &'static [&'static str] {
     }
 }
 
-
 /// An FMU state of another instance of the same model, and its serialized bytes: the legal
 /// arguments of fmi2SetFMUstate, fmi2SerializeFMUstate and fmi2DeSerializeFMUstate.
 pub struct Donor<'f> {
@@ -172,7 +171,9 @@ pub fn call_legally(instance: &Instance, name: &str, donor: &Donor) -> (fmi2Stat
                 ((f.get_directional_derivative)(c, none, 0, none, 0, null(), null_mut()), fmi2Error)
             }
             "fmi2SetRealInputDerivatives" => ((f.set_real_input_derivatives)(c, none, 0, null(), null()), fmi2Error),
-            "fmi2GetRealOutputDerivatives" => ((f.get_real_output_derivatives)(c, none, 0, null(), null_mut()), fmi2Error),
+            "fmi2GetRealOutputDerivatives" => {
+                ((f.get_real_output_derivatives)(c, none, 0, null(), null_mut()), fmi2Error)
+            }
             "fmi2DoStep" => ((f.do_step)(c, 0.0, 0.01, fmi2True), fmi2OK),
             "fmi2CancelStep" => ((f.cancel_step)(c), fmi2Error),
             "fmi2GetStatus" => {
@@ -260,8 +261,11 @@ pub fn check_matrix(matrix: Matrix<'_, '_>, donor: &Donor) -> MatrixCounts {
             let cell = format!("{name} in {state}");
             assert!(!matches!(status, fmi2Fatal | fmi2Pending), "{cell}: {status:?}");
             if allowed {
-                let status =
-                    if matrix.warnings_allowed && status == fmi2Warning && when_allowed == fmi2OK { fmi2OK } else { status };
+                let status = if matrix.warnings_allowed && status == fmi2Warning && when_allowed == fmi2OK {
+                    fmi2OK
+                } else {
+                    status
+                };
                 assert_eq!(status, when_allowed, "{cell}: {:?}", instance.records());
                 assert!(!message.contains("illegal call sequence"), "{cell}: {message}");
                 if when_allowed == fmi2Error {

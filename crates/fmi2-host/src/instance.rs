@@ -354,12 +354,17 @@ impl<'f> Instance<'f> {
     }
 
     // ---- FMU states ---------------------------------------------------------------------------
+    //
+    // An `fmi2FMUstate` is the FMU's opaque handle: this importer never dereferences it, it hands
+    // it back to the FMU, whose job is to check it (the conformance tests pass NULL, freed and
+    // foreign states on purpose). Hence safe methods taking the raw handle.
 
     pub fn get_state(&self) -> (fmi2Status, fmi2FMUstate) {
         let mut s: fmi2FMUstate = null_mut();
         (unsafe { (self.functions.get_fmu_state)(self.c, &mut s) }, s)
     }
 
+    #[allow(clippy::not_unsafe_ptr_arg_deref)] // the FMU checks the handle (above)
     pub fn set_state(&self, s: fmi2FMUstate) -> fmi2Status {
         unsafe { (self.functions.set_fmu_state)(self.c, s) }
     }
@@ -370,6 +375,7 @@ impl<'f> Instance<'f> {
     }
 
     /// fmi2SerializedFMUstateSize and fmi2SerializeFMUstate: the bytes, or the failing status.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)] // the FMU checks the handle (above)
     pub fn serialize(&self, s: fmi2FMUstate) -> Result<Vec<u8>, fmi2Status> {
         let mut size = 0usize;
         let status = unsafe { (self.functions.serialized_fmu_state_size)(self.c, s, &mut size) };

@@ -1,6 +1,7 @@
 //! Reference results in the layout of the FMI cross-check rules (modelica/fmi-cross-check:
 //! `<Model>_ref.csv`, `<Model>_in.csv`, `<Model>_ref.opt`), computed by running the model through
-//! this crate's own exported FMI functions exactly the way fmpy's `simulate_fmu` drives a
+//! the library's own exports (`dct_fmu::FUNCTIONS`, with the `fmi2-host` importer) exactly the
+//! way fmpy's `simulate_fmu` drives a
 //! co-simulation FMU: fmi2SetupExperiment with the tolerance of the .opt file, the inputs at the
 //! start time applied in initialization mode, then at every communication point t_k = k·StepSize
 //! the inputs of the input file (continuous inputs linearly interpolated, discrete ones held),

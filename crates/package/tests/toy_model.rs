@@ -6,11 +6,9 @@
 //! scripts/test runs the tests with `--features toy-model`.
 #![cfg(feature = "toy-model")]
 
-use std::path::Path;
 use std::process::Command;
 
-/// The workspace root.
-const REPO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+use dct_package::repo;
 
 #[test]
 fn toy_packages_and_passes_fmpy() {
@@ -23,10 +21,10 @@ fn toy_packages_and_passes_fmpy() {
     let mut zip = zip::ZipArchive::new(std::io::Cursor::new(archive)).unwrap();
     let mut xml = String::new();
     std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
-    assert_eq!(xml, std::fs::read_to_string(format!("{REPO}/tests/toy_model/Toy.xml")).unwrap());
+    assert_eq!(xml, std::fs::read_to_string(repo().join("tests/toy_model/Toy.xml")).unwrap());
     assert!(zip.by_name("documentation/Toy_ref.csv").is_ok(), "reference results");
 
-    let python = Path::new(REPO).join(".venv/bin/python");
+    let python = repo().join(".venv/bin/python");
     if !python.exists() {
         assert!(
             std::env::var_os("DCT_REQUIRE_CROSS_TOOLS").is_none(),

@@ -37,7 +37,7 @@ impl Controller {
     /// engine torque), coast when it is dragged. The torque estimate gives the size of the torque the
     /// off-going clutch carries (W2011 Eqs. 11-13 estimate |T_C|), the engine torque its sign.
     pub(super) fn start_downshift(&mut self, t: f64, u: &Inputs, reason: &str, log: &mut dyn FnMut(Message<'_>)) {
-        let p = self.params.clone();
+        let p = self.params;
         let off = Self::clutch_of(self.gear);
         let estimate = self.engaged_torque.unwrap_or(u.torque_estimate(off));
         let t_avg_off = if estimate.is_finite() {
@@ -305,7 +305,7 @@ impl Controller {
     /// throttle blip. Returns (clutch torque, throttle).
     fn oncoming_speed_control(&mut self, u: &Inputs, since: f64, ts: f64) -> (f64, f64) {
         let (reference, rate) = self.downshift_reference(since, 0.0);
-        let p = self.params.clone();
+        let p = self.params;
         let speed_up = p.input_inertia() * rate;
         let driver = self.map.torque(u.accelerator_pedal, u.engine_speed);
         let blip = p.downshift_blip_fraction * speed_up.max(0.0);

@@ -57,7 +57,7 @@ impl Controller {
     /// reference deceleration; `speed_torque` tapers the slip-reference rate inside the balancing
     /// window, which drives the engine torque to the clutch torque before lock-up.
     pub(super) fn speed_control(&mut self, u: &Inputs, slip: f64, ts: f64) -> f64 {
-        let p = self.params.clone();
+        let p = self.params;
         let map: &EngineMap = &self.map;
         let s = self.shift.as_mut().unwrap();
         // Transmission acceleration: least-squares slope over the window (averages out the

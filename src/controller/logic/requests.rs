@@ -25,8 +25,16 @@ impl Controller {
             transmission_speed: fix("transmission_speed", u.transmission_speed, g.transmission_speed),
             clutch1_pressure: fix("clutch1_pressure", u.clutch1_pressure, g.clutch1_pressure),
             clutch2_pressure: fix("clutch2_pressure", u.clutch2_pressure, g.clutch2_pressure),
-            clutch1_torque_estimate: fix("clutch1_torque_estimate", u.clutch1_torque_estimate, g.clutch1_torque_estimate),
-            clutch2_torque_estimate: fix("clutch2_torque_estimate", u.clutch2_torque_estimate, g.clutch2_torque_estimate),
+            clutch1_torque_estimate: fix(
+                "clutch1_torque_estimate",
+                u.clutch1_torque_estimate,
+                g.clutch1_torque_estimate,
+            ),
+            clutch2_torque_estimate: fix(
+                "clutch2_torque_estimate",
+                u.clutch2_torque_estimate,
+                g.clutch2_torque_estimate,
+            ),
             engine_torque: fix("engine_torque", u.engine_torque, g.engine_torque),
             clutch1_locked: u.clutch1_locked,
             clutch2_locked: u.clutch2_locked,
@@ -66,7 +74,7 @@ impl Controller {
 
     /// Start a 3→4 upshift at sample time `t`.
     fn start_upshift(&mut self, t: f64, u: &Inputs, reason: &str, log: &mut dyn FnMut(Message<'_>)) {
-        let p = self.params.clone();
+        let p = self.params;
         let off = Self::clutch_of(self.gear);
         let on = 1 - off;
         let ratio = p.gear_ratio(off) / p.gear_ratio(on);

@@ -145,12 +145,13 @@ impl<M: Model> FmuInstance for Instance<M> {
     }
 
     fn get_boolean(&mut self, vr: &[u32], values: &mut [i32]) -> fmi2Status {
-        self.get(
-            VarType::Boolean,
-            vr,
-            values,
-            |vals, v| if vals.boolean[v.index] { fmi2_ffi::fmi2True } else { fmi2_ffi::fmi2False },
-        )
+        self.get(VarType::Boolean, vr, values, |vals, v| {
+            if vals.boolean[v.index] {
+                fmi2_ffi::fmi2True
+            } else {
+                fmi2_ffi::fmi2False
+            }
+        })
     }
 
     fn get_string(&mut self, vr: &[u32], values: &mut [*const c_char]) -> fmi2Status {

@@ -80,10 +80,8 @@ fn call_sequence_matrix_through_the_c_api() {
         let phase = Phase::ALL.into_iter().find(|p| p.name() == state).unwrap();
         reachable(phase).then(|| in_phase(phase))
     };
-    let counts = check_matrix(
-        Matrix { reach: &mut reach, warnings_allowed: false, after_call: &mut |_, _| {} },
-        &donor,
-    );
+    let counts =
+        check_matrix(Matrix { reach: &mut reach, warnings_allowed: false, after_call: &mut |_, _| {} }, &donor);
     assert_eq!((counts.states, counts.calls), (6, 6 * 30));
     unsafe { fmi2FreeInstance(null_mut()) };
 }

@@ -1,10 +1,10 @@
 //! Failures: panics, model errors, initialization failure, discard and rollback.
 
 use super::super::exports::*;
-use fmi2_ffi::fmi2Status::*;
-use fmi2_ffi::*;
 use super::helpers::Fmu;
 use crate::generated::powertrain::vr;
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
 
 #[test]
 fn a_panic_becomes_fmi2error_and_the_error_state() {

@@ -1,8 +1,8 @@
 //! Independence: several instances, threads, many instantiate/free cycles.
 
-use fmi2_ffi::fmi2Status::*;
 use super::helpers::Fmu;
 use crate::generated::powertrain::vr;
+use fmi2_ffi::fmi2Status::*;
 
 fn simulate(name: &str, throttle: f64, n: usize) -> Vec<u64> {
     let f = Fmu::new(name);

@@ -3,10 +3,10 @@
 use std::ptr::null;
 
 use super::super::exports::*;
-use fmi2_ffi::fmi2Status::*;
-use fmi2_ffi::*;
 use super::helpers::Fmu;
 use crate::generated::powertrain::{vr, GUID};
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
 
 #[test]
 fn format_is_always_percent_s_and_percent_in_names_is_harmless() {

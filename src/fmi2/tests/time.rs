@@ -1,9 +1,9 @@
 //! Time: consistency of the communication points, step size, stop time, setup checks.
 
 use super::super::exports::*;
-use fmi2_ffi::fmi2Status::*;
 use super::helpers::Fmu;
 use crate::generated::powertrain::GUID;
+use fmi2_ffi::fmi2Status::*;
 
 #[test]
 fn time_consistency_step_size_and_stop_time() {
@@ -54,7 +54,10 @@ fn time_consistency_step_size_and_stop_time() {
 fn setup_experiment_checks_and_tolerance_reaches_the_model() {
     let f = Fmu::new("setup");
     unsafe {
-        f.expect_error(fmi2SetupExperiment(f.component(), 1, 0.0, 0.0, 0, 0.0), &["tolerance 0 must be a finite number > 0"]);
+        f.expect_error(
+            fmi2SetupExperiment(f.component(), 1, 0.0, 0.0, 0, 0.0),
+            &["tolerance 0 must be a finite number > 0"],
+        );
         f.expect_error(fmi2SetupExperiment(f.component(), 1, -1e-6, 0.0, 0, 0.0), &["tolerance -0.000001"]);
         f.expect_error(fmi2SetupExperiment(f.component(), 1, f64::NAN, 0.0, 0, 0.0), &["tolerance NaN"]);
         f.expect_error(
@@ -62,7 +65,11 @@ fn setup_experiment_checks_and_tolerance_reaches_the_model() {
             &["stopTime 1 must be finite and not before startTime 2"],
         );
         f.expect_error(fmi2SetupExperiment(f.component(), 0, 0.0, f64::INFINITY, 0, 0.0), &["startTime inf"]);
-        assert_eq!(fmi2SetupExperiment(f.component(), 0, -5.0, 1.5, 0, 0.0), fmi2OK, "an undefined tolerance is not checked");
+        assert_eq!(
+            fmi2SetupExperiment(f.component(), 0, -5.0, 1.5, 0, 0.0),
+            fmi2OK,
+            "an undefined tolerance is not checked"
+        );
         assert_eq!(f.enter(), fmi2OK);
         assert_eq!(f.exit(), fmi2OK);
     }

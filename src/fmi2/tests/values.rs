@@ -3,10 +3,10 @@
 use std::ptr::{null, null_mut};
 
 use super::super::exports::*;
-use fmi2_ffi::fmi2Status::*;
-use fmi2_ffi::*;
 use super::helpers::Fmu;
 use crate::generated::powertrain::vr;
+use fmi2_ffi::fmi2Status::*;
+use fmi2_ffi::*;
 
 #[test]
 fn every_bad_value_is_refused_with_the_variable_named() {
@@ -162,8 +162,14 @@ fn unsupported_functions_say_why() {
             fmi2GetDirectionalDerivative(f.component(), null(), 0, null(), 0, null(), null_mut()),
             &["providesDirectionalDerivative"],
         );
-        f.expect_error(fmi2SetRealInputDerivatives(f.component(), null(), 0, null(), null()), &["canInterpolateInputs"]);
-        f.expect_error(fmi2GetRealOutputDerivatives(f.component(), null(), 0, null(), null_mut()), &["maxOutputDerivativeOrder"]);
+        f.expect_error(
+            fmi2SetRealInputDerivatives(f.component(), null(), 0, null(), null()),
+            &["canInterpolateInputs"],
+        );
+        f.expect_error(
+            fmi2GetRealOutputDerivatives(f.component(), null(), 0, null(), null_mut()),
+            &["maxOutputDerivativeOrder"],
+        );
         f.expect_error(fmi2CancelStep(f.component()), &["fmi2CancelStep", "illegal call sequence"]);
         let mut s = fmi2OK;
         assert_eq!(fmi2GetStatus(f.component(), fmi2DoStepStatus, &mut s), fmi2Discard);

@@ -22,7 +22,8 @@ impl Circuit {
         let p = &self.params;
         let inputs = self.clamp_inputs(*inputs);
         // Guess: control pressure from the near-null valve balance, clutch at that pressure.
-        let pc = ((p.solenoid_force_gain * inputs.solenoid_current - p.spool_spring_preload) / p.feedback_area_difference)
+        let pc = ((p.solenoid_force_gain * inputs.solenoid_current - p.spool_spring_preload)
+            / p.feedback_area_difference)
             .clamp(0.0, inputs.supply_pressure);
         let mut y = State::zeros();
         y[PS] = inputs.supply_pressure;

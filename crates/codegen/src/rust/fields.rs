@@ -146,7 +146,8 @@ pub fn generate(interface: &Interface, group: &Group) -> String {
     let (mut fields, mut reads, mut writes) = (String::new(), String::new(), String::new());
     for v in &vars {
         let unit = if v.unit.is_empty() || v.unit == "1" { String::new() } else { format!(" ({})", v.unit) };
-        writeln!(fields, "        /// {}{unit}\n        pub {}: {},", doc(&v.description), v.name, field_type(v)).unwrap();
+        writeln!(fields, "        /// {}{unit}\n        pub {}: {},", doc(&v.description), v.name, field_type(v))
+            .unwrap();
         writeln!(reads, "                {}: {},", v.name, read_value(v)).unwrap();
         writeln!(writes, "            {}", write_value(v)).unwrap();
     }

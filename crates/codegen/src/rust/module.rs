@@ -138,9 +138,8 @@ fn enum_constants(interface: &Interface) -> String {
 fn description(interface: &Interface, counts: &BTreeMap<&str, usize>) -> String {
     let flag = |key: &str| interface.flag(key);
     let experiment = interface.default_experiment;
-    let experiment_value = |value: fn(&crate::Experiment) -> f64, default: f64| {
-        real_literal(experiment.as_ref().map_or(default, value))
-    };
+    let experiment_value =
+        |value: fn(&crate::Experiment) -> f64, default: f64| real_literal(experiment.as_ref().map_or(default, value));
     let categories: Vec<String> = interface.log_categories.iter().map(|c| format!("{:?}", c.name)).collect();
     let count = |t: &str| counts.get(t).copied().unwrap_or(0);
     format!(

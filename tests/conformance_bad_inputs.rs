@@ -258,14 +258,22 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
             let (_, before) = f.get_real(real.value_reference);
             let vrs = [real.value_reference, unknown];
             let values = [before + 0.0, 1.0];
-            expect(fmi2SetReal(f.component(), vrs.as_ptr(), 2, values.as_ptr()), &["unknown Real value reference"], "mixed");
+            expect(
+                fmi2SetReal(f.component(), vrs.as_ptr(), 2, values.as_ptr()),
+                &["unknown Real value reference"],
+                "mixed",
+            );
             cases += 1;
             // NULL arrays with n > 0.
             let vrs = [real.value_reference; 3];
             let mut out = [0.0; 3];
             let mut ints = [0; 3];
             let mut strings = [null(); 3];
-            expect(fmi2GetReal(f.component(), null(), 3, out.as_mut_ptr()), &["vr[] is NULL but its length is 3"], "NULL vr");
+            expect(
+                fmi2GetReal(f.component(), null(), 3, out.as_mut_ptr()),
+                &["vr[] is NULL but its length is 3"],
+                "NULL vr",
+            );
             expect(fmi2GetReal(f.component(), vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
             expect(fmi2GetInteger(f.component(), null(), 3, ints.as_mut_ptr()), &["vr[] is NULL"], "NULL vr");
             expect(fmi2GetInteger(f.component(), vrs.as_ptr(), 3, null_mut()), &["value[] is NULL"], "NULL value");
@@ -283,7 +291,11 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
             expect(fmi2SetString(f.component(), vrs.as_ptr(), 3, null()), &["value[] is NULL"], "NULL value");
             expect(fmi2SetDebugLogging(f.component(), fmi2True, 2, null()), &["categories is NULL"], "NULL categories");
             let unknown_category = [c"logNope".as_ptr()];
-            expect(fmi2SetDebugLogging(f.component(), fmi2True, 1, unknown_category.as_ptr()), &["logNope"], "unknown category");
+            expect(
+                fmi2SetDebugLogging(f.component(), fmi2True, 1, unknown_category.as_ptr()),
+                &["logNope"],
+                "unknown category",
+            );
             expect(fmi2GetFMUstate(f.component(), null_mut()), &["FMUstate is NULL"], "NULL state slot");
             expect(fmi2SetFMUstate(f.component(), null_mut()), &["FMUstate is NULL"], "NULL state");
             expect(fmi2FreeFMUstate(f.component(), null_mut()), &["FMUstate is NULL"], "NULL state slot");
@@ -305,7 +317,11 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
                 &["size is", "fmi2SerializedFMUstateSize"],
                 "long buffer",
             );
-            expect(fmi2SerializeFMUstate(f.component(), state, null_mut(), size), &["serializedState is NULL"], "NULL buffer");
+            expect(
+                fmi2SerializeFMUstate(f.component(), state, null_mut(), size),
+                &["serializedState is NULL"],
+                "NULL buffer",
+            );
             assert_eq!(fmi2SerializeFMUstate(f.component(), state, buffer.as_mut_ptr(), size), fmi2OK);
             let mut out_state = null_mut();
             expect(
@@ -313,14 +329,26 @@ fn unknown_and_wrong_type_references_and_null_pointers() {
                 &["truncated"],
                 "short size",
             );
-            expect(fmi2DeSerializeFMUstate(f.component(), buffer.as_ptr(), size + 8, &mut out_state), &["trailing"], "long size");
+            expect(
+                fmi2DeSerializeFMUstate(f.component(), buffer.as_ptr(), size + 8, &mut out_state),
+                &["trailing"],
+                "long size",
+            );
             expect(
                 fmi2DeSerializeFMUstate(f.component(), null(), size, &mut out_state),
                 &["serializedState is NULL"],
                 "NULL bytes",
             );
-            expect(fmi2DeSerializeFMUstate(f.component(), buffer.as_ptr(), size, null_mut()), &["FMUstate is NULL"], "NULL slot");
-            expect(fmi2GetRealStatus(f.component(), fmi2LastSuccessfulTime, null_mut()), &["value is NULL"], "NULL status");
+            expect(
+                fmi2DeSerializeFMUstate(f.component(), buffer.as_ptr(), size, null_mut()),
+                &["FMUstate is NULL"],
+                "NULL slot",
+            );
+            expect(
+                fmi2GetRealStatus(f.component(), fmi2LastSuccessfulTime, null_mut()),
+                &["value is NULL"],
+                "NULL status",
+            );
             expect(fmi2GetRealStatus(f.component(), 77, &mut r), &["77 is not an fmi2StatusKind"], "bad kind");
             assert!(out_state.is_null());
             assert_eq!(f.free_state(&mut state), fmi2OK);

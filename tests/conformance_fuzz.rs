@@ -14,11 +14,17 @@
 //! Budget: `DCT_FUZZ_SEQUENCES` sequences / `DCT_FUZZ_STATES` mutated states per FMU (defaults
 //! sized for CI); `DCT_FUZZ_SEED` the base seed. A failure prints the model, the seed and the
 //! calls of the failing sequence; rerun it with `DCT_FUZZ_SEED=<seed> DCT_FUZZ_SEQUENCES=1`.
-//! Writes results/conformance/fuzz_sequences.json and fuzz_states.json.
+//! Writes results/conformance/fuzz_sequences.json and fuzz_states.json (in
+//! results/conformance/<platform>/ when cross-built: `results_dir`): the counts and, per model,
+//! the hash of the operation trace (fuzz/trace.rs), the same on every platform for the same seed
+//! and budget (tests/python/test_platforms.py compares them; `DCT_FUZZ_TRACE=1` writes the
+//! traces, to find where two runs part).
 
 mod common;
 #[path = "fuzz/states.rs"]
 mod states;
+#[path = "fuzz/trace.rs"]
+mod trace;
 #[path = "fuzz/values.rs"]
 mod values;
 
@@ -27,10 +33,11 @@ use std::ptr::{null, null_mut};
 use common::*;
 use dct_fmu::fmi2::description::{Causality, ModelDescription, VarType, Variable};
 use dct_fmu::fmi2::exports::*;
+use dct_fmu::fmi2::phase::{Function, Phase};
 use fmi2_ffi::fmi2Status::*;
 use fmi2_ffi::*;
-use dct_fmu::fmi2::phase::{Function, Phase};
 use states::*;
+use trace::{digest, Trace};
 use values::{random_integer, random_real};
 
 const DEFAULT_SEED: u64 = 0x00d0_c7f0_5eed;
@@ -72,13 +79,18 @@ struct Fuzz<'a> {
     shadow: Shadow,
     rng: &'a mut Rng,
     states: Vec<(fmi2FMUstate, Phase, f64)>,
+    /// The calls of this sequence, printed when it fails.
     trace: Vec<String>,
+    /// Every call of every sequence of this model with its status (and the serialized sizes of
+    /// the FMU states), hashed for the summary.
+    outcomes: &'a mut Trace,
     calls: u64,
 }
 
 impl Fuzz<'_> {
     fn check(&mut self, f: Function, status: fmi2Status, allowed: bool, bad_argument: bool) {
         self.calls += 1;
+        self.outcomes.add(format!("{} -> {status:?}", self.trace.last().map_or("", String::as_str)));
         let records = self.fmu.records();
         let failure = |what: String| -> ! { panic!("{what}\ncalls:\n  {}\nlog: {records:?}", self.trace.join("\n  ")) };
         if matches!(status, fmi2Fatal | fmi2Pending) {
@@ -188,9 +200,9 @@ impl Fuzz<'_> {
                     (Function::SetBoolean, fmi2SetBoolean(c, &vr, 1, &x))
                 }
                 VarType::String => {
-                    let text = if bad { None } else { Some(c"".as_ptr()) };
+                    let text = if bad { None } else { Some(c"") };
                     self.trace.push(format!("fmi2SetString({} = {text:?})", v.name));
-                    let p = text.unwrap_or(null());
+                    let p = text.map_or(null(), |t| t.as_ptr());
                     (Function::SetString, fmi2SetString(c, &vr, 1, &p))
                 }
             }
@@ -277,6 +289,7 @@ impl Fuzz<'_> {
         let status = unsafe { fmi2SerializedFMUstateSize(c, s, &mut size) };
         self.check(Function::SerializedFMUstateSize, status, self.allowed(Function::SerializedFMUstateSize), false);
         if status == fmi2OK {
+            self.outcomes.add(format!("size {size}"));
             let mut bytes = vec![0 as fmi2Byte; size];
             let status = unsafe { fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size) };
             self.check(Function::SerializeFMUstate, status, true, false);
@@ -387,14 +400,24 @@ fn call_sequence_fuzzer() {
     let mut summary = Vec::new();
     for md in models() {
         let mut calls = 0;
+        let mut outcomes = Trace::new();
         for i in 0..sequences {
             let seed = base.wrapping_add(i);
             let mut rng = Rng(seed ^ (md.guid.len() as u64 * 0x1_0000_0001));
             let length = 10 + rng.below(40);
             let fmu = Fmu::new(md, "fuzz");
-            let mut fuzz =
-                Fuzz { md, fmu, shadow: Shadow::new(), rng: &mut rng, states: Vec::new(), trace: Vec::new(), calls: 0 };
+            let mut fuzz = Fuzz {
+                md,
+                fmu,
+                shadow: Shadow::new(),
+                rng: &mut rng,
+                states: Vec::new(),
+                trace: Vec::new(),
+                outcomes: &mut outcomes,
+                calls: 0,
+            };
             fuzz.trace.push(format!("# {} seed {seed} (DCT_FUZZ_SEED={seed} DCT_FUZZ_SEQUENCES=1)", md.model_name));
+            fuzz.outcomes.add(format!("sequence {i}, {length} calls"));
             for _ in 0..length {
                 fuzz.call();
             }
@@ -403,12 +426,46 @@ fn call_sequence_fuzzer() {
             }
             calls += fuzz.calls;
         }
-        summary.push((md.model_identifier, vec![("sequences", sequences), ("calls", calls), ("seed", base)]));
+        outcomes.write("fuzz_sequences", md.model_identifier);
+        summary.push((
+            md.model_identifier,
+            vec![("sequences", sequences), ("calls", calls), ("seed", base), ("trace_hash", outcomes.hash())],
+        ));
     }
     write_summary("fuzz_sequences", &summary);
 }
 
 // ---- DeSerializeFMUstate fuzzer (its pieces in fuzz/states.rs) ---------------------------
+
+/// The serialized FMU states of a run do not depend on where the FMU is unpacked: the run of
+/// the state fuzzer's valid states with the resources copied to another, longer path gives the
+/// same bytes. A resource path in a state would make them differ between checkouts and
+/// platforms, and with them the fuzzer's mutation positions and outcomes (docs/CONFORMANCE.md §3).
+#[test]
+fn fmu_states_do_not_depend_on_the_resource_location() {
+    let elsewhere = tempfile::tempdir().expect("a temporary folder");
+    for md in models() {
+        let copy = elsewhere.path().join("a longer path, with spaces").join(md.model_identifier).join("resources");
+        std::fs::create_dir_all(&copy).expect("create the copy");
+        let source = std::path::Path::new(REPO).join("resources").join(md.model_identifier);
+        for file in std::fs::read_dir(&source).into_iter().flatten() {
+            let file = file.expect("a resource file");
+            std::fs::copy(file.path(), copy.join(file.file_name())).expect("copy a resource file");
+        }
+        let seed = DEFAULT_SEED ^ md.guid.len() as u64;
+        let here = valid_states(&Fmu::new(md, "here"), &mut Rng(seed));
+        let there = valid_states(&Fmu::with_uri(md, "there", Some(&file_uri(&copy)), false), &mut Rng(seed));
+        for (k, (a, b)) in here.iter().zip(&there).enumerate() {
+            assert!(
+                a == b,
+                "{}: state {k} differs with the resources elsewhere ({} vs {} bytes)",
+                md.model_name,
+                a.len(),
+                b.len()
+            );
+        }
+    }
+}
 
 #[test]
 fn deserialize_fuzzer() {
@@ -417,33 +474,55 @@ fn deserialize_fuzzer() {
     let mut summary = Vec::new();
     for md in models() {
         let mut rng = Rng(base ^ 0xdead_beef ^ md.guid.len() as u64);
-        let states = valid_states(md, &mut rng);
+        let states = valid_states(&Fmu::new(md, "states"), &mut rng);
+        // The trace: the valid states' bytes, then each mutation (which state, its kind, the
+        // length it gave) and its outcome.
+        let mut trace = Trace::new();
+        let mut states_hash = 0;
+        for (i, s) in states.iter().enumerate() {
+            trace.add(format!("valid state {i}: {} bytes, FNV-1a {:016x}", s.len(), digest(s)));
+            trace.attach(format!("state{i}"), s);
+            states_hash = trace.hash();
+        }
         let f = Fmu::new(md, "victim");
         assert!(f.init() <= fmi2Warning);
         let mut n = StateCounts::default();
         for k in 0..per_model {
-            let good = rng.pick(&states).clone();
+            let i = rng.below(states.len());
+            let good = states[i].clone();
             let seed_note = format!("{} state mutation {k} (DCT_FUZZ_SEED={base})", md.model_name);
-            if k % 2 == 0 {
+            let line = if k % 2 == 0 {
                 // The envelope mutated: the framing or the CRC must catch it.
                 let mut bytes = good.clone();
                 let kind = mutate(&mut rng, &mut bytes);
-                if bytes != good {
-                    try_bytes(&f, &bytes, &mut n, &format!("{seed_note}: {kind}"), true);
-                }
+                let outcome = if bytes != good {
+                    try_bytes(&f, &bytes, &mut n, &format!("{seed_note}: {kind}"), true)
+                } else {
+                    "unchanged, not tried".to_owned()
+                };
+                format!("{k}: state {i} ({} bytes), {kind} -> {} bytes: {outcome}", good.len(), bytes.len())
             } else {
                 // The payload mutated, length and CRC recomputed: the decoder and the checks decide.
-                let mut payload = good[payload_range(&good)].to_vec();
+                let range = payload_range(&good);
+                let mut payload = good[range.clone()].to_vec();
                 let kind = mutate(&mut rng, &mut payload);
                 if payload.is_empty() {
                     payload.push(0);
                 }
-                try_bytes(&f, &reframe(&good, &payload), &mut n, &format!("{seed_note}: payload {kind} + CRC"), false);
-            }
+                let bytes = reframe(&good, &payload);
+                let outcome = try_bytes(&f, &bytes, &mut n, &format!("{seed_note}: payload {kind} + CRC"), false);
+                format!(
+                    "{k}: state {i} (payload {} bytes), payload {kind} -> {} bytes: {outcome}",
+                    range.len(),
+                    payload.len()
+                )
+            };
+            trace.add(line);
         }
         let good = states.last().unwrap().clone();
         let entry = dct_fmu::fmi2::registry::find(dct_fmu::MODELS, md.guid).expect("a model of this library");
-        structured(&f, &good, &mut rng, &mut n, entry.edit_state);
+        structured(&f, &good, &mut rng, &mut n, entry.edit_state, &mut trace);
+        trace.write("fuzz_states", md.model_identifier);
         // The victim is still usable.
         assert!(f.init() <= fmi2Warning && f.run(10, 1e-3) <= fmi2Warning, "{:?}", f.records());
         summary.push((
@@ -454,6 +533,9 @@ fn deserialize_fuzzer() {
                 ("accepted", n.accepted),
                 ("accepted_then_step_failed", n.accepted_then_failed),
                 ("seed", base),
+                ("states_per_model", per_model),
+                ("valid_states_hash", states_hash),
+                ("trace_hash", trace.hash()),
             ],
         ));
     }

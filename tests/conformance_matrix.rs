@@ -46,7 +46,8 @@ fn call_sequence_matrix_of_every_fmu() {
             let phase = Phase::ALL.into_iter().find(|p| p.name() == state).unwrap();
             let fmu = reach(md, phase, error);
             assert!(
-                fmu.is_some() || matches!(phase, Phase::StepFailed | Phase::StepInProgress | Phase::StepCanceled | Phase::Fatal),
+                fmu.is_some()
+                    || matches!(phase, Phase::StepFailed | Phase::StepInProgress | Phase::StepCanceled | Phase::Fatal),
                 "{} cannot reach {state}",
                 md.model_name
             );

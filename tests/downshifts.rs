@@ -11,10 +11,10 @@ mod controller_plant;
 use controller_plant::{clutch_torques, locked, plant_inputs, set_plant_outputs};
 use dct_fmu::controller::fmu::ShiftControllerFmu;
 use dct_fmu::controller::ShiftType;
+use dct_fmu::engine_map::EngineMap;
 use dct_fmu::fmi2::description::Values;
 use dct_fmu::fmi2::model::{InstanceContext, LogCategory, Model, ModelLog, StepSettings};
 use dct_fmu::generated::shift_controller::{enums, var};
-use dct_fmu::engine_map::EngineMap;
 use dct_fmu::powertrain::{Inputs as PtInputs, Outputs as PtOutputs, Powertrain, PowertrainParams};
 
 const SETTINGS: StepSettings = StepSettings { tolerance: 1e-7 };
@@ -203,10 +203,7 @@ fn coast_downshift_within_0_8_s() {
     let samples = l.run(2.5, &|t| (0.0, if t >= 1.0 { 3 } else { 4 }));
     assert!(samples.iter().any(|s| s.shift_type == ShiftType::CoastDownshift.item()));
     let before = &samples[(0.99 / H) as usize].plant;
-    assert!(
-        before.engine_torque < 0.0 && before.clutch2_torque < 0.0,
-        "the engine drags before the shift: {before:?}"
-    );
+    assert!(before.engine_torque < 0.0 && before.clutch2_torque < 0.0, "the engine drags before the shift: {before:?}");
     check_downshift("coast downshift", &figures(&samples, 1.0, 3));
     let phases: Vec<i32> = samples.windows(2).filter(|w| w[0].phase != w[1].phase).map(|w| w[1].phase).collect();
     assert_eq!(phases, [1, 2, 3, 4, 0], "torque phase first");

@@ -111,3 +111,35 @@ fn engine_map_file_missing_empty_non_numeric_non_monotonic() {
     }
     write_summary("engine_map", &[("Powertrain", vec![("engine_map_cases", n + 2)])]);
 }
+
+/// The resources folder is the instance's, not part of an FMU state: a state taken before
+/// initialization by an instance unpacked elsewhere (serialized, as from another process or
+/// machine, or in memory) and set into this one initializes with this instance's engine map.
+#[test]
+fn a_state_set_into_an_instance_keeps_its_resources_folder() {
+    let md = &dct_fmu::generated::powertrain::DESCRIPTION;
+    let dir = tempfile::tempdir().unwrap();
+    let broken = dir.path().join("broken-resources");
+    std::fs::create_dir_all(&broken).unwrap();
+    std::fs::write(broken.join("engine_map.csv"), "").unwrap();
+    let shipped = Fmu::new(md, "shipped");
+    let elsewhere = Fmu::with_uri(md, "broken", Some(&file_uri(&broken)), false);
+    for (from, into, initializes) in [(&elsewhere, &shipped, true), (&shipped, &elsewhere, false)] {
+        let (status, mut state) = from.get_state();
+        assert_eq!(status, fmi2OK);
+        let (status, mut copy) = into.deserialize(&from.serialize(state).unwrap());
+        assert_eq!(status, fmi2OK);
+        for (what, s) in [("in memory", state), ("deserialized", copy)] {
+            assert_eq!(into.set_state(s), fmi2OK);
+            let errors = if into.init() <= fmi2Warning { None } else { Some(into.errors().join("; ")) };
+            match errors {
+                None => assert!(initializes, "{what}: a state made this instance read another engine map"),
+                Some(e) => assert!(!initializes && e.contains("engine_map.csv"), "{what}: {e}"),
+            }
+            assert_eq!(into.reset(), fmi2OK);
+            into.clear();
+        }
+        assert_eq!(from.free_state(&mut state), fmi2OK);
+        assert_eq!(into.free_state(&mut copy), fmi2OK);
+    }
+}

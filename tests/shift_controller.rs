@@ -12,12 +12,12 @@ mod controller_plant;
 use controller_plant::{plant_inputs, set_plant_outputs};
 use dct_fmu::controller::fmu::ShiftControllerFmu;
 use dct_fmu::controller::{ControllerParams, Phase};
+use dct_fmu::engine_map::EngineMap;
 use dct_fmu::fmi2::description::Values;
 use dct_fmu::fmi2::model::{InstanceContext, LogCategory, Model, ModelLog, StepSettings};
 use dct_fmu::generated::shift_controller::{enums, var};
 use dct_fmu::hydraulics::circuit::{Circuit, Inputs as HydInputs};
 use dct_fmu::hydraulics::params::Params as HydParams;
-use dct_fmu::engine_map::EngineMap;
 use dct_fmu::powertrain::{ClutchEventKind, Outputs as PtOutputs, Powertrain, PowertrainParams};
 
 #[derive(Debug, Default)]

@@ -11,8 +11,8 @@
 mod common;
 
 use common::*;
-use fmi2_ffi::fmi2Status::*;
 use dct_fmu::generated::toy::DESCRIPTION;
+use fmi2_ffi::fmi2Status::*;
 
 /// y(t) of the lag after a unit input step at t = 0 from y = 0: K (1 − e^(−t/τ)).
 fn step_response(gain: f64, time_constant: f64, t: f64) -> f64 {

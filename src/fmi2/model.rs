@@ -37,7 +37,9 @@ impl ModelLog for NoLog {
     }
 }
 
-/// What the instance knows about its environment at instantiation.
+/// What the instance knows about its environment at instantiation. It belongs to the instance,
+/// not to an FMU state: a state may be serialized in one process and deserialized in another,
+/// on another machine, where the FMU is unpacked elsewhere (`Model::restore_context`).
 #[derive(Debug, Clone)]
 pub struct InstanceContext {
     pub instance_name: String,
@@ -89,12 +91,12 @@ pub struct StepSettings {
 ///
 /// `Clone + Serialize + DeserializeOwned` is what fmi2GetFMUstate / fmi2SerializeFMUstate use:
 /// the model struct must hold everything needed to continue bit-identically (solver step size
-/// and history included).
+/// and history included), and nothing of the instance's environment (`restore_context`).
 pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
     fn description() -> &'static ModelDescription;
 
     /// The model's reference scenario: what the packager simulates for the FMU's reference
-    /// results (`documentation/<Model>_ref.csv`, FMI cross-check layout, src/reference.rs).
+    /// results (`documentation/<Model>_ref.csv`, FMI cross-check layout, crates/package/src/reference.rs).
     /// `start(name)` reads a variable of a probe instance in initialization mode (its start or
     /// computed value), so the scenario follows the model's own parameters.
     fn reference_scenario(_start: &dyn Fn(&str) -> Result<f64, String>) -> Result<Scenario, String> {
@@ -109,6 +111,14 @@ pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
     }
 
     fn new(context: &InstanceContext) -> ModelResult<Self>;
+
+    /// fmi2SetFMUstate has just copied a state's model into this instance: take back what `new`
+    /// kept of the instance's [`InstanceContext`]. An FMU state is the model's state; the
+    /// resource folder is the instance's environment (where this instance's FMU is unpacked), so
+    /// a model that keeps a part of the context marks those fields `#[serde(skip)]` (serialized
+    /// states then hold no paths, whose bytes differ between machines and platforms) and puts
+    /// them back here. The default: the model keeps nothing of the context.
+    fn restore_context(&mut self, _context: &InstanceContext) {}
 
     fn initialize(&mut self, values: &mut Values, start_time: f64, log: &mut dyn ModelLog) -> ModelResult;
 

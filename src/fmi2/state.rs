@@ -7,14 +7,16 @@
 //! model struct, all values, time, state-machine phase, experiment settings, lazy-evaluation
 //! flags) as `dyn Any`, downcast by the instance of model `M`.
 //!
-//! Serialized format, version 3 (all integers little-endian; version 1 also held the
+//! Serialized format, version 4 (all integers little-endian; version 1 also held the
 //! Powertrain integrator's work vectors, which carry nothing between steps; version 2 lacked the
-//! ClutchHydraulics solver's carried-Jacobian origin, src/solver/stiff.rs `Kept`):
+//! ClutchHydraulics solver's carried-Jacobian origin, src/solver/stiff.rs `Kept`; version 3 held
+//! the Powertrain instance's resource folder, a path that differs between machines and platforms
+//! and is no part of the model's state, `Model::restore_context`):
 //!
 //! | bytes | content |
 //! | --- | --- |
 //! | 8 | magic `b"DCTFMUS\x01"` |
-//! | 4 | format version (u32) = 3 |
+//! | 4 | format version (u32) = 4 |
 //! | 4 | GUID length n (u32) |
 //! | n | GUID (UTF-8) of the model |
 //! | 8 | payload length m (u64) |
@@ -33,7 +35,7 @@ use super::phase::Phase;
 
 pub const STATE_MAGIC: u64 = 0x5354_4154_4555_4d46; // "FMUESTAT" read as little-endian u64
 pub const SERIAL_MAGIC: [u8; 8] = *b"DCTFMUS\x01";
-pub const SERIAL_VERSION: u32 = 3;
+pub const SERIAL_VERSION: u32 = 4;
 
 /// Experiment settings from fmi2SetupExperiment (or the XML defaults).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -25,6 +25,8 @@ use crate::generated::powertrain::{var, DESCRIPTION};
 pub struct TestModel {
     engine_speed: f64,
     steps: i32,
+    /// The instance's resource folder: no part of an FMU state (`Model::restore_context`).
+    #[serde(skip)]
     resources: Option<String>,
 }
 
@@ -42,6 +44,10 @@ impl Model for TestModel {
             steps: 0,
             resources: context.resource_dir.as_ref().map(|p| p.display().to_string()),
         })
+    }
+
+    fn restore_context(&mut self, context: &InstanceContext) {
+        self.resources = context.resource_dir.as_ref().map(|p| p.display().to_string());
     }
 
     fn initialize(&mut self, values: &mut Values, _start_time: f64, log: &mut dyn ModelLog) -> ModelResult {

@@ -17,7 +17,9 @@ use crate::generated::powertrain::DESCRIPTION;
 /// The Powertrain FMU.
 #[derive(Debug, Serialize, Deserialize)]
 pub struct PowertrainFmu {
-    /// The FMU's unpacked `resources/` folder, if the importer gave one.
+    /// The FMU's unpacked `resources/` folder, if the importer gave one: the instance's, not
+    /// part of an FMU state (`Model::restore_context`).
+    #[serde(skip)]
     resource_dir: Option<PathBuf>,
     /// `None` until the first `initialize`.
     powertrain: Option<Powertrain>,
@@ -81,6 +83,10 @@ impl Model for PowertrainFmu {
         // A step rarely has more than 2 clutch events; more only reallocate.
         let report = StepReport { events: Vec::with_capacity(8) };
         Ok(PowertrainFmu { resource_dir: context.resource_dir.clone(), powertrain: None, report })
+    }
+
+    fn restore_context(&mut self, context: &InstanceContext) {
+        self.resource_dir.clone_from(&context.resource_dir);
     }
 
     fn initialize(&mut self, values: &mut Values, start_time: f64, log: &mut dyn ModelLog) -> ModelResult {

@@ -19,10 +19,14 @@ pub fn models() -> impl Iterator<Item = &'static ModelDescription> {
     dct_fmu::generated::ALL.iter().copied()
 }
 
-/// The `file:` URI of the model's resources folder in the repository (what an importer passes
-/// after unpacking the FMU; the folder need not exist for a model without resources).
+/// The `file:` URI of the model's resources folder in the repository, as an importer on this
+/// platform passes it after unpacking the FMU (the folder need not exist for a model without
+/// resources): `file:///work/main/resources/Powertrain` on Linux,
+/// `file:///Z:/work/main/resources/Powertrain` under Wine (the absolute Windows path of the
+/// repository's Unix path: drive Z: is the Unix root).
 pub fn resource_uri(md: &ModelDescription) -> String {
-    format!("file://{}/resources/{}", REPO, md.model_identifier)
+    let dir = Path::new(REPO).join("resources").join(md.model_identifier);
+    file_uri(&std::path::absolute(&dir).expect("the absolute path of the resources folder"))
 }
 
 /// The `file:` URI of an absolute path, as an importer writes it (RFC 8089): `file:///tmp/x` on
@@ -102,10 +106,31 @@ pub fn with_causality(md: &'static ModelDescription, causality: Causality) -> im
     md.variables.iter().filter(move |v| v.causality == causality)
 }
 
-/// Where the conformance tests write their summaries (results/conformance/, gitignored;
-/// scripts/conformance_table.py renders docs/CONFORMANCE.md's table from them).
+/// The FMI platform folder of the binary this test is (`binaries/<platform>` of an FMU):
+/// linux64, win64 or aarch64-linux (scripts/cross-test runs the last two under Wine and qemu).
+pub fn platform() -> &'static str {
+    if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        "linux64"
+    } else if cfg!(all(windows, target_arch = "x86_64")) {
+        "win64"
+    } else if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
+        "aarch64-linux"
+    } else if cfg!(target_os = "macos") {
+        "darwin64"
+    } else {
+        "other"
+    }
+}
+
+/// Where the conformance tests write their summaries (gitignored): results/conformance/ on
+/// linux64 (scripts/conformance_table.py renders docs/CONFORMANCE.md's table from them),
+/// results/conformance/<platform>/ for the other platforms' runs of scripts/cross-test
+/// (tests/python/test_platforms.py compares their fuzzer summaries with linux64's).
 pub fn results_dir() -> PathBuf {
-    let dir = Path::new(REPO).join("results").join("conformance");
+    let mut dir = Path::new(REPO).join("results").join("conformance");
+    if platform() != "linux64" {
+        dir = dir.join(platform());
+    }
     std::fs::create_dir_all(&dir).expect("create results/conformance");
     dir
 }

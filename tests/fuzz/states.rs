@@ -5,11 +5,12 @@
 use dct_fmu::fmi2::registry::EditState;
 use dct_fmu::fmi2::state::StateParts;
 
+use super::trace::Trace;
 use super::*;
 
-/// Valid serialized states of `md` at several points of a run with varied inputs.
-pub fn valid_states(md: &'static ModelDescription, rng: &mut Rng) -> Vec<Vec<u8>> {
-    let f = Fmu::new(md, "states");
+/// Valid serialized states of a fresh instance `f` at several points of a run with varied inputs.
+pub fn valid_states(f: &Fmu, rng: &mut Rng) -> Vec<Vec<u8>> {
+    let md = f.md;
     let mut out = vec![f.state_bytes().expect("the FMU state as bytes")];
     assert!(f.init() <= fmi2Warning);
     out.push(f.state_bytes().expect("the FMU state as bytes"));
@@ -102,8 +103,9 @@ pub struct StateCounts {
     pub accepted_then_failed: u64,
 }
 
-/// Set an accepted state and step: any status but fmi2Fatal is fine; a panic is not.
-pub fn exercise(f: &Fmu, mut state: fmi2FMUstate, n: &mut StateCounts, what: &str) {
+/// Set an accepted state and step: any status but fmi2Fatal is fine; a panic is not. Returns
+/// the worst status of the steps.
+pub fn exercise(f: &Fmu, mut state: fmi2FMUstate, n: &mut StateCounts, what: &str) -> fmi2Status {
     let status = f.set_state(state);
     assert!(status == fmi2OK || status == fmi2Error, "{what}: {status:?}");
     let _ = f.snapshot_values();
@@ -128,28 +130,33 @@ pub fn exercise(f: &Fmu, mut state: fmi2FMUstate, n: &mut StateCounts, what: &st
     assert!(f.panics().is_empty(), "{what}: a decoded state made the model panic: {:?}", f.panics());
     assert_eq!(f.free_state(&mut state), fmi2OK);
     assert_eq!(f.reset(), fmi2OK);
+    worst
 }
 
-pub fn try_bytes(f: &Fmu, bytes: &[u8], n: &mut StateCounts, what: &str, must_reject: bool) {
+/// Deserialize `bytes`, and exercise the state if accepted. Returns the outcome for the trace:
+/// "rejected", or "accepted" and the worst status of the steps.
+pub fn try_bytes(f: &Fmu, bytes: &[u8], n: &mut StateCounts, what: &str, must_reject: bool) -> String {
     n.mutated += 1;
     let (status, state) = f.deserialize(bytes);
     assert!(f.panics().is_empty(), "{what}: {:?}", f.panics());
-    if status == fmi2OK {
+    let outcome = if status == fmi2OK {
         assert!(!must_reject, "{what}: a corrupt state was accepted");
         n.accepted += 1;
-        exercise(f, state, n, what);
+        format!("accepted, steps {:?}", exercise(f, state, n, what))
     } else {
         assert_eq!(status, fmi2Error, "{what}");
         assert!(state.is_null());
         assert!(f.errors().iter().any(|m| m.contains("fmi2DeSerializeFMUstate")), "{what}: {:?}", f.errors());
         n.rejected += 1;
-    }
+        "rejected".to_owned()
+    };
     f.clear();
+    outcome
 }
 
 /// Structured mutations of the decoded snapshot: what a well-formed but inconsistent state looks
 /// like. Every one must be rejected by fmi2DeSerializeFMUstate or be harmless afterwards.
-pub fn structured(f: &Fmu, good: &[u8], rng: &mut Rng, n: &mut StateCounts, edit: EditState) {
+pub fn structured(f: &Fmu, good: &[u8], rng: &mut Rng, n: &mut StateCounts, edit: EditState, trace: &mut Trace) {
     let guid = f.md.guid;
     let variant = |what: String, must_reject: bool, change: &mut dyn FnMut(&mut StateParts)| {
         (what, edit(guid, good, change).expect("a valid state decodes"), must_reject)
@@ -195,6 +202,7 @@ pub fn structured(f: &Fmu, good: &[u8], rng: &mut Rng, n: &mut StateCounts, edit
         p.needs_update = !p.needs_update;
     }));
     for (what, bytes, must_reject) in variants {
-        try_bytes(f, &bytes, n, &format!("{}: structured: {what}", f.md.model_name), must_reject);
+        let outcome = try_bytes(f, &bytes, n, &format!("{}: structured: {what}", f.md.model_name), must_reject);
+        trace.add(format!("structured {what} ({} bytes): {outcome}", bytes.len()));
     }
 }

@@ -1,14 +1,20 @@
-"""Interoperability: the packaged FMUs and SSP files in two third-party importers, against fmpy.
+"""Interoperability: the packaged FMUs and SSP files in three third-party importers, against fmpy.
 
 Users import the FMUs and the SSPs into other tools; these tests check that they get fmpy's numbers.
 
 * Each FMU alone (fmus/<Model>.fmu), inputs at their start values, runs its DefaultExperiment
-  (stop time, communication step = stepSize, tolerance) in fmusim (Reference-FMUs, co-simulation)
-  and in OMSimulator (--mode=cs), and in fmpy's simulate_fmu with the same settings. Compared: the
+  (stop time, communication step = stepSize, tolerance) in fmusim (Reference-FMUs, co-simulation),
+  in OMSimulator (--mode=cs) and in the FMI Compliance Checker (fmuCheck, -k cs: it checks the
+  model description against the standard, then simulates; it must report no error and no
+  warning of its own, and the FMU must log no error: the ShiftController alone warns, rightly,
+  that its plant inputs are not connected), and in fmpy's simulate_fmu with the same settings.
+  Compared: the
   exit status, the last row's time (= the stop time) and, at every output point, every column the
   tool's CSV shares with fmpy's result (the FMU's outputs).
   - fmusim places the communication points like fmpy (t_n = t_0 + n h) and prints 16 significant
     digits: its values must equal fmpy's rounded to 16 digits, exactly.
+  - fmuCheck, like OMSimulator, advances its time by accumulation (t += h; 1.9e-12 s off n h at
+    3 s): the same bound as OMSimulator's.
   - OMSimulator advances its time by accumulation (t += h), so its step sizes differ from fmpy's in
     the last bit (a run of fmpy with accumulated time matches OMSimulator to all its digits), and it
     prints 12 significant digits: |difference| <= 1e-9 max |column| + 1e-10 (SI units; the second
@@ -25,12 +31,14 @@ Users import the FMUs and the SSPs into other tools; these tests check that they
 * Without a tool: the SSPs still carry what OMSimulator needs (typed connectors, the enumerations,
   its fixed-step master annotation) and stay valid SSP 1.0 for fmpy.
 
-The tools come from $DCT_OMSIMULATOR / $DCT_FMUSIM, else from PATH; a missing tool skips its tests.
+The tools come from $DCT_OMSIMULATOR / $DCT_FMUSIM / $DCT_FMUCHECK, else from PATH; a missing tool
+skips its tests (.ci/run points the variables at ../shared/tools/bin).
 Everything runs in tmp_path (fmusim leaves fmusim.XXXXXX folders in TMPDIR: TMPDIR is tmp_path).
 """
 
 import csv
 import os
+import re
 import shutil
 import subprocess
 import xml.etree.ElementTree as ET
@@ -83,6 +91,11 @@ def omsimulator():
 @pytest.fixture(scope="module")
 def fmusim():
     return _tool("DCT_FMUSIM", "fmusim")
+
+
+@pytest.fixture(scope="module")
+def fmucheck():
+    return _tool("DCT_FMUCHECK", "fmuCheck.linux64")
 
 
 def _start(cmd, cwd: Path, env=None) -> subprocess.Popen:
@@ -227,6 +240,28 @@ def test_fmu_alone_in_fmusim(fmusim, fmu_path, tmp_path):
     got, ref = _read_csv(out), _reference(fmu_path)
     _assert_reaches_stop(ref, got, e, "fmusim")
     _assert_equal_to_printed_digits(ref, got, digits=16)
+
+
+def _checker_counts(log: str) -> dict:
+    """fmuCheck's summary of what it found itself: {"Warning": n, "Error": n}."""
+    checker = log.split("Checker reported:", 1)[1]
+    return {kind: int(re.search(rf"(\d+) {kind}\(s\)", checker).group(1)) for kind in ("Warning", "Error")}
+
+
+def test_fmu_alone_in_the_compliance_checker(fmucheck, fmu_path, tmp_path):
+    e = _experiment(fmu_path)
+    out = tmp_path / "out.csv"
+    # -l 3: log warnings and errors; -n 0: output at every communication step (as fmpy's result).
+    # fmuCheck exits 0 even when it reports errors: its summary says.
+    cmd = [fmucheck, "-k", "cs", "-h", repr(e.step), "-s", repr(e.stop), "-n", "0", "-l", "3", "-t", tmp_path]
+    proc = _run([*cmd, "-o", out, fmu_path], cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-2000:]
+    assert _checker_counts(proc.stdout) == {"Warning": 0, "Error": 0}, proc.stdout[-3000:]
+    fmu_errors = [line for line in proc.stdout.splitlines() if "FMU status:Error" in line or "FMU status:Fatal" in line]
+    assert not fmu_errors, fmu_errors
+    got, ref = _read_csv(out), _reference(fmu_path)
+    _assert_reaches_stop(ref, got, e, "fmuCheck")
+    _assert_close(ref, got, OMS_RTOL, OMS_ATOL)
 
 
 def test_fmu_alone_in_omsimulator(omsimulator, fmu_path, tmp_path):

@@ -1,7 +1,7 @@
 """The FMU binaries of the other platforms against linux64, bit for bit. For each packaged FMU and
 each platform folder in it among linux64, win64 and aarch64-linux, the C importer
 tests/host/fmu_crosscheck.c is compiled for that platform and runs the FMU's cross-check
-reference scenario (documentation/<Model>_in.csv and _ref.opt, driven as src/reference.rs drives
+reference scenario (documentation/<Model>_in.csv and _ref.opt, driven as crates/package/src/reference.rs drives
 it) natively, under Wine or under qemu-aarch64. The importer does no floating-point arithmetic:
 this test computes every input value and communication time and passes them as IEEE-754 bit
 patterns, and reads the outputs back the same way. linux64 must reproduce <Model>_ref.csv
@@ -15,9 +15,16 @@ qemu-aarch64 (`$DCT_QEMU_AARCH64`) with an aarch64 glibc (`$DCT_AARCH64_SYSROOT`
 when DCT_REQUIRE_CROSS_TOOLS is set, as scripts/test sets it after installing them); a run that
 fails with the tools present fails. Under Wine the host has tests/host/bcryptprimitives.c
 beside it: Rust's std imports ProcessPrng from bcryptprimitives.dll, which Debian 12's Wine 8.0
-lacks, and it hands the FMU a Windows resource URI, file:///Z:/... (Wine's drive Z: is /)."""
+lacks, and it hands the FMU a Windows resource URI, file:///Z:/... (Wine's drive Z: is /).
+
+The fuzzers of tests/conformance_fuzz.rs, run natively and by scripts/cross-test, must draw the
+same operations and get the same outcomes on every platform: their summaries
+(results/conformance/fuzz_*.json from linux64, results/conformance/<platform>/fuzz_*.json from
+the cross runs) hold the outcome counts and a hash of the operation trace per model, compared
+here (docs/CONFORMANCE.md §3)."""
 
 import csv
+import json
 import math
 import os
 import shlex
@@ -166,12 +173,12 @@ def read_options(path):
 
 
 def is_close(a, b):
-    """Python's math.isclose with its defaults, written as src/reference.rs writes it."""
+    """Python's math.isclose with its defaults, written as crates/package/src/reference.rs writes it."""
     return abs(a - b) <= 1e-9 * max(abs(a), abs(b))
 
 
 def input_at(points, discrete, t):
-    """src/reference.rs input_at: fmpy's Input.interpolate after an event."""
+    """crates/package/src/reference.rs input_at: fmpy's Input.interpolate after an event."""
     i0 = bisect_left([p[0] for p in points], t)
     if i0 == 0:
         return points[0][1]
@@ -218,7 +225,7 @@ def outputs(md):
 
 
 def communication_points(options):
-    """(t, h) of every step, as src/reference.rs computes them."""
+    """(t, h) of every step, as crates/package/src/reference.rs computes them."""
     start, step = options["StartTime"], options["StepSize"]
     n = math.floor((options["StopTime"] - start) / step + 0.5)
     t, steps = start, []
@@ -363,3 +370,71 @@ def test_platform_is_bit_identical_to_linux64(fmu_path, platform, results):
     rows = results(fmu_path, platform)
     problem = describe(rows, results(fmu_path, "linux64"), [v.name for v in outputs(md)], f"{platform} vs linux64")
     assert problem is None, problem
+
+
+# ---- the fuzzers' summaries ------------------------------------------------------------------
+
+FUZZERS = ["fuzz_states", "fuzz_sequences"]
+# The platforms whose fuzzer runs scripts/test makes (scripts/cross-test win64 runs every Rust
+# test under Wine); aarch64-linux runs the fuzzers on demand only (too slow under qemu for CI).
+FUZZED_BY_SCRIPTS_TEST = {"win64", "aarch64-linux"}
+# Seed and budget must match for the runs to be comparable.
+RUN_KEYS = ["seed", "sequences", "states_per_model"]
+TRACE_HELP = (
+    "to find the first operation where they part: DCT_FUZZ_TRACE=1 cargo test --release --test conformance_fuzz; "
+    'DCT_FUZZ_TRACE=1 DCT_CROSS_TESTS="--test conformance_fuzz" scripts/cross-test {platform}; '
+    "diff results/conformance/trace/{part}_<Model>.txt results/conformance/{platform}/trace/{part}_<Model>.txt"
+)
+
+
+def summary_path(repo, part, platform):
+    folder = repo / "results" / "conformance"
+    return folder / f"{part}.json" if platform == "linux64" else folder / platform / f"{part}.json"
+
+
+def lacking(platform, reason):
+    """A summary missing or older than linux64's (from an earlier run): a failure only where
+    scripts/test has just written it and DCT_REQUIRE_CROSS_TOOLS promises the tools."""
+    if platform == "linux64" or platform in FUZZED_BY_SCRIPTS_TEST:
+        unavailable(reason)
+    pytest.skip(reason)
+
+
+def fuzz_summaries(repo, part, platform):
+    """The linux64 summary and platform's, which must be from the same or a later run."""
+    native, other = summary_path(repo, part, "linux64"), summary_path(repo, part, platform)
+    rerun = {"linux64": "cargo test --release --test conformance_fuzz", platform: f"scripts/cross-test {platform}"}
+    for name, path in [("linux64", native), (platform, other)]:
+        if not path.is_file():
+            lacking(name, f"{path.relative_to(repo)} missing: run {rerun[name]}")
+    if other.stat().st_mtime < native.stat().st_mtime:
+        lacking(platform, f"{other.relative_to(repo)} is older than linux64's: rerun {rerun[platform]}")
+    return json.loads(native.read_text()), json.loads(other.read_text())
+
+
+@pytest.mark.parametrize("part", FUZZERS)
+@pytest.mark.parametrize("platform", OTHERS)
+def test_fuzzers_draw_and_end_as_on_linux64(repo, part, platform):
+    """Same seed and budget: per model the same outcome counts and the same trace hash (every draw,
+    the bytes it was applied to, every outcome) as linux64. Models of one run only (the Toy model
+    of `--features toy-model`) are not compared; the three shipped ones must be in both."""
+    native, other = fuzz_summaries(repo, part, platform)
+    shipped = {p.stem for p in (repo / "modelDescription").glob("*.xml")}
+    assert shipped <= native.keys() and shipped <= other.keys(), (sorted(native), sorted(other))
+    common = sorted(native.keys() & other.keys())
+    runs = {(k, native[m].get(k), other[m].get(k)) for m in common for k in RUN_KEYS}
+    if any(a != b for _, a, b in runs):
+        pytest.skip(f"{part}: the linux64 and {platform} runs differ in seed or budget: {sorted(runs, key=str)}")
+    differences = [
+        f"{model}.{key}: linux64 {native[model].get(key)}, {platform} {other[model].get(key)}"
+        for model in common
+        for key in sorted(native[model].keys() | other[model].keys())
+        if native[model].get(key) != other[model].get(key)
+    ]
+    assert not differences, (
+        f"{part}: {platform} fuzzed differently from linux64 with the same seed and budget: "
+        + "; ".join(differences)
+        + " ("
+        + TRACE_HELP.format(platform=platform, part=part)
+        + ")"
+    )

@@ -244,6 +244,7 @@ impl<M: Model> FmuInstance for Instance<M> {
             return self.fail("the FMU state was made by another model type");
         };
         self.model.clone_from(&snapshot.model);
+        self.model.restore_context(&self.context);
         restore_values(&mut self.values, &snapshot.values);
         self.phase = snapshot.phase;
         self.phase_before_error = snapshot.phase;

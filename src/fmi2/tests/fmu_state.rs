@@ -1,11 +1,11 @@
 //! FMU states: get/set in place, serialization, corrupted states, reset.
 
 use super::super::exports::*;
-use fmi2_ffi::fmi2Status::*;
 use super::super::state;
 use super::super::test_model::TestModel;
 use super::helpers::Fmu;
 use crate::generated::powertrain::{vr, GUID};
+use fmi2_ffi::fmi2Status::*;
 
 #[test]
 fn get_fmu_state_updates_in_place() {
@@ -58,7 +58,10 @@ fn serialize_deserialize_into_a_fresh_instance_continues_bit_identically() {
     c.init();
     let mut existing = c.state();
     let before = existing;
-    assert_eq!(unsafe { fmi2DeSerializeFMUstate(c.component(), bytes.as_ptr().cast(), bytes.len(), &mut existing) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(c.component(), bytes.as_ptr().cast(), bytes.len(), &mut existing) },
+        fmi2OK
+    );
     assert_eq!(existing, before);
     assert_eq!(c.set_state(existing), fmi2OK);
     assert_eq!(c.run(20, 0.01), expected);
@@ -99,7 +102,7 @@ fn every_corruption_of_a_serialized_state_is_rejected() {
                 b[8] = 1;
                 b
             },
-            "format version 1; this binary reads version 3",
+            "format version 1; this binary reads version 4",
         ),
         (
             {
@@ -172,4 +175,35 @@ fn reset_reruns_identically_and_keeps_logging_settings() {
     assert!(f.records().iter().any(|r| r.category == "logEvents"), "logging settings kept");
     assert_eq!(f.set_r(vr::THROTTLE, 0.9), fmi2OK);
     assert_eq!(f.run(10, 0.01), first);
+}
+
+/// An FMU state is the model's state; the resource folder is the instance's environment
+/// (`Model::restore_context`). A serialized state holds no path, so the same state of two
+/// instances unpacked in different places has the same bytes; a state set into an instance,
+/// from another instance or deserialized, leaves it its own folder.
+#[test]
+fn states_carry_no_resource_folder() {
+    let a = Fmu::with("a", GUID, Some("file:///tmp/here/resources"), true);
+    let b = Fmu::with("b", GUID, Some("file:///tmp/somewhere/else/resources"), true);
+    // Taken before initialization: an instance set to it initializes again, with its folder.
+    let (sa, sb) = (a.state(), b.state());
+    let bytes = a.bytes(sa);
+    assert_eq!(b.bytes(sb), bytes, "the same state, wherever the instance is");
+    assert!(!String::from_utf8_lossy(&bytes).contains("/tmp/"), "a path in the serialized state");
+    let initialized_with = |f: &Fmu| {
+        f.clear();
+        f.init();
+        let records = f.records();
+        let message = records.iter().find(|r| r.message.starts_with("initialized; resources: "));
+        message.map(|r| r.message.clone()).unwrap_or_default()
+    };
+    assert_eq!(b.set_state(sa), fmi2OK, "a state of another instance");
+    assert_eq!(initialized_with(&b), "initialized; resources: /tmp/somewhere/else/resources");
+    let (status, copy) = a.deserialize(&b.bytes(sb));
+    assert_eq!(status, fmi2OK);
+    assert_eq!(a.set_state(copy), fmi2OK, "a deserialized state");
+    assert_eq!(initialized_with(&a), "initialized; resources: /tmp/here/resources");
+    for (f, s) in [(&a, sa), (&b, sb), (&a, copy)] {
+        f.release(s);
+    }
 }

@@ -7,7 +7,7 @@ command at 0.1 s, stop `--stop`) as a sweep does: by default as Dask tasks on a 
 worker process (the journal-less core of Sweep.run: execute), with --serial through run_task in
 this process. The worker's resident set size (RSS, /proc/self/statm) is read after a warm-up of
 `--warmup` runs and then every `--every` runs; reported: RSS after warm-up, at the end, the growth
-and the growth per run. Target (docs/SWEEPS.md): < 5 MB growth over 2 000 runs.
+and the growth per run. Target (docs/PERFORMANCE.md, "Sweeps"): < 5 MB growth over 2 000 runs.
 tests/python/test_sweep_memory.py asserts a bound on a shorter serial series in CI.
 """
 

@@ -3,7 +3,7 @@ interpreter runs short points through the worker's code path (serial_series of
 benches/memory_bench.py: run_task on reused instances) and its RSS after a warm-up and at the end
 must differ by less than a bound that a per-run leak of a few kB would break (as the generated
 step loop's text did when it was kept in linecache once per run). The 2 000-run series is the
-benchmark's (`.venv/bin/python benches/memory_bench.py`, docs/SWEEPS.md)."""
+benchmark's (`.venv/bin/python benches/memory_bench.py`, docs/PERFORMANCE.md)."""
 
 import json
 import os

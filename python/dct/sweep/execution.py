@@ -83,7 +83,7 @@ class DaskMissing(ImportError):
     """A sweep needs Dask (the [sweep] extra) and it is not installed."""
 
 
-#: Dask settings for workers that run thousands of tasks (docs/SWEEPS.md, "Figures": a worker's
+#: Dask settings for workers that run thousands of tasks (docs/PERFORMANCE.md, "Sweeps": a worker's
 #: memory with and without them). Dask's statistical profiler samples each worker's stack every
 #: 10 ms and keeps the call trees, so a worker's memory grows with every task (a sweep has no use
 #: for it; it costs CPU too). Dask also keeps a debugging log of every task's transitions per worker,

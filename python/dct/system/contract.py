@@ -1,39 +1,48 @@
-"""The controller contract (docs/INTERFACES.md "ShiftController"; docs/CONTROLLER_CONTRACT.md): the
-ShiftController variables a replacement controller FMU must provide, the optional outputs the
-metrics use and the recommended parameters. Causality, type and unit come from
-modelDescription/ShiftController.xml (dct/check_controller/checks.py reads them from there; a test
-checks that every name below exists in it). The connected ones are the connections of
-definition.py.
+"""The controller contract (docs/CONTROLLER_CONTRACT.md): the ShiftController variables a
+replacement controller FMU must provide, the optional outputs the metrics use and the recommended
+parameters. The required ones are the controller's ends of the connections of definition.py (per
+actuation), the inputs the master sets and the outputs the metrics read; causality, type and unit
+come from modelDescription/ShiftController.xml (dct/check_controller/checks.py reads them from
+there), whose order the contract keeps.
 """
 
 from __future__ import annotations
 
-from .definition import own_model_description
+from fmpy import read_model_description
+
+from .definition import connections_of, own_model_description
 
 CONTROLLER_MODEL_DESCRIPTION = own_model_description("ShiftController")
-CONTROLLER_CONTRACT = {
-    # name: the actuations that need it ("both" = hydraulic and ideal)
-    "accelerator_pedal": "both",
-    "requested_gear": "both",
-    "engine_speed": "both",
-    "drum_speed": "both",
-    "transmission_speed": "both",
-    "clutch1_pressure": "hydraulic",
-    "clutch2_pressure": "hydraulic",
-    "clutch1_torque_estimate": "both",
-    "clutch2_torque_estimate": "both",
-    "engine_torque": "both",
-    "clutch1_locked": "both",
-    "clutch2_locked": "both",
-    "clutch1_solenoid_current": "hydraulic",
-    "clutch2_solenoid_current": "hydraulic",
-    "clutch1_force_command": "ideal",
-    "clutch2_force_command": "ideal",
-    "throttle": "both",
-    "shift_phase": "both",
-    "current_gear": "both",
-    "target_clutch_torque": "both",
-}
+# Inputs no connection drives: the master (or the user) sets them.
+MASTER_INPUTS = ("accelerator_pedal", "requested_gear")
+# Outputs the metrics need of every controller (python/dct/analysis/metrics.py).
+METRIC_OUTPUTS = ("shift_phase", "current_gear", "target_clutch_torque")
+
+
+def _connected(actuation: str) -> set[str]:
+    """The controller's variables that the connections of `actuation` join."""
+    ends = set()
+    for source, source_var, destination, destination_var in connections_of(actuation):
+        if source == "controller":
+            ends.add(source_var)
+        if destination == "controller":
+            ends.add(destination_var)
+    return ends
+
+
+def _needs() -> dict[str, str]:
+    """name -> the actuations that need it ("both", "hydraulic" or "ideal"), in the XML's order."""
+    hydraulic = _connected("hydraulic") | set(MASTER_INPUTS) | set(METRIC_OUTPUTS)
+    ideal = _connected("ideal") | set(MASTER_INPUTS) | set(METRIC_OUTPUTS)
+    names = [v.name for v in read_model_description(str(CONTROLLER_MODEL_DESCRIPTION)).modelVariables]
+    return {
+        n: "both" if n in hydraulic and n in ideal else "hydraulic" if n in hydraulic else "ideal"
+        for n in names
+        if n in hydraulic or n in ideal
+    }
+
+
+CONTROLLER_CONTRACT = _needs()
 # Outputs the metrics use when a controller has them (python/dct/analysis/metrics.py); a missing one is
 # reported as information, a mismatching one as a warning.
 CONTROLLER_CONTRACT_OPTIONAL = {

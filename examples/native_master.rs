@@ -1,10 +1,11 @@
 //! A native (compiled) Gauss–Seidel co-simulation master: the same fixed-step scheme, order,
-//! connections and initialization as python/dct/runner.py, with no Python in the step loop.
+//! connections and initialization as python/dct/cosim/runner.py, with no Python in the step loop.
 //! Not a test and not part of the FMUs: a measuring tool and the reference for "what a compiled
 //! importer gets".
 //!
-//! It executes a *plan* written by python/dct/native.py (which reads system.py, the cases and the
-//! packaged FMUs' modelDescriptions), so that the system definition exists once:
+//! It executes a *plan* written by benches/native_master.py (which reads python/dct/system/
+//! definition.py, the cases and the packaged FMUs' modelDescriptions), so that the system
+//! definition exists once:
 //!
 //! ```text
 //! time <start> <stop> <step>
@@ -16,7 +17,7 @@
 //! skip 0|1                             (optional, default 0: 1 = leave out unchanged fmi2Set*)
 //! ```
 //!
-//! `rate` and `skip` are runner.py's multi-rate steps and skipped sets (its module docstring):
+//! `rate` and `skip` are the runner's multi-rate steps and skipped sets (python/dct/cosim/rates.py):
 //! an instance with rate m is set, stepped over m h (the last step shorter when m does not divide
 //! the number of steps) and read only at the base steps k = 0, m, 2m, ...; with skip, an fmi2Set*
 //! whose values (Reals compared bitwise, Booleans as the raw bus integers) all equal those of the
@@ -37,7 +38,7 @@
 //!
 //! Prints one line of `key=value` figures (wall time of the step loop, real-time factor,
 //! allocations inside fmi2DoStep, fmi2Set* calls of the step loop per instance) for
-//! python/dct/native.py.
+//! benches/native_master.py.
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::io::Write;
 use std::path::Path;

@@ -71,7 +71,7 @@
     </SimpleType>
     <SimpleType name="TargetTorqueMode" description="Where the on-coming target torque comes from">
       <Enumeration>
-        <Item name="estimate" value="1" description="torque_estimate_gain x T_req, T_req from the off-going torque estimate sampled at the shift start"/>
+        <Item name="estimate" value="1" description="torque_estimate_gain x T_req, T_req from the off-going clutch's torque estimate, low-pass filtered while steady and taken at the shift command"/>
         <Item name="fixed" value="2" description="fixed_target_torque (W2011 Fig. 10: 300 N.m)"/>
       </Enumeration>
     </SimpleType>
@@ -112,13 +112,13 @@
     <ScalarVariable name="transmission_speed" valueReference="5" causality="input" variability="continuous" description="Transmission speed omega_T, referred to the wheel">
       <Real unit="rad/s" displayUnit="rpm" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="clutch1_pressure" valueReference="6" causality="input" variability="continuous" description="Clutch 1 chamber pressure P_k1 (hydraulic actuation: used for the clutch torque in the engine control)">
+    <ScalarVariable name="clutch1_pressure" valueReference="6" causality="input" variability="continuous" description="Clutch 1 chamber pressure P_k1 from the hydraulics (hydraulic actuation; part of the controller contract, for controllers that close a pressure loop: this controller commands the pressure open loop and only checks the value)">
       <Real unit="Pa" displayUnit="bar" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="clutch2_pressure" valueReference="7" causality="input" variability="continuous" description="Clutch 2 chamber pressure P_k2 (hydraulic actuation: used for the clutch torque in the engine control)">
+    <ScalarVariable name="clutch2_pressure" valueReference="7" causality="input" variability="continuous" description="Clutch 2 chamber pressure P_k2 from the hydraulics (as clutch1_pressure)">
       <Real unit="Pa" displayUnit="bar" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="clutch1_torque_estimate" valueReference="8" causality="input" variability="continuous" description="Average-torque estimate of clutch 1 (W2011 Eqs. 11-13), sampled at the shift start when clutch 1 is the off-going clutch">
+    <ScalarVariable name="clutch1_torque_estimate" valueReference="8" causality="input" variability="continuous" description="Average-torque estimate of clutch 1 (W2011 Eqs. 11-13): while clutch 1 is engaged it is low-pass filtered (torque_estimate_filter_time) and taken at the shift command; during a shift it tracks the handover">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="clutch2_torque_estimate" valueReference="9" causality="input" variability="continuous" description="Average-torque estimate of clutch 2 (W2011 Eqs. 11-13)">

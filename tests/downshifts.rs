@@ -3,7 +3,7 @@
 //! complete within 0.8 s of the request with a bounded flare and no tie-up; 3→4→3 twice from the
 //! same plant state gives the same metrics; a request during a shift is queued; the FMU state
 //! taken in a downshift continues bit-identically. The hydraulic actuation of the same shifts is
-//! tested through the FMUs (tests/python/test_downshifts.py). Run with `--nocapture` for the
+//! tested through the FMUs (tests/python/test_system.py, test_drive.py). Run with `--nocapture` for the
 //! figures.
 
 mod controller_plant;

@@ -48,10 +48,6 @@ pub use crate::generated::shift_controller::Inputs;
 pub use crate::generated::shift_controller::Outputs;
 
 impl Inputs {
-    /// The pressure of clutch `k` (0 or 1), Pa.
-    pub fn clutch_pressure(&self, k: usize) -> f64 {
-        [self.clutch1_pressure, self.clutch2_pressure][k]
-    }
     /// The torque estimate of clutch `k` (0 or 1), N·m.
     pub fn torque_estimate(&self, k: usize) -> f64 {
         [self.clutch1_torque_estimate, self.clutch2_torque_estimate][k]

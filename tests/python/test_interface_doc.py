@@ -120,7 +120,7 @@ def default_experiment(model):
     return {k: e.get(k, "") for k in EXPERIMENT_COLUMNS[1:]}
 
 
-# ---- the systems (python/dct/system.py) ----------------------------------------------------------
+# ---- the systems (python/dct/system/definition.py) ----------------------------------------------------------
 
 
 def systems():

@@ -374,10 +374,11 @@ def test_platform_is_bit_identical_to_linux64(fmu_path, platform, results):
 
 # ---- the fuzzers' summaries ------------------------------------------------------------------
 
-FUZZERS = ["fuzz_states", "fuzz_sequences"]
-# The platforms whose fuzzer runs scripts/test makes (scripts/cross-test win64 runs every Rust
-# test under Wine); aarch64-linux runs the fuzzers on demand only (too slow under qemu for CI).
-FUZZED_BY_SCRIPTS_TEST = {"win64", "aarch64-linux"}
+# The fuzzer runs scripts/test makes on the other platforms, compared with linux64's: under Wine
+# both fuzzers (scripts/cross-test win64 runs every Rust test), under qemu the state fuzzer (the
+# call-sequence fuzzer takes minutes there: on demand, DCT_CROSS_TESTS="--test conformance_fuzz").
+COMPARED = [("win64", "fuzz_states"), ("win64", "fuzz_sequences"), ("aarch64-linux", "fuzz_states")]
+FUZZED_BY_SCRIPTS_TEST = {platform for platform, _ in COMPARED}
 # Seed and budget must match for the runs to be comparable.
 RUN_KEYS = ["seed", "sequences", "states_per_model"]
 TRACE_HELP = (
@@ -412,8 +413,7 @@ def fuzz_summaries(repo, part, platform):
     return json.loads(native.read_text()), json.loads(other.read_text())
 
 
-@pytest.mark.parametrize("part", FUZZERS)
-@pytest.mark.parametrize("platform", OTHERS)
+@pytest.mark.parametrize(("platform", "part"), COMPARED)
 def test_fuzzers_draw_and_end_as_on_linux64(repo, part, platform):
     """Same seed and budget: per model the same outcome counts and the same trace hash (every draw,
     the bytes it was applied to, every outcome) as linux64. Models of one run only (the Toy model

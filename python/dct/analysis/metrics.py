@@ -259,5 +259,5 @@ def markdown_table(metrics_by_case: dict, step=None) -> str:
         rows.append(f"| {case} | " + " | ".join(cells) + " |")
     title = "# Shift-quality metrics (docs/MODEL.md §5)\n\n"
     if step:
-        title += f"Communication step {step:g} s; definitions in python/dct/metrics.py.\n\n"
+        title += f"Communication step {step:g} s; definitions in python/dct/analysis/metrics.py.\n\n"
     return title + "\n".join([head, sep, *rows]) + "\n"

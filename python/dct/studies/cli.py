@@ -17,6 +17,7 @@ findings: one folder per case under DIR). This module: the arguments and the run
 from __future__ import annotations
 
 import pathlib
+import shutil
 import sys
 
 from ..sweep.cli import add_execution_arguments, run_sweep, summary
@@ -24,6 +25,7 @@ from ..sweep.design import ParameterSpace
 from ..sweep.sweep import Sweep
 from ..system.definition import CASES, REPO
 from . import findings
+from .docs import SWEEPS, write_block
 from .gain import gain_points, gain_report
 from .hydraulics import hydraulic_points, hydraulic_report
 
@@ -52,7 +54,8 @@ def add_arguments(p):
     p.add_argument(
         "--update-docs",
         action="store_true",
-        help="findings study: write the tables into docs/VALIDATION.md (between its findings markers)",
+        help="write the study's tables into the docs: findings into docs/VALIDATION.md, gain and hydraulics "
+        "into docs/SWEEPS.md (between their markers)",
     )
     p.add_argument("--stop", type=float, default=3.0, help="stop time [s] (default 3)")
     p.add_argument("--step", type=float, default=1e-4, help="communication step [s] (default 1e-4)")
@@ -82,4 +85,8 @@ def main(args) -> int:
         hydraulic_report(rows, sweep.space, case, args.delta, out / "hydraulics.md", out / "hydraulics.png")
     print(summary(sweep, rows))
     print(f"wrote {out}/{args.study}.md and {out}/{args.study}.png")
+    if args.update_docs:
+        write_block(SWEEPS, f"study:{args.study}", (out / f"{args.study}.md").read_text(encoding="utf-8"))
+        shutil.copyfile(out / f"{args.study}.png", SWEEPS.parent / "img" / f"sweep_{args.study}.png")
+        print(f"updated {SWEEPS} and docs/img/sweep_{args.study}.png")
     return 0

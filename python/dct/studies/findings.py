@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 import pathlib
-import re
 import shutil
 import sys
 
@@ -34,6 +33,7 @@ from ..sweep.cli import run_sweeps
 from ..sweep.design import ParameterSpace
 from ..sweep.sweep import Sweep
 from ..system.definition import CASES, REPO
+from .docs import VALIDATION, write_block
 
 ORDER = ("ideal", "hydraulic", "balanced", "overestimate")
 LOCK_INSTANT = ("controller.inertia_phase_time", 0.27, 0.33)
@@ -48,7 +48,7 @@ PER_CLUTCH = (
 )
 COMMON = ("supply_pressure",)
 CLUTCHES = ("clutch1_hydraulics", "clutch2_hydraulics")
-DOCS = REPO / "docs" / "VALIDATION.md"
+DOCS = VALIDATION
 
 # metric: (scale, unit, format, label)
 METRICS = {
@@ -299,13 +299,7 @@ def plot(path, rows: dict, title):
 
 def update_docs(text: str, preset=None, path=DOCS):
     """Replace the block between `<!-- findings:<preset>:begin -->` and `...:end -->` in `path`."""
-    tag = preset or "table1"
-    doc = path.read_text()
-    begin, end = (re.escape(f"<!-- findings:{tag}:{m} -->") for m in ("begin", "end"))
-    pattern = re.compile(rf"({begin}\n).*?({end})", re.S)
-    if not pattern.search(doc):
-        raise ValueError(f"{path}: no <!-- findings:{tag}:begin --> ... <!-- findings:{tag}:end --> block")
-    path.write_text(pattern.sub(lambda m: m.group(1) + text + m.group(2), doc))
+    write_block(path, f"findings:{preset or 'table1'}", text)
 
 
 def run(args) -> dict:

@@ -113,19 +113,13 @@ fn instances_on_several_threads_are_bit_identical_to_serial_runs() {
     write_summary("lifetime_threads", &summary);
 }
 
-/// The release library with this test's features (the test-only Toy model), brought up to date
-/// the way the packager does: `cargo test` leaves the cdylib in target/release/deps/ only.
+/// The cdylib of this very build (its features, its profile): `cargo test` builds the library
+/// with all its crate types and leaves the shared object in the deps/ folder beside this test's
+/// executable.
 #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
 fn library() -> PathBuf {
-    let features: &[&str] = if cfg!(feature = "toy-model") { &["--features", "toy-model"] } else { &[] };
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let built =
-        Command::new(cargo).current_dir(REPO).args(["build", "--quiet", "--release", "--lib"]).args(features).status();
-    assert!(built.is_ok_and(|s| s.success()), "cargo build --release --lib failed");
-    let target =
-        std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(REPO).join("target"));
-    let target = if target.is_absolute() { target } else { PathBuf::from(REPO).join(target) };
-    target.join("release").join("libdct_fmu.so")
+    let exe = std::env::current_exe().expect("the test executable's path");
+    exe.parent().expect("the deps folder").join("libdct_fmu.so")
 }
 
 /// Native x86_64 Linux only: the host is compiled with the build machine's C compiler and loads
@@ -134,7 +128,7 @@ fn library() -> PathBuf {
 #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
 fn repeated_dlopen_dlclose_by_a_c_importer_with_stable_memory() {
     let lib = library();
-    assert!(lib.is_file(), "{} missing: run `cargo run --release --bin package` first", lib.display());
+    assert!(lib.is_file(), "{} missing: cargo test builds it beside the test", lib.display());
     let dir = tempfile::tempdir().unwrap();
     let host = dir.path().join("fmu_host");
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());

@@ -67,13 +67,16 @@ def binaries():
 @pytest.fixture(scope="session")
 def package(binaries):
     """package(out_dir) runs the packager into out_dir, with the binaries fmus/ was packaged
-    with, and returns its stdout."""
+    with, and returns its stdout. The packager is the one that packaged fmus/ ($DCT_PACKAGER, as
+    scripts/test sets it), else `cargo run --release --bin package`."""
     folder = target_dir() / "fmu-binaries"
     extra = ["--binaries", str(folder)] if folder.is_dir() else []
+    packager = os.environ.get("DCT_PACKAGER")
+    command = [packager] if packager else ["cargo", "run", "--release", "--quiet", "--bin", "package", "--"]
 
     def run(out_dir):
         result = subprocess.run(
-            ["cargo", "run", "--release", "--quiet", "--bin", "package", "--", "--out", str(out_dir), *extra],
+            [*command, "--out", str(out_dir), *extra],
             cwd=REPO,
             check=False,
             capture_output=True,

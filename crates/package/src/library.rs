@@ -19,47 +19,59 @@ fn modified(path: &Path) -> Option<SystemTime> {
     std::fs::metadata(path).and_then(|m| m.modified()).ok()
 }
 
-/// The source files the cdylib was built from: cargo's dep-info file beside it lists exactly the
-/// files rustc read, less those build.rs generated into the target folder (rewritten by every
-/// build, whichever platform it is for); without it, everything under src/ except the binaries.
+/// The source files the native cdylib was built from: cargo's dep-info file beside it lists
+/// exactly the files rustc read, less those build.rs generated into the target folder (rewritten
+/// by every build, whichever platform it is for); without it, [`library_source_tree`].
 pub fn library_sources(library: &Path) -> Vec<PathBuf> {
     let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| PathBuf::from("target"), PathBuf::from);
     let target = repo().join(target); // joining an absolute path gives that path
-    let mut files = dep_info_sources(library);
+    let mut files = dep_info_sources(library).unwrap_or_else(library_source_tree);
     files.retain(|f| !f.starts_with(&target));
     files
 }
 
-fn dep_info_sources(library: &Path) -> Vec<PathBuf> {
-    if let Ok(text) = std::fs::read_to_string(library.with_extension("d")) {
-        if let Some((_, deps)) = text.lines().next().and_then(|line| line.split_once(": ")) {
-            let mut files = Vec::new();
-            let mut current = String::new();
-            let mut chars = deps.chars().peekable();
-            while let Some(c) = chars.next() {
-                match c {
-                    '\\' if chars.peek() == Some(&' ') => current.push(chars.next().unwrap()),
-                    ' ' => {
-                        if !current.is_empty() {
-                            files.push(PathBuf::from(std::mem::take(&mut current)));
-                        }
-                    }
-                    _ => current.push(c),
+/// The files of a dep-info file (`<library>.d`: `target: source source ...`, spaces escaped).
+fn dep_info_sources(library: &Path) -> Option<Vec<PathBuf>> {
+    let text = std::fs::read_to_string(library.with_extension("d")).ok()?;
+    let (_, deps) = text.lines().next()?.split_once(": ")?;
+    let mut files = Vec::new();
+    let mut current = String::new();
+    let mut chars = deps.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if chars.peek() == Some(&' ') => current.push(chars.next().unwrap()),
+            ' ' => {
+                if !current.is_empty() {
+                    files.push(PathBuf::from(std::mem::take(&mut current)));
                 }
             }
-            if !current.is_empty() {
-                files.push(PathBuf::from(current));
-            }
-            return files;
+            _ => current.push(c),
         }
     }
-    let mut files = vec![repo().join("build.rs")];
-    let mut stack = vec![repo().join("src"), repo().join("modelDescription")];
+    if !current.is_empty() {
+        files.push(PathBuf::from(current));
+    }
+    Some(files)
+}
+
+/// What the FMU library is built from, read from the tree: its sources (src/ but the tools in
+/// src/bin/), build.rs, the model descriptions, the code generator and the C types, and
+/// Cargo.lock. The binaries of `--binaries` (built by scripts/binaries, for other targets) must
+/// not be older than any of them.
+pub fn library_source_tree() -> Vec<PathBuf> {
+    let root = repo();
+    let mut files = vec![root.join("build.rs"), root.join("Cargo.toml"), root.join("Cargo.lock")];
+    let mut stack = vec![
+        root.join("src"),
+        root.join("modelDescription"),
+        root.join("crates/codegen/src"),
+        root.join("crates/fmi2-ffi/src"),
+    ];
     while let Some(dir) = stack.pop() {
         for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
             let path = entry.path();
             if path.is_dir() {
-                if path != repo().join("src/bin") {
+                if path != root.join("src/bin") {
                     stack.push(path);
                 }
             } else {

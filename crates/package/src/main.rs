@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use dct_package::documentation::{ModelDocument, Renderer};
-use dct_package::library::{find_library, library_sources};
+use dct_package::library::{find_library, library_source_tree};
 use dct_package::platforms::{native_platform, read_binaries, Binary};
 use dct_package::{fmu, models, repo};
 
@@ -53,10 +53,11 @@ fn parse_args() -> Result<Options, String> {
 
 fn run() -> Result<(), String> {
     let options = parse_args()?;
-    let library = find_library()?;
     let binaries = match &options.binaries {
-        Some(dir) => read_binaries(dir, &library_sources(&library))?,
+        // Built by scripts/binaries: checked against the source tree (no build here).
+        Some(dir) => read_binaries(dir, &library_source_tree())?,
         None => {
+            let library = find_library()?;
             let bytes = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
             vec![Binary { platform: native_platform()?, bytes }]
         }

@@ -18,7 +18,9 @@ impl Model {
     }
 }
 
-/// The models the library was built with, or only those named in `filter`.
+/// The models the library was built with that the project publishes (modelDescription/*.xml), or
+/// those named in `filter` (which may name a test-only model such as the Toy of the `toy-model`
+/// feature).
 pub fn read(filter: &[String]) -> Result<Vec<Model>, String> {
     let mut models = Vec::new();
     for source in dct_fmu::generated::SOURCES {
@@ -33,15 +35,20 @@ pub fn read(filter: &[String]) -> Result<Vec<Model>, String> {
             return Err(format!("no model {wanted} (modelDescription/{wanted}.xml); models: {}", known.join(", ")));
         }
     }
-    models.retain(|m| filter.is_empty() || filter.iter().any(|f| f == m.identifier()));
+    models.retain(|m| {
+        if filter.is_empty() {
+            m.interface.file.starts_with("modelDescription/")
+        } else {
+            filter.iter().any(|f| f == m.identifier())
+        }
+    });
     Ok(models)
 }
 
 /// The models the project publishes (modelDescription/*.xml; not a test-only model such as the
 /// Toy of the `toy-model` feature): what docs/INTERFACES.md documents.
 pub fn published() -> Result<Vec<Interface>, String> {
-    let models = read(&[])?;
-    Ok(models.into_iter().filter(|m| m.interface.file.starts_with("modelDescription/")).map(|m| m.interface).collect())
+    Ok(read(&[])?.into_iter().map(|m| m.interface).collect())
 }
 
 /// docs/MODEL.md, whose sections the FMU pages carry.
